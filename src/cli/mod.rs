@@ -1,0 +1,26 @@
+//! The `gail` command line: parses arguments, calls the io layer and the
+//! engine, formats results. No computation lives here.
+
+use clap::{Parser, Subcommand};
+
+#[derive(Debug, Parser)]
+#[command(name = "gail", version, about = "Localize photos on 3D models of real places")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the version and exit.
+    Version,
+}
+
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Version => {
+            println!("gail {}", env!("CARGO_PKG_VERSION"));
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,8 @@
+//! Cameras, rigid and similarity transforms, rays: the conventions of the
+//! whole project live here (see `rigid` and `camera` module docs).
+
+pub mod camera;
+pub mod rigid;
+
+pub use camera::{Camera, CameraJson, Distortion, Intrinsics, Ray};
+pub use rigid::{Rigid3, RigidJson, Sim3};

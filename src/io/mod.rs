@@ -1,0 +1,1 @@
+//! The io layer: everything that reads or writes files.

@@ -1,0 +1,9 @@
+//! GAIL: geometry-aware automatic image localization.
+//!
+//! Layers (each uses only those below it): [`engine`] computes, [`io`] reads
+//! and writes, [`cli`] (and later the service) are thin shells. See
+//! `ARCHITECTURE.md`.
+
+pub mod cli;
+pub mod engine;
+pub mod io;

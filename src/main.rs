@@ -1,0 +1,5 @@
+use clap::Parser;
+
+fn main() -> anyhow::Result<()> {
+    gail::cli::run(gail::cli::Cli::parse())
+}
