@@ -4,5 +4,7 @@
 //! environment, an async runtime, HTTP or SQL. Deadlines and random number
 //! generators are passed in; every stage takes an explicit options struct.
 
+pub mod deadline;
 pub mod geometry;
 pub mod mesh;
+pub mod ransac;
