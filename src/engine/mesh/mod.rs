@@ -1,5 +1,9 @@
 //! Triangle meshes: the site model the photos are localized on.
 
+pub mod raycast;
+
+pub use raycast::{Hit, RayCaster, RayCasterOptions};
+
 use nalgebra::{Point3, Vector3};
 
 /// An axis-aligned box. An empty box has `min > max`.
