@@ -1,6 +1,7 @@
 //! The io layer: everything that reads or writes files.
 
 pub mod error;
+pub mod location;
 pub mod ply;
 
 pub use error::IoError;
