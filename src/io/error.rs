@@ -22,6 +22,19 @@ pub enum IoError {
     Unsupported { path: PathBuf, message: String },
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
+    /// Several independent problems found in one pass (e.g. every missing
+    /// photo of an import), so a user can fix them all at once.
+    #[error("{}", several(.0))]
+    Several(Vec<IoError>),
+}
+
+fn several(errors: &[IoError]) -> String {
+    let mut s = format!("{} problems:", errors.len());
+    for e in errors {
+        s.push_str("\n  - ");
+        s.push_str(&e.to_string());
+    }
+    s
 }
 
 impl IoError {
@@ -44,6 +57,15 @@ impl IoError {
         Self::Invalid {
             path: path.into(),
             message: message.into(),
+        }
+    }
+
+    /// One error as itself, several as [`IoError::Several`]; `None` for none.
+    pub fn from_many(mut errors: Vec<IoError>) -> Option<Self> {
+        match errors.len() {
+            0 => None,
+            1 => errors.pop(),
+            _ => Some(Self::Several(errors)),
         }
     }
 
