@@ -1,7 +1,12 @@
 //! The io layer: everything that reads or writes files.
 
+pub mod bundler;
+pub mod colmap;
 pub mod error;
+pub mod import;
 pub mod location;
+pub mod open3d;
 pub mod ply;
+mod text;
 
 pub use error::IoError;

@@ -1,5 +1,6 @@
 //! Triangle meshes: the site model the photos are localized on.
 
+pub mod coverage;
 pub mod raycast;
 
 pub use raycast::{Hit, RayCaster, RayCasterOptions};
