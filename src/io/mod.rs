@@ -2,6 +2,9 @@
 
 pub mod error;
 pub mod location;
+pub mod mesh;
+pub mod obj;
 pub mod ply;
 
 pub use error::IoError;
+pub use mesh::{MeshFormat, read_mesh, read_mesh_bytes};
