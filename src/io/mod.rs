@@ -5,8 +5,11 @@ pub mod colmap;
 pub mod error;
 pub mod import;
 pub mod location;
+pub mod mesh;
+pub mod obj;
 pub mod open3d;
 pub mod ply;
 mod text;
 
 pub use error::IoError;
+pub use mesh::{MeshFormat, read_mesh, read_mesh_bytes};
