@@ -1,6 +1,8 @@
 //! The `gail` command line: parses arguments, calls the io layer and the
 //! engine, formats results. No computation lives here.
 
+pub mod import;
+
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
@@ -14,6 +16,10 @@ pub struct Cli {
 pub enum Command {
     /// Print the version and exit.
     Version,
+    /// Import calibrated photos (COLMAP, Bundler, Open3D) and a mesh as a location.
+    Import(import::ImportArgs),
+    /// Export a location's cameras as COLMAP text or Bundler.
+    Export(import::ExportArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -22,5 +28,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             println!("gail {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
+        Command::Import(args) => import::run_import(args),
+        Command::Export(args) => import::run_export(args),
     }
 }

@@ -543,7 +543,7 @@ impl fmt::Display for ImportReport {
                 self.uncalibrated.join(", ")
             )?;
         }
-        if let Some(n) = self.source_points {
+        if let Some(n) = self.source_points.filter(|&n| n > 0) {
             writeln!(
                 f,
                 "  the source's {n} 3D points were not imported (the mesh is the model)"
@@ -561,11 +561,28 @@ impl fmt::Display for ImportReport {
             },
             if self.geo { "stored" } else { "none" }
         )?;
-        for w in &self.warnings {
-            writeln!(f, "  warning: {w}")?;
+        if !self.warnings.is_empty() {
+            writeln!(f, "  {} warnings (see `warnings`)", self.warnings.len())?;
         }
         Ok(())
     }
+}
+
+/// A whole import: the source, the mesh file, the output folder.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImportRequest {
+    pub source: ImportSource,
+    /// Any mesh [`crate::io::read_mesh`] reads (PLY, OBJ).
+    pub mesh: PathBuf,
+    pub out: PathBuf,
+    pub options: ImportOptions,
+}
+
+/// Read the source and the mesh, check, and write the location (see the module doc).
+pub fn import(request: &ImportRequest) -> Result<ImportReport> {
+    let source = read_source(&request.source)?;
+    let mesh = crate::io::mesh::read_mesh(&request.mesh)?;
+    import_with_mesh(&request.source, source, &mesh, &request.out, &request.options)
 }
 
 /// Check and write a location from a read source and its mesh (see the module doc).

@@ -194,7 +194,7 @@ fn cameras_that_miss_the_mesh_are_named() {
         w.contains("1 of 3") && w.contains("sub/002.png (0.0 %)") && !w.contains("001"),
         "{w}"
     );
-    assert!(report.to_string().contains("warning: 1 of 3"));
+    assert!(report.to_string().contains("1 warnings"));
 }
 
 #[test]
