@@ -673,6 +673,52 @@ pub fn write_colmap_text(dir: &Path, photos: &[CalibratedPhoto]) -> Result<()> {
     Ok(())
 }
 
+/// Write `cameras.bin`, `images.bin` and an empty `points3D.bin` into `dir`
+/// (created if needed), numbered as [`write_colmap_text`] numbers them.
+pub fn write_colmap_binary(dir: &Path, photos: &[CalibratedPhoto]) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| IoError::file(dir, e))?;
+    let mut cams = Vec::new();
+    let mut ims = Vec::new();
+    cams.extend_from_slice(&(photos.len() as u64).to_le_bytes());
+    ims.extend_from_slice(&(photos.len() as u64).to_le_bytes());
+    for (i, p) in photos.iter().enumerate() {
+        if p.name.is_empty() || p.name.contains('\0') {
+            return Err(IoError::invalid(
+                dir,
+                format!("image name {:?} cannot be written to images.bin", p.name),
+            ));
+        }
+        let id = u32::try_from(i + 1).map_err(|_| IoError::invalid(dir, "too many images"))?;
+        let k = &p.camera.intrinsics;
+        let (model, params) = intrinsics_to_colmap(k);
+        cams.extend_from_slice(&id.to_le_bytes());
+        cams.extend_from_slice(&model.id().to_le_bytes());
+        cams.extend_from_slice(&(k.width as u64).to_le_bytes());
+        cams.extend_from_slice(&(k.height as u64).to_le_bytes());
+        for v in params {
+            cams.extend_from_slice(&v.to_le_bytes());
+        }
+        let (q, t) = pose_to_colmap(&p.camera.cam_from_world);
+        ims.extend_from_slice(&id.to_le_bytes());
+        for v in q.iter().chain(t.iter()) {
+            ims.extend_from_slice(&v.to_le_bytes());
+        }
+        ims.extend_from_slice(&id.to_le_bytes());
+        ims.extend_from_slice(p.name.as_bytes());
+        ims.push(0);
+        ims.extend_from_slice(&0u64.to_le_bytes());
+    }
+    for (file, content) in [
+        ("cameras.bin", cams),
+        ("images.bin", ims),
+        ("points3D.bin", 0u64.to_le_bytes().to_vec()),
+    ] {
+        let path = dir.join(file);
+        std::fs::write(&path, content).map_err(|e| IoError::file(&path, e))?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -825,6 +871,13 @@ mod tests {
         assert_eq!(pts[2].rgb, [10, 20, 30]);
         assert_eq!(pts[2].track_len, 1);
         assert_same(&model.calibrated_photos(), &ps);
+        // The writer's output reads back the same.
+        let other = tempfile::tempdir().unwrap();
+        write_colmap_binary(other.path(), &ps).unwrap();
+        let back = read_colmap(other.path()).unwrap();
+        assert_eq!(back.encoding, ColmapEncoding::Binary);
+        assert_eq!(back.points3d.as_deref(), Some(&[][..]));
+        assert_same(&back.calibrated_photos(), &ps);
         // Pointing at the file selects its encoding.
         write_colmap_text(dir.path(), &ps).unwrap();
         assert_eq!(read_colmap(dir.path()).unwrap().encoding, ColmapEncoding::Text);

@@ -125,6 +125,12 @@ fn sceaux_colmap_imports_and_sees_the_facade() {
     again.source.images = exported.images_dir;
     let second = import(&again).unwrap();
     assert_same_cameras(&cameras(&report), &cameras(&second), 1e-9);
+    // The same model in COLMAP's binary encoding imports the same cameras.
+    let (_, _, photos) = gail::io::import::location_photos(&out).unwrap();
+    gail::io::colmap::write_colmap_binary(&tmp.path().join("binary"), &photos).unwrap();
+    let mut binary = sceaux_request(&data, &tmp.path().join("from-binary"));
+    binary.source.cameras = tmp.path().join("binary");
+    assert_same_cameras(&cameras(&report), &cameras(&import(&binary).unwrap()), 1e-9);
     // Bundler cannot hold sceaux's off-centre principal point: a clear error.
     let err = export_bundler(&out, &tmp.path().join("bundler"))
         .unwrap_err()
@@ -167,6 +173,19 @@ fn fountain_open3d_agrees_with_the_depth_sensor() {
     );
     let meta = read_location_file(&out).unwrap();
     assert_eq!(meta.units, "m");
+
+    // Its principal point is the image centre: Bundler holds it, and a Bundler
+    // round trip gives the same cameras.
+    let exported = export_bundler(&out, &tmp.path().join("bundler")).unwrap();
+    let mut again = fountain_request(&data, &tmp.path().join("again"));
+    again.source = ImportSource {
+        format: ImportFormat::Bundler,
+        cameras: tmp.path().join("bundler/bundle.out"),
+        images: exported.images_dir,
+        list: None,
+        intrinsic: None,
+    };
+    assert_same_cameras(&cameras(&report), &cameras(&import(&again).unwrap()), 1e-9);
 
     let mesh = gail::io::read_mesh(&out.join(&meta.mesh)).unwrap();
     let caster = RayCaster::new(&mesh, &RayCasterOptions::default());
