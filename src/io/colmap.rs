@@ -378,8 +378,13 @@ fn read_images_text_located(path: &Path) -> Result<Vec<(ColmapImage, String)>> {
             Some(points) => {
                 let values: Vec<&str> = points.fields();
                 if values.len() % 3 != 0 {
+                    let hint = if values.len() >= 10 && values[0].parse::<u32>().is_ok() {
+                        " (this looks like an image line: images.txt holds two lines per image, is a POINTS2D line missing?)"
+                    } else {
+                        ""
+                    };
                     return Err(points.error(format!(
-                        "image {image_id}: POINTS2D must be triples (X Y POINT3D_ID), found {} values",
+                        "image {image_id}: POINTS2D must be triples (X Y POINT3D_ID), found {} values{hint}",
                         values.len()
                     )));
                 }
@@ -1000,6 +1005,12 @@ mod tests {
                 "1 1 0 0 0 0 0 0 1 a.jpg\n1.0 2.0 q\n",
                 "images.txt: line 2",
                 "POINT3D_ID",
+            ),
+            (
+                CAM,
+                "1 1 0 0 0 0 0 0 1 a.jpg\n2 1 0 0 0 0 0 0 1 b.jpg\n",
+                "images.txt: line 2",
+                "POINTS2D line missing",
             ),
             (
                 CAM,
