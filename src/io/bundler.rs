@@ -135,10 +135,10 @@ pub fn read_bundle_out(path: &Path) -> Result<BundleFile> {
             Some(t) => l.parse(t, &what("view count"))?,
             None => 0,
         };
-        if f.len() != 1 + 4 * n {
+        if n.checked_mul(4).and_then(|x| x.checked_add(1)) != Some(f.len()) {
             return Err(l.error(format!(
                 "point {i}: a view list of {n} views needs {} fields (<n> then <camera> <key> <x> <y> per view), found {}",
-                1 + 4 * n,
+                (n as u128) * 4 + 1,
                 f.len()
             )));
         }
@@ -440,6 +440,12 @@ mod tests {
                 "a.jpg\n",
                 "bundle.out: line 10",
                 "needs 9 fields",
+            ),
+            (
+                "# Bundle file v0.3\n1 1\n".to_string() + cam + "1 2 3\n1 2 3\n18446744073709551615 0\n",
+                "a.jpg\n",
+                "bundle.out: line 10",
+                "18446744073709551615 views",
             ),
             (
                 "# Bundle file v0.3\n1 0\n".to_string() + cam,

@@ -488,3 +488,73 @@ fn bad_image_names_and_empty_sources() {
         "{e}"
     );
 }
+
+mod never_panic {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Valid files of every format, to be mutated.
+    fn samples(dir: &Path) -> Vec<PathBuf> {
+        let photos: Vec<CalibratedPhoto> = cameras(2)
+            .into_iter()
+            .enumerate()
+            .map(|(i, camera)| CalibratedPhoto {
+                name: format!("{i}.png"),
+                camera,
+            })
+            .collect();
+        colmap::write_colmap_text(&dir.join("t"), &photos).unwrap();
+        colmap::write_colmap_binary(&dir.join("b"), &photos).unwrap();
+        bundler::write_bundler(&dir.join("bundle.out"), &dir.join("list.txt"), &photos).unwrap();
+        let poses: Vec<Rigid3> = photos.iter().map(|p| p.camera.cam_from_world).collect();
+        open3d::write_open3d_log(&dir.join("key.log"), &poses).unwrap();
+        open3d::write_open3d_intrinsic(&dir.join("intrinsic.json"), &intrinsics()).unwrap();
+        [
+            "t/cameras.txt",
+            "t/images.txt",
+            "b/cameras.bin",
+            "b/images.bin",
+            "bundle.out",
+            "key.log",
+            "intrinsic.json",
+        ]
+        .iter()
+        .map(|f| dir.join(f))
+        .collect()
+    }
+
+    fn read_all(dir: &Path) {
+        let _ = colmap::read_colmap_text(&dir.join("t"));
+        let _ = colmap::read_colmap_binary(&dir.join("b"));
+        let _ = bundler::read_bundler(&dir.join("bundle.out"), &dir.join("list.txt"));
+        let _ = open3d::read_open3d_log(&dir.join("key.log"));
+        let _ = open3d::read_open3d_intrinsic(&dir.join("intrinsic.json"));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn mutated_files_give_errors_not_panics(
+            which in 0usize..7,
+            edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>(), 0u8..3), 1..6),
+        ) {
+            let dir = tempfile::tempdir().unwrap();
+            let files = samples(dir.path());
+            let path = &files[which];
+            let mut bytes = std::fs::read(path).unwrap();
+            for (at, byte, op) in edits {
+                if bytes.is_empty() {
+                    break;
+                }
+                let i = at.index(bytes.len());
+                match op {
+                    0 => bytes[i] = byte,        // overwrite
+                    1 => bytes.truncate(i),      // truncate
+                    _ => bytes.insert(i, byte),  // insert
+                }
+            }
+            std::fs::write(path, &bytes).unwrap();
+            read_all(dir.path());
+        }
+    }
+}
