@@ -1,7 +1,9 @@
 //! Triangle meshes: the site model the photos are localized on.
 
+pub mod depth;
 pub mod raycast;
 
+pub use depth::{DepthKind, DepthMap, DepthMapOptions, render_depth};
 pub use raycast::{Hit, RayCaster, RayCasterOptions};
 
 use nalgebra::{Point3, Vector3};

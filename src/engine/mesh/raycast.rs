@@ -75,6 +75,32 @@ fn to_f32(v: Vector3<f64>) -> Vec3A {
     Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
+/// Möller–Trumbore in f32, slightly conservative at the edges (a ray through
+/// the edge two triangles share must hit one of them); the f64
+/// re-intersection then decides exactly. `f32::INFINITY` for a miss.
+#[inline(always)]
+fn intersect(tri: &Triangle, ray: &BvhRay) -> f32 {
+    const EPS: f32 = 1e-5;
+    let e1 = tri.v1 - tri.v0;
+    let e2 = tri.v2 - tri.v0;
+    let p = ray.direction.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 {
+        return f32::INFINITY;
+    }
+    let inv = 1.0 / det;
+    let s = ray.origin - tri.v0;
+    let u = s.dot(p) * inv;
+    let q = s.cross(e1);
+    let v = ray.direction.dot(q) * inv;
+    let t = e2.dot(q) * inv;
+    if u >= -EPS && v >= -EPS && u + v <= 1.0 + EPS && t >= ray.tmin && t <= ray.tmax {
+        t
+    } else {
+        f32::INFINITY
+    }
+}
+
 impl RayCaster {
     pub fn new(mesh: &Mesh, options: &RayCasterOptions) -> Self {
         let centre = mesh.bounds().centre();
@@ -143,7 +169,7 @@ impl RayCaster {
         let mut hit = RayHit::none();
         if !self
             .bvh
-            .ray_traverse(bvh_ray, &mut hit, |r, id| self.triangles[id].intersect(r))
+            .ray_traverse(bvh_ray, &mut hit, |r, id| intersect(&self.triangles[id], r))
         {
             return None;
         }
@@ -170,7 +196,7 @@ impl RayCaster {
         let bvh_ray = self.local_ray(ray, t_max);
         let tmax = t_max.min(f64::MAX);
         !self.bvh.ray_traverse_miss(bvh_ray, |r, id| {
-            let t = self.triangles[id].intersect(r);
+            let t = intersect(&self.triangles[id], r);
             // Confirm near the bound in f64 so `t_max` is honoured exactly.
             if t.is_finite() && (t as f64) > tmax * (1.0 - 1e-5) {
                 match self.exact_hit(ray, self.triangle_ids[id]) {
@@ -188,6 +214,14 @@ impl RayCaster {
         rays.par_iter()
             .with_min_len(256)
             .map(|r| self.closest_hit(r, t_max))
+            .collect()
+    }
+
+    /// Distances to the closest hits of many rays, on the calling thread.
+    /// Meant for coherent rays (a camera's pixels in order), as depth maps cast.
+    pub fn closest_distances(&self, rays: &[Ray], t_max: f64) -> Vec<Option<f64>> {
+        rays.iter()
+            .map(|r| self.closest_hit(r, t_max).map(|h| h.distance))
             .collect()
     }
 
