@@ -24,8 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::geometry::camera::camera_from_bundler;
 use crate::engine::geometry::{Camera, CameraJson, Sim3};
-use crate::engine::mesh::coverage::{CoverageOptions, view_coverage};
-use crate::engine::mesh::{Mesh, RayCaster, RayCasterOptions};
+use crate::engine::mesh::{DepthKind, DepthMapOptions, Mesh, RayCaster, RayCasterOptions, render_depth};
 use crate::io::error::{IoError, Result};
 use crate::io::location::{
     GeoReference, LocationFile, PhotoEntry, StagedDir, read_location_file, write_location_file,
@@ -451,7 +450,8 @@ pub struct ImportOptions {
     pub overwrite: bool,
     /// Copy photos even where a hard link would do.
     pub copy_photos: bool,
-    pub coverage: CoverageOptions,
+    /// Columns of the depth map the coverage is measured on (rows follow the aspect).
+    pub coverage_columns: u32,
     /// Cameras whose view the mesh fills less than this share of are named in a warning.
     pub min_coverage: f64,
 }
@@ -465,7 +465,7 @@ impl Default for ImportOptions {
             geo: None,
             overwrite: false,
             copy_photos: false,
-            coverage: CoverageOptions::default(),
+            coverage_columns: 64,
             min_coverage: 0.02,
         }
     }
@@ -568,6 +568,20 @@ impl fmt::Display for ImportReport {
     }
 }
 
+/// Share of a camera's view (in `[0, 1]`) the mesh fills, measured on a
+/// `columns`-wide depth map (rows follow the image's aspect ratio).
+pub fn view_coverage(caster: &RayCaster, camera: &Camera, columns: u32) -> f64 {
+    let k = &camera.intrinsics;
+    let width = columns.max(1);
+    let height = ((width as f64 * k.height as f64 / k.width.max(1) as f64).round() as u32).max(1);
+    let options = DepthMapOptions {
+        parallel: true,
+        ..DepthMapOptions::new(width, height, DepthKind::Range)
+    };
+    let map = render_depth(caster, camera, &options);
+    map.foreground_count() as f64 / (width as f64 * height as f64)
+}
+
 /// A whole import: the source, the mesh file, the output folder.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImportRequest {
@@ -620,7 +634,7 @@ pub fn import_with_mesh(
     let caster = RayCaster::new(mesh, &RayCasterOptions::default());
     let coverage: Vec<f64> = cameras
         .iter()
-        .map(|c| view_coverage(&caster, c, &options.coverage))
+        .map(|c| view_coverage(&caster, c, options.coverage_columns))
         .collect();
     let mut warnings = Vec::new();
     let blind: Vec<String> = source

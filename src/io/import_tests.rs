@@ -165,6 +165,20 @@ fn resized_photos_scale_the_intrinsics_other_sizes_fail() {
 }
 
 #[test]
+fn coverage_of_a_half_covered_view() {
+    // The wall's edge x = 20 through the middle of the view.
+    let caster = RayCaster::new(&wall(), &RayCasterOptions::default());
+    let c = Camera::look_at(
+        intrinsics(),
+        Point3::new(20.0, -10.0, 0.0),
+        Point3::new(20.0, 0.0, 0.0),
+        Vector3::z(),
+    );
+    let cov = view_coverage(&caster, &c, 64);
+    assert!((cov - 0.5).abs() < 0.02, "{cov}");
+}
+
+#[test]
 fn resize_factors() {
     assert_eq!(resize_factor((2832, 2128), (2832, 2128)), Some(1.0));
     assert_eq!(resize_factor((2832, 2128), (1416, 1064)), Some(0.5));

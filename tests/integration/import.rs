@@ -9,10 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use nalgebra::Point2;
-
 use gail::engine::geometry::Camera;
-use gail::engine::mesh::{RayCaster, RayCasterOptions};
+use gail::engine::mesh::{DepthKind, DepthMapOptions, RayCaster, RayCasterOptions, render_depth};
 use gail::io::import::{
     ImportFormat, ImportOptions, ImportReport, ImportRequest, ImportSource, export_bundler, export_colmap,
     import,
@@ -138,18 +136,15 @@ fn sceaux_colmap_imports_and_sees_the_facade() {
     assert!(err.contains("principal point"), "{err}");
 }
 
-/// Mesh depth (camera z) at every pixel centre; NaN where the ray misses.
+/// Mesh depth (camera z) at every pixel centre, through the depth-map module;
+/// `+∞` where the ray misses.
 fn rendered_depth(caster: &RayCaster, camera: &Camera) -> Vec<f64> {
     let k = camera.intrinsics;
-    let rays: Vec<_> = (0..k.height)
-        .flat_map(|v| (0..k.width).map(move |u| Point2::new(u as f64 + 0.5, v as f64 + 0.5)))
-        .map(|px| camera.ray_in_world(&px).expect("no distortion"))
-        .collect();
-    caster
-        .closest_hits(&rays, f64::INFINITY)
-        .into_iter()
-        .map(|h| h.map_or(f64::NAN, |h| camera.depth_of(&h.point_in_world)))
-        .collect()
+    let options = DepthMapOptions {
+        parallel: true,
+        ..DepthMapOptions::new(k.width, k.height, DepthKind::ZDepth)
+    };
+    render_depth(caster, camera, &options).into_data()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
