@@ -261,7 +261,13 @@ fn fountain_with_a_wrong_convention_would_disagree() {
         .filter(|(s, r)| s.0[0] > 0 && r.is_finite())
         .map(|(s, r)| (s.0[0] as f64 / 1000.0 - r).abs())
         .collect();
-    assert!(diffs.len() < 1000 || median(diffs) > 0.1);
+    let n = diffs.len();
+    let m = if n > 0 { median(diffs) } else { f64::INFINITY };
+    println!(
+        "fountain, poses transposed: {n} pixels with both depths, median |Δz| {:.1} cm",
+        100.0 * m
+    );
+    assert!(n < 1000 || m > 0.1, "{n} pixels, median {m}");
 }
 
 #[test]
