@@ -320,7 +320,7 @@ mod tests {
                     camera: Camera::new(
                         k,
                         Rigid3::new(
-                            UnitQuaternion::from_scaled_axis(Vector3::new(0.3, -1.0 * i as f64, 2.0)),
+                            UnitQuaternion::from_scaled_axis(Vector3::new(0.3, -(i as f64), 2.0)),
                             Vector3::new(1.0, 2.0 / 3.0, -5.0 - i as f64),
                         ),
                     ),

@@ -377,7 +377,7 @@ fn read_images_text_located(path: &Path) -> Result<Vec<(ColmapImage, String)>> {
             None => 0,
             Some(points) => {
                 let values: Vec<&str> = points.fields();
-                if values.len() % 3 != 0 {
+                if !values.len().is_multiple_of(3) {
                     let hint = if values.len() >= 10 && values[0].parse::<u32>().is_ok() {
                         " (this looks like an image line: images.txt holds two lines per image, is a POINTS2D line missing?)"
                     } else {
