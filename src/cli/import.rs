@@ -178,6 +178,7 @@ pub enum ExportFormatArg {
 /// Write a location's cameras back out as COLMAP text or Bundler.
 #[derive(Debug, Args)]
 pub struct ExportArgs {
+    /// The location folder to export.
     #[arg(long, value_name = "LOCATION_DIR")]
     pub location: PathBuf,
     #[arg(long, value_enum)]

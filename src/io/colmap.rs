@@ -110,6 +110,12 @@ impl ColmapReconstruction {
 /// Read a COLMAP model from a folder (text preferred when both encodings are
 /// there) or from its `cameras.txt` / `cameras.bin` file.
 pub fn read_colmap(path: &Path) -> Result<ColmapReconstruction> {
+    if !path.exists() {
+        return Err(IoError::file(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no such file or folder"),
+        ));
+    }
     let dir = if path.is_file() {
         path.parent().unwrap_or(Path::new("."))
     } else {
