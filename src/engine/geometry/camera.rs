@@ -95,7 +95,19 @@ impl Distortion {
             if det.abs() < 1e-15 || !det.is_finite() {
                 return None;
             }
-            p -= Vector2::new(j11 * f.x - j01 * f.y, -j10 * f.x + j00 * f.y) / det;
+            // Damped step: strong barrel distortion near the image edge makes
+            // the full Newton step overshoot; halve it until the residual drops.
+            let step = Vector2::new(j11 * f.x - j01 * f.y, -j10 * f.x + j00 * f.y) / det;
+            let residual = f.norm();
+            let mut scale = 1.0;
+            loop {
+                let candidate = p - step * scale;
+                if (self.apply(candidate) - distorted).norm() < residual || scale < 1e-3 {
+                    p = candidate;
+                    break;
+                }
+                scale *= 0.5;
+            }
         }
         let residual = (self.apply(p) - distorted).norm();
         (residual < 1e-9).then_some(p)
