@@ -6,8 +6,8 @@
 //! - `gen DIR` — `DIR/terrain_1M.ply`, `DIR/terrain_4M.ply` (binary PLY, float
 //!   vertices) and `DIR/rays.bin` (primary rays of four cameras, in 8×8 tiles:
 //!   u32 count, then per ray origin xyz and direction xyz as f32 LE).
-//! - `cast MESH RAYS THREADS REPEAT [DISTS]` — best time to cast all rays;
-//!   writes hit distances (f32, +inf for misses) to DISTS.
+//! - `cast MESH RAYS REPEAT DISTS THREADS…` — best time to cast all rays with
+//!   each thread count; writes hit distances (f32, +inf for misses) to DISTS.
 //! - `misc MESH` — PLY load, BVH build, 160×120 depth map on one core.
 
 use std::time::Instant;
@@ -140,36 +140,37 @@ fn main() {
             println!("{{\"rays\": {}}}", rays.len());
         }
         Some("cast") => {
+            // cast MESH RAYS REPEAT DISTS THREADS...
             let mesh = gail::io::read_mesh(args[2].as_ref()).unwrap();
             let rays = read_rays(&args[3]);
-            let threads: usize = args[4].parse().unwrap();
-            let repeat: usize = args[5].parse().unwrap();
+            let repeat: usize = args[4].parse().unwrap();
             let caster = RayCaster::new(&mesh, &Default::default());
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            let mut best = f64::INFINITY;
-            let mut hits = Vec::new();
-            for _ in 0..repeat {
-                let t = Instant::now();
-                hits = pool.install(|| caster.closest_hits(&rays, f64::INFINITY));
-                best = best.min(t.elapsed().as_secs_f64());
-            }
-            if let Some(out) = args.get(6) {
+            for threads in &args[6..] {
+                let threads: usize = threads.parse().unwrap();
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let mut best = f64::INFINITY;
+                let mut hits = Vec::new();
+                for _ in 0..repeat {
+                    let t = Instant::now();
+                    hits = pool.install(|| caster.closest_hits(&rays, f64::INFINITY));
+                    best = best.min(t.elapsed().as_secs_f64());
+                }
                 let mut b = Vec::with_capacity(hits.len() * 4);
                 for h in &hits {
                     let d = h.map(|h| h.distance as f32).unwrap_or(f32::INFINITY);
                     b.extend_from_slice(&d.to_le_bytes());
                 }
-                std::fs::write(out, b).unwrap();
+                std::fs::write(&args[5], b).unwrap();
+                println!(
+                    "{{\"rays\": {}, \"threads\": {threads}, \"seconds\": {best:.6}, \"mrays_per_s\": {:.4}, \"hits\": {}}}",
+                    rays.len(),
+                    rays.len() as f64 / best / 1e6,
+                    hits.iter().filter(|h| h.is_some()).count()
+                );
             }
-            println!(
-                "{{\"rays\": {}, \"threads\": {threads}, \"seconds\": {best:.6}, \"mrays_per_s\": {:.4}, \"hits\": {}}}",
-                rays.len(),
-                rays.len() as f64 / best / 1e6,
-                hits.iter().filter(|h| h.is_some()).count()
-            );
         }
         Some("misc") => {
             let path = std::path::Path::new(&args[2]);
@@ -211,7 +212,7 @@ fn main() {
             );
         }
         _ => {
-            eprintln!("usage: bench_rays gen DIR | cast MESH RAYS THREADS REPEAT [DISTS] | misc MESH");
+            eprintln!("usage: bench_rays gen DIR | cast MESH RAYS REPEAT DISTS THREADS... | misc MESH");
             std::process::exit(2);
         }
     }

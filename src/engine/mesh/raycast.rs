@@ -166,13 +166,7 @@ impl RayCaster {
             return None;
         }
         let bvh_ray = self.local_ray(ray, t_max);
-        let mut hit = RayHit::none();
-        if !self
-            .bvh
-            .ray_traverse(bvh_ray, &mut hit, |r, id| intersect(&self.triangles[id], r))
-        {
-            return None;
-        }
+        let hit = self.traverse_closest(bvh_ray)?;
         let triangle = self.triangle_ids[hit.primitive_id as usize];
         let found = self.exact_hit(ray, triangle).or_else(|| {
             // Grazing hit that f64 calls a miss by a rounding error: trust f32's
@@ -186,6 +180,48 @@ impl RayCaster {
             })
         })?;
         (found.distance <= t_max).then_some(found)
+    }
+
+    /// f32 traversal to the closest hit, compiled for AVX2 + FMA where the
+    /// CPU has them (chosen at run time), for baseline x86-64 elsewhere.
+    #[inline]
+    fn traverse_closest(&self, ray: BvhRay) -> Option<RayHit> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the features were just detected.
+            return unsafe { self.traverse_closest_avx2(ray) };
+        }
+        self.traverse_closest_impl(ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn traverse_closest_avx2(&self, ray: BvhRay) -> Option<RayHit> {
+        self.traverse_closest_impl(ray)
+    }
+
+    #[inline(always)]
+    fn traverse_closest_impl(&self, ray: BvhRay) -> Option<RayHit> {
+        use glam::UVec2;
+        let mut traverse_ray = ray;
+        let mut hit = RayHit::none();
+        let mut state = self.bvh.new_traversal(ray.direction);
+        let mut node;
+        obvhs::traverse!(
+            self.bvh,
+            node,
+            state,
+            node.intersect_ray(&traverse_ray, state.oct_inv4),
+            {
+                let t = intersect(&self.triangles[state.primitive_id as usize], &traverse_ray);
+                if t < traverse_ray.tmax {
+                    hit.primitive_id = state.primitive_id;
+                    hit.t = t;
+                    traverse_ray.tmax = t;
+                }
+            }
+        );
+        (hit.t < ray.tmax).then_some(hit)
     }
 
     /// Whether anything lies along `ray` within `t_max` (occlusion test).
