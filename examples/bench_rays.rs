@@ -13,7 +13,8 @@
 use std::time::Instant;
 
 use gail::engine::geometry::{Camera, Intrinsics, Ray};
-use gail::engine::mesh::{DepthKind, DepthMapOptions, Mesh, RayCaster, render_depth};
+use gail::engine::mesh::raycast::BuildQuality;
+use gail::engine::mesh::{DepthKind, DepthMapOptions, Mesh, RayCaster, RayCasterOptions, render_depth};
 use gail::io::ply::{PlyPrecision, write_ply};
 use nalgebra::{Point2, Point3, Vector3};
 
@@ -169,6 +170,31 @@ fn main() {
                     rays.len(),
                     rays.len() as f64 / best / 1e6,
                     hits.iter().filter(|h| h.is_some()).count()
+                );
+            }
+        }
+        Some("quality") => {
+            // quality MESH RAYS: build time and one-core cast time per build quality.
+            let mesh = gail::io::read_mesh(args[2].as_ref()).unwrap();
+            let rays = read_rays(&args[3]);
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+            for (name, quality) in [
+                ("fast", BuildQuality::Fast),
+                ("medium", BuildQuality::Medium),
+                ("slow", BuildQuality::Slow),
+            ] {
+                let t = Instant::now();
+                let caster = RayCaster::new(&mesh, &RayCasterOptions { quality });
+                let build = t.elapsed().as_secs_f64();
+                let mut best = f64::INFINITY;
+                for _ in 0..2 {
+                    let t = Instant::now();
+                    pool.install(|| caster.closest_hits(&rays, f64::INFINITY));
+                    best = best.min(t.elapsed().as_secs_f64());
+                }
+                println!(
+                    "{{\"quality\": \"{name}\", \"build_s\": {build:.3}, \"mrays_per_s\": {:.4}}}",
+                    rays.len() as f64 / best / 1e6
                 );
             }
         }

@@ -4,7 +4,9 @@
 //! from two cameras; depth checks against RGB-D sensors need camera z-depth.
 //! Pixel `(x, y)` samples the ray through its centre `(x + 0.5, y + 0.5)`
 //! (COLMAP's pixel-corner origin) of the camera's intrinsics scaled to the
-//! map's size. Pixels that see no surface hold `+∞` (background).
+//! map's size. Pixels that see no surface hold `+∞` (background). Values
+//! come from the f32 traversal about the mesh centre: relative error about
+//! 1e-6, wherever the site lies.
 
 use nalgebra::{Point2, Vector3};
 use rayon::prelude::*;
@@ -238,17 +240,42 @@ mod tests {
         let z = render_depth(&caster, &camera, &DepthMapOptions::new(64, 48, DepthKind::ZDepth));
         assert_eq!((z.width(), z.height()), (64, 48));
         for (i, d) in z.data().iter().enumerate() {
-            assert!((d - 5.0).abs() < 1e-9, "pixel {i}: {d}");
+            assert!((d - 5.0).abs() < 1e-5, "pixel {i}: {d}");
         }
         let r = render_depth(&caster, &camera, &DepthMapOptions::new(64, 48, DepthKind::Range));
         // Pixel (0, 0): centre (0.5, 0.5) of the 64×48 image, focal 50.
         let (nx, ny) = ((0.5 - 32.0) / 50.0, (0.5 - 24.0) / 50.0);
         let expect = 5.0 * (1.0 + nx * nx + ny * ny as f64).sqrt();
-        assert!((r.get(0, 0) - expect).abs() < 1e-9, "{} vs {expect}", r.get(0, 0));
+        assert!((r.get(0, 0) - expect).abs() < 1e-5, "{} vs {expect}", r.get(0, 0));
         // Range limit makes it background.
         let mut o = DepthMapOptions::new(8, 6, DepthKind::Range);
         o.max_range = 4.0;
         assert_eq!(render_depth(&caster, &camera, &o).foreground_count(), 0);
+    }
+
+    #[test]
+    fn far_from_the_origin_as_precise() {
+        let utm = Vector3::new(500_000.0, 5_000_000.0, 120.0);
+        let s = 50.0;
+        let mesh = quad([
+            Point3::new(-s, -s, 5.0) + utm,
+            Point3::new(s, -s, 5.0) + utm,
+            Point3::new(s, s, 5.0) + utm,
+            Point3::new(-s, s, 5.0) + utm,
+        ]);
+        let caster = RayCaster::new(&mesh, &Default::default());
+        let camera = Camera::look_at(
+            Intrinsics::centred(64, 48, 50.0),
+            Point3::from(utm),
+            Point3::from(utm + Vector3::new(0.0, 0.0, 1.0)),
+            Vector3::y(),
+        );
+        let z = render_depth(&caster, &camera, &DepthMapOptions::new(32, 24, DepthKind::ZDepth));
+        assert!(
+            z.data().iter().all(|d| (d - 5.0).abs() < 1e-5),
+            "{:?}",
+            z.foreground_range()
+        );
     }
 
     #[test]
@@ -286,7 +313,7 @@ mod tests {
                         match want {
                             Some(w) => {
                                 fg += 1;
-                                assert!((got - w).abs() < 1e-9, "({x},{y}) {got} vs {w}");
+                                assert!((got - w).abs() < 1e-5 * w, "({x},{y}) {got} vs {w}");
                             }
                             None => assert!(map.is_background(x, y), "({x},{y}) {got}"),
                         }
@@ -315,9 +342,9 @@ mod tests {
             Vector3::z(),
         );
         let map = render_depth(&caster, &camera, &DepthMapOptions::new(10, 10, DepthKind::ZDepth));
-        assert!(map.data().iter().all(|d| (d - 4.0).abs() < 1e-9));
+        assert!(map.data().iter().all(|d| (d - 4.0).abs() < 1e-5));
         let (lo, hi) = map.foreground_range().unwrap();
-        assert!((lo - 4.0).abs() < 1e-9 && (hi - 4.0).abs() < 1e-9);
+        assert!((lo - 4.0).abs() < 1e-5 && (hi - 4.0).abs() < 1e-5);
         let away = Camera::look_at(
             camera.intrinsics,
             Point3::new(1.0, 0.0, 0.0),

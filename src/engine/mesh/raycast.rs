@@ -253,11 +253,21 @@ impl RayCaster {
             .collect()
     }
 
-    /// Distances to the closest hits of many rays, on the calling thread.
-    /// Meant for coherent rays (a camera's pixels in order), as depth maps cast.
+    /// Distances to the closest hits of many rays, on the calling thread, as
+    /// depth maps need them: from the f32 traversal alone (no f64
+    /// re-intersection, which would fetch the f64 mesh), so the relative
+    /// error is about 1e-6 of the distance; rays are recentred first, so this
+    /// holds wherever the site is.
     pub fn closest_distances(&self, rays: &[Ray], t_max: f64) -> Vec<Option<f64>> {
+        if self.triangles.is_empty() {
+            return vec![None; rays.len()];
+        }
         rays.iter()
-            .map(|r| self.closest_hit(r, t_max).map(|h| h.distance))
+            .map(|r| {
+                let hit = self.traverse_closest(self.local_ray(r, t_max))?;
+                let t = hit.t as f64;
+                (t <= t_max).then_some(t)
+            })
             .collect()
     }
 
