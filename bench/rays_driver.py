@@ -55,6 +55,9 @@ def agreement(a, b):
 def main():
     rays = f"{OUT}/rays.bin"
     o, d = read_rays(rays)
+    load = os.getloadavg()[0]
+    print(f"load average {load:.1f} on {CORES} cores (other builds share the machine: absolute"
+          " figures are noisy; the ratios are measured side by side)")
     print(f"machine: {CORES} cores; rays: {len(o)} primary rays of 4 cameras (512x384), 8x8 tile order")
     goals = []
     for label in ["1M", "4M"]:
