@@ -20,6 +20,7 @@ pub fn random_rotation<R: Rng + ?Sized>(rng: &mut R, max_angle: f64) -> UnitQuat
 
 pub struct RelativeProblem {
     pub cam2_from_cam1: Rigid3,
+    #[allow(dead_code)]
     pub points_in_cam1: Vec<Point3<f64>>,
     /// Normalised image coordinates `(x, y, 1)`, with noise.
     pub x1: Vec<Vector3<f64>>,
