@@ -102,6 +102,12 @@ pub enum RansacError {
 
 /// MSAC score and inlier count of a model.
 fn score<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64) -> (f64, usize) {
+    score_bounded(est, model, threshold_sq, f64::INFINITY)
+}
+
+/// Like [`score`], but gives up (returning a cost ≥ `bound`) as soon as the
+/// partial cost reaches `bound`: such a model cannot become the best.
+fn score_bounded<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64, bound: f64) -> (f64, usize) {
     let mut cost = 0.0;
     let mut count = 0;
     for i in 0..est.num_data() {
@@ -111,6 +117,9 @@ fn score<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64) -> (f64, us
             count += 1;
         } else {
             cost += threshold_sq;
+        }
+        if cost >= bound {
+            break;
         }
     }
     (cost, count)
@@ -174,8 +183,9 @@ pub fn ransac<E: Estimator, R: Rng + ?Sized>(
         models.clear();
         est.estimate(&sample, &mut models);
         for model in models.drain(..) {
-            let (cost, count) = score(est, &model, threshold_sq);
-            if best.as_ref().is_some_and(|b| cost >= b.1) {
+            let bound = best.as_ref().map_or(f64::INFINITY, |b| b.1);
+            let (cost, count) = score_bounded(est, &model, threshold_sq, bound);
+            if cost >= bound {
                 continue;
             }
             let mut cand = (model, cost, count);

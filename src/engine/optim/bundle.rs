@@ -584,6 +584,8 @@ pub fn bundle_adjust(
     };
 
     let mut w_obs = vec![CamPoint::zeros(); n_obs];
+    // W V⁻¹ per observation, reused for every pair of cameras seeing the point.
+    let mut y_obs = vec![CamPoint::zeros(); n_obs];
     let mut u = vec![CamBlock::zeros(); n_slots];
     let mut gc = vec![CamVec::zeros(); n_slots];
     let mut v = vec![Matrix3::<f64>::zeros(); points.len()];
@@ -682,11 +684,12 @@ pub fn bundle_adjust(
                         continue;
                     };
                     let y = w_obs[k] * vi;
+                    y_obs[k] = y;
                     red.rhs[s] += y * gp[p];
                     red.diag[s] -= y * w_obs[k].transpose();
                 }
                 for &(a, b, blk) in &st.pairs[st.pair_start[p]..st.pair_start[p + 1]] {
-                    red.off[blk as usize] -= w_obs[a as usize] * vi * w_obs[b as usize].transpose();
+                    red.off[blk as usize] -= y_obs[a as usize] * w_obs[b as usize].transpose();
                 }
             }
             for (s, d) in red.diag.iter_mut().enumerate() {

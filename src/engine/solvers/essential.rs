@@ -134,6 +134,19 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        #[test]
+        fn decomposition_round_trip(aa in proptest::array::uniform3(-3.0f64..3.0), t in proptest::array::uniform3(-10.0f64..10.0)) {
+            let t = Vector3::from(t);
+            proptest::prop_assume!(t.norm() > 1e-3);
+            let pose = Rigid3::new(nalgebra::UnitQuaternion::from_scaled_axis(Vector3::from(aa)), t);
+            let poses = decompose_essential(&essential_from_pose(&pose)).unwrap();
+            let unit = t.normalize();
+            proptest::prop_assert!(poses.iter().any(|q| q.rotation.angle_to(&pose.rotation) < 1e-7
+                && (q.translation - unit).norm() < 1e-7));
+        }
+    }
+
     #[test]
     fn closest_essential_is_essential_and_keeps_an_essential_matrix() {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
