@@ -1044,6 +1044,45 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn one_fixed_camera_fixes_the_scale_with_one_translation_component() {
+        let s = scene(5, 120, 0.5, 11);
+        let (cams, pts) = perturbed(&s, 12, &[2]);
+        let mut bc: Vec<BundleCamera> = cams
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                if i == 2 {
+                    BundleCamera::fixed(*c)
+                } else {
+                    BundleCamera::free(*c)
+                }
+            })
+            .collect();
+        let masks = gauge_masks(&bc, &s.observations, Gauge::Auto);
+        let held: Vec<usize> = (0..5)
+            .filter(|&i| i != 2 && masks[i][3..6].iter().any(|&b| !b))
+            .collect();
+        assert_eq!(held.len(), 1);
+        let mut points = pts;
+        let rep = bundle_adjust(
+            &mut bc,
+            &mut points,
+            &s.observations,
+            &BundleOptions::default(),
+            &NoDeadline,
+        )
+        .unwrap();
+        assert!(rep.final_rms_px < 0.5 * 2f64.sqrt() * 1.02, "{rep:?}");
+        let i = held[0];
+        let k = (3..6).find(|&k| !masks[i][k]).unwrap() - 3;
+        assert_eq!(
+            bc[i].camera.cam_from_world.translation[k],
+            cams[i].cam_from_world.translation[k]
+        );
+        assert_eq!(bc[2].camera, cams[2]);
+    }
+
+    #[test]
     fn robust_loss_resists_gross_outliers() {
         let mut s = scene(6, 200, 0.5, 5);
         let mut rng = ChaCha8Rng::seed_from_u64(6);

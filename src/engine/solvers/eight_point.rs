@@ -176,6 +176,23 @@ pub fn essential_eight_point(
     Ok(closest_essential(&v[0]))
 }
 
+/// `E = K₂ᵀ F K₁`, projected onto the essential matrices (unit norm): the
+/// essential matrix of a fundamental matrix once the intrinsics are known.
+pub fn essential_from_fundamental(f: &Matrix3<f64>, k1: &Matrix3<f64>, k2: &Matrix3<f64>) -> Matrix3<f64> {
+    closest_essential(&(k2.transpose() * f * k1))
+}
+
+/// `F = K₂⁻ᵀ E K₁⁻¹` (unit norm); `None` for a singular `K`.
+pub fn fundamental_from_essential(
+    e: &Matrix3<f64>,
+    k1: &Matrix3<f64>,
+    k2: &Matrix3<f64>,
+) -> Option<Matrix3<f64>> {
+    let f = k2.try_inverse()?.transpose() * e * k1.try_inverse()?;
+    let n = f.norm();
+    (n > 0.0 && n.is_finite()).then(|| f / n)
+}
+
 /// Squared Sampson distance of a correspondence to the epipolar geometry `f`
 /// (first-order geometric error, in the units of the points: pixels for `F`
 /// and pixels, normalised units for `E` and normalised points).
@@ -253,6 +270,18 @@ mod tests {
             .sqrt();
         // Sampson distance of 1-px isotropic noise is about 1/√2 · √2 = 1 px or less.
         assert!(rms < 1.2, "rms Sampson {rms}");
+    }
+
+    #[test]
+    fn essential_and_fundamental_convert() {
+        let mut rng = ChaCha8Rng::seed_from_u64(77);
+        let p = random_relative_problem(&mut rng, 5, 0.0);
+        let e = essential_from_pose(&p.cam2_from_cam1);
+        let k1 = Matrix3::new(800.0, 0.0, 640.0, 0.0, 800.0, 480.0, 0.0, 0.0, 1.0);
+        let k2 = Matrix3::new(1200.0, 0.0, 500.0, 0.0, 1200.0, 400.0, 0.0, 0.0, 1.0);
+        let f = fundamental_from_essential(&e, &k1, &k2).unwrap();
+        let back = essential_from_fundamental(&f, &k1, &k2);
+        assert!(same_up_to_sign(&back, &(e / e.norm())) < 1e-9);
     }
 
     #[test]

@@ -360,6 +360,17 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        #[test]
+        fn projections_triangulate_back(x in -3.0f64..3.0, y in -3.0f64..3.0, z in -1.0f64..3.0, n in 2usize..6) {
+            let cams = ring_cameras(n, 10.0);
+            let p = Point3::new(x, y, z);
+            let views: Vec<TriangulationView> = cams.iter().map(|c| TriangulationView { camera: c, pixel: c.project(&p).unwrap() }).collect();
+            let t = triangulate(&views, &TriangulationOptions { min_angle_deg: 0.0, ..Default::default() }).unwrap();
+            proptest::prop_assert!((t.point_in_world - p).norm() < 1e-7);
+        }
+    }
+
     #[test]
     fn refinement_does_not_hurt_and_helps_with_noise() {
         let mut rng = ChaCha8Rng::seed_from_u64(6);
