@@ -26,7 +26,9 @@ use crate::engine::ransac::{Estimator, RansacError, RansacOptions, RansacReport,
 use crate::engine::solvers::eight_point::{
     fundamental_eight_point, fundamental_seven_point_into, sampson_error_sq,
 };
-use crate::engine::solvers::essential::{EssentialError, essential_from_pose, pose_from_essential};
+use crate::engine::solvers::essential::{
+    EssentialError, closest_essential, essential_from_pose, pose_from_essential,
+};
 use crate::engine::solvers::five_point::five_point_into;
 use crate::engine::solvers::triangulation::triangulate_midpoint_depths;
 
@@ -89,7 +91,7 @@ impl Estimator for EssentialEstimator {
             return None;
         }
         let (a, b) = self.gather(inliers);
-        let (pose, _) = pose_from_essential(model, &a, &b).ok()?;
+        let (pose, _) = pose_from_essential(&closest_essential(model), &a, &b).ok()?;
         let options = RelativePoseRefineOptions {
             max_iterations: 10,
             focal_scale: self.focal_scale,
@@ -225,7 +227,7 @@ pub fn estimate_relative_pose<R: Rng + ?Sized>(
     let est = EssentialEstimator::new(x1, x2, focal_scale);
     let report = ransac(&est, &options.ransac, rng, deadline)?;
     let (a, b) = est.gather(&report.inliers);
-    let (mut pose, _) = pose_from_essential(&report.model, &a, &b)?;
+    let (mut pose, _) = pose_from_essential(&closest_essential(&report.model), &a, &b)?;
     let mut refinement = None;
     if options.refine {
         let mut ro = options.refine_options;

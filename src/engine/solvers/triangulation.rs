@@ -47,6 +47,56 @@ pub fn triangulate_midpoint(
     Some(Point3::from((p1 + p2_in_cam1.coords) * 0.5))
 }
 
+/// Lindstrom's two-iteration optimal correction ("Triangulation made easy",
+/// CVPR 2010, niter2): the nearest pair `(x̂1, x̂2)` to normalised points
+/// `(x1, x2)` (on the planes z = 1) with `x̂2ᵀ E x̂1 = 0`, in the sum of squared
+/// distances. `None` for a non-finite result. Exact up to rounding after two
+/// iterations in all but extreme configurations.
+pub fn correct_correspondence(
+    e: &Matrix3<f64>,
+    x1: &Vector2<f64>,
+    x2: &Vector2<f64>,
+) -> Option<(Vector2<f64>, Vector2<f64>)> {
+    // Lindstrom's form xᵀ E x' = 0 with x = x2, x' = x1.
+    let (xh, xph) = (Vector3::new(x2.x, x2.y, 1.0), Vector3::new(x1.x, x1.y, 1.0));
+    let e2 = e.fixed_view::<2, 2>(0, 0).into_owned();
+    let mut n = (e * xph).xy();
+    let mut np = (e.transpose() * xh).xy();
+    let a = n.dot(&(e2 * np));
+    let b = 0.5 * (n.norm_squared() + np.norm_squared());
+    let c = xh.dot(&(e * xph));
+    let d = (b * b - a * c).max(0.0).sqrt();
+    let mut lambda = c / (b + d);
+    let dx = n * lambda;
+    let dxp = np * lambda;
+    n -= e2 * dxp;
+    np -= e2.transpose() * dx;
+    let denom = n.norm_squared() + np.norm_squared();
+    if denom > 0.0 {
+        lambda *= 2.0 * d / denom;
+    }
+    let (c2, c1) = (x2 - n * lambda, x1 - np * lambda);
+    (c1.iter().chain(c2.iter()).all(|v| v.is_finite())).then_some((c1, c2))
+}
+
+/// Optimal two-view triangulation for a relative pose: the correspondence is
+/// corrected onto the epipolar geometry ([`correct_correspondence`]), then its
+/// rays (which now meet) are intersected. Returns the point in camera-1
+/// coordinates; `None` for parallel rays.
+pub fn triangulate_two_view_optimal(
+    cam2_from_cam1: &Rigid3,
+    x1: &Vector2<f64>,
+    x2: &Vector2<f64>,
+) -> Option<Point3<f64>> {
+    let e = crate::engine::solvers::essential::essential_from_pose(cam2_from_cam1);
+    let (c1, c2) = correct_correspondence(&e, x1, x2)?;
+    triangulate_midpoint(
+        cam2_from_cam1,
+        &Vector3::new(c1.x, c1.y, 1.0),
+        &Vector3::new(c2.x, c2.y, 1.0),
+    )
+}
+
 /// Linear (DLT) triangulation from N ≥ 2 views: `cam_from_world[i]` and the
 /// undistorted normalised coordinates `(x/z, y/z)` of the point in view i.
 /// `None` when fewer than two views, or the solution is at infinity / not unique.
@@ -494,6 +544,40 @@ mod tests {
             triangulate(&views, &opts),
             Err(TriangulationError::BehindCamera { .. })
         ));
+    }
+
+    #[test]
+    fn optimal_two_view_correction() {
+        use crate::engine::solvers::test_support::random_relative_problem;
+        let mut rng = ChaCha8Rng::seed_from_u64(15);
+        let p = random_relative_problem(&mut rng, 200, 1.0 / 800.0);
+        let pose = p.cam2_from_cam1;
+        let e = crate::engine::solvers::essential::essential_from_pose(&pose);
+        let reproj = |q: &Point3<f64>, a: &Vector3<f64>, b: &Vector3<f64>| {
+            let q2 = pose.transform_point(q);
+            (q.coords.xy() / q.z - a.xy()).norm_squared() + (q2.coords.xy() / q2.z - b.xy()).norm_squared()
+        };
+        let (mut opt, mut mid) = (0.0, 0.0);
+        for (a, b) in p.x1.iter().zip(&p.x2) {
+            let (c1, c2) = correct_correspondence(&e, &a.xy(), &b.xy()).unwrap();
+            let h1 = Vector3::new(c1.x, c1.y, 1.0);
+            let h2 = Vector3::new(c2.x, c2.y, 1.0);
+            assert!((h2.transpose() * e * h1)[0].abs() < 1e-12);
+            let q = triangulate_two_view_optimal(&pose, &a.xy(), &b.xy()).unwrap();
+            // The corrected rays meet: the point reprojects onto the corrected points.
+            assert!(reproj(&q, &h1, &h2) < 1e-18);
+            opt += reproj(&q, a, b);
+            mid += reproj(&triangulate_midpoint(&pose, a, b).unwrap(), a, b);
+        }
+        assert!(opt <= mid * (1.0 + 1e-9), "optimal {opt} midpoint {mid}");
+        // Exact correspondences need no correction.
+        let (c1, _) =
+            correct_correspondence(&e, &(p.points_in_cam1[0].coords.xy() / p.points_in_cam1[0].z), &{
+                let q = pose.transform_point(&p.points_in_cam1[0]);
+                q.coords.xy() / q.z
+            })
+            .unwrap();
+        assert!((c1 - p.points_in_cam1[0].coords.xy() / p.points_in_cam1[0].z).norm() < 1e-12);
     }
 
     #[test]
