@@ -1,5 +1,20 @@
 //! Sparse bundle adjustment (Schur complement) and the robust loss it shares
 //! with the relative-pose refinement.
+//!
+//! Model: the project's camera (`Camera`: `cam_from_world`, pinhole with
+//! Brown–Conrady distortion, COLMAP pixel convention). Per camera up to eight
+//! parameters: a rotation increment `ω` (`R ← exp([ω]×)·R`), the translation,
+//! the focal length (`fx`, `fy` scaled together) and `k1`; each can be held
+//! fixed. Points are free. Residuals are reprojection errors in pixels,
+//! weighted by a robust loss (iteratively reweighted: `√ρ'` on residual and
+//! Jacobian), analytic Jacobians.
+//!
+//! Solver: Levenberg–Marquardt with Marquardt's diagonal scaling. Points are
+//! eliminated (Schur complement); the reduced camera matrix is accumulated
+//! block-sparse (8×8 blocks only for camera pairs that share a point) and
+//! solved by dense Cholesky for up to 150 free cameras, or by block-Jacobi
+//! preconditioned conjugate gradients beyond (or on request). Gauge: see
+//! [`Gauge`].
 
 /// A robust loss `ρ(s)` of the squared residual norm `s` (cost `½ Σ ρ(sᵢ)`).
 /// `scale` is the residual magnitude (not squared) where it starts to

@@ -423,6 +423,24 @@ mod tests {
     }
 
     #[test]
+    fn success_rate_on_many_problems() {
+        // Measured on 20 000 problems: 99.5 % within 1e-6 of the truth,
+        // 99.985 % within 1e-2 (the rest are ill-conditioned roots).
+        let mut rng = ChaCha8Rng::seed_from_u64(99);
+        let (mut precise, mut found) = (0, 0);
+        let n = 4000;
+        for _ in 0..n {
+            let p = random_relative_problem(&mut rng, 5, 0.0);
+            let truth = essential_from_pose(&p.cam2_from_cam1);
+            let b = five_point(&p.x1, &p.x2).map_or(f64::INFINITY, |s| best_match(&s, &truth));
+            precise += usize::from(b < 1e-6);
+            found += usize::from(b < 1e-2);
+        }
+        assert!(precise as f64 >= 0.99 * n as f64, "{precise}/{n}");
+        assert!(found as f64 >= 0.998 * n as f64, "{found}/{n}");
+    }
+
+    #[test]
     fn noisy_points_give_a_close_answer() {
         // 0.5 px of noise at f = 1000 px on five points: the minimal solution is
         // only as good as the five points allow, so check the median.
