@@ -65,39 +65,38 @@ fn trimmed(p: &[f64], rel: f64) -> &[f64] {
     &p[..n]
 }
 
-/// Remainder of `a / b` (`b` trimmed, non-empty).
-fn remainder(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut r = a.to_vec();
-    let db = b.len() - 1;
-    let lead = b[db];
-    while r.len() > db && !r.is_empty() {
-        let dr = r.len() - 1;
-        let f = r[dr] / lead;
-        for k in 0..=db {
-            r[dr - db + k] -= f * b[k];
-        }
-        r.pop();
-    }
-    r
+/// Largest degree [`real_roots`] handles (the chain lives on the stack).
+pub const MAX_DEGREE: usize = 16;
+const W: usize = MAX_DEGREE + 1;
+
+/// A Sturm chain: member k has coefficients `c[k][..len[k]]`.
+struct Chain {
+    c: [[f64; W]; W],
+    len: [usize; W],
+    count: usize,
 }
 
-fn sign_changes(chain: &[Vec<f64>], x: f64) -> usize {
-    let mut changes = 0;
-    let mut last = 0.0f64;
-    for p in chain {
-        let v = eval(p, x);
-        if v != 0.0 {
-            if last != 0.0 && (v > 0.0) != (last > 0.0) {
-                changes += 1;
+impl Chain {
+    fn member(&self, k: usize) -> &[f64] {
+        &self.c[k][..self.len[k]]
+    }
+
+    fn sign_changes(&self, x: f64) -> usize {
+        let mut changes = 0;
+        let mut last = 0.0f64;
+        for k in 0..self.count {
+            let v = eval(self.member(k), x);
+            if v != 0.0 {
+                if last != 0.0 && (v > 0.0) != (last > 0.0) {
+                    changes += 1;
+                }
+                last = v;
             }
-            last = v;
         }
+        changes
     }
-    changes
 }
 
-/// Distinct real roots of `p`, ascending. Roots of multiplicity > 1 are found
-/// once at best; an identically zero polynomial has none.
 pub fn real_roots(p: &[f64]) -> Vec<f64> {
     let p = trimmed(p, 1e-14);
     if p.len() < 2 {
@@ -143,61 +142,101 @@ pub fn real_roots(p: &[f64]) -> Vec<f64> {
 
 fn real_roots_balanced(p: &[f64]) -> Vec<f64> {
     let p = trimmed(p, 1e-14);
-    if p.len() < 2 {
+    if p.len() < 2 || p.len() > W {
         return Vec::new();
     }
-    let lead = p[p.len() - 1];
-    let monic: Vec<f64> = p.iter().map(|c| c / lead).collect();
-    let n = monic.len() - 1;
-    let bound = 1.0 + monic[..n].iter().fold(0.0f64, |m, &c| m.max(c.abs()));
+    let n = p.len() - 1;
+    let lead = p[n];
+    let mut chain = Chain {
+        c: [[0.0; W]; W],
+        len: [0; W],
+        count: 2,
+    };
+    for (k, &c) in p.iter().enumerate() {
+        chain.c[0][k] = c / lead;
+    }
+    chain.len[0] = n + 1;
+    let monic = chain.c[0];
+    // Fujiwara's bound on the root moduli: 2·max |c_{n−k}|^{1/k} (the last
+    // term halved), much tighter than Cauchy's when coefficients vary.
+    let bound =
+        2.0 * (1..=n).fold(0.0f64, |m, k| {
+            let c = monic[n - k].abs() * if k == n { 0.5 } else { 1.0 };
+            m.max(c.powf(1.0 / k as f64))
+        }) * (1.0 + 1e-12)
+            + 1e-300;
     if !bound.is_finite() {
         return Vec::new();
     }
-    // Sturm chain, each member rescaled to unit max coefficient (positive
+    for i in 1..=n {
+        chain.c[1][i - 1] = monic[i] * i as f64;
+    }
+    chain.len[1] = n;
+    // Negated remainders, each rescaled to unit max coefficient (positive
     // scaling keeps the signs).
-    let mut chain: Vec<Vec<f64>> = vec![monic.clone()];
-    let d: Vec<f64> = (1..=n).map(|i| monic[i] * i as f64).collect();
-    chain.push(d);
-    loop {
-        let k = chain.len();
-        let (a, b) = (&chain[k - 2], &chain[k - 1]);
-        if b.len() < 2 {
+    while chain.count < W {
+        let k = chain.count;
+        let (lb, la) = (chain.len[k - 1], chain.len[k - 2]);
+        if lb < 2 {
             break;
         }
-        let r = remainder(a, b);
-        let scale = max_abs(a).max(max_abs(b));
-        let r = trimmed(&r, 0.0);
-        let m = max_abs(r);
-        if r.is_empty() || m <= 1e-13 * scale {
+        let b = chain.c[k - 1];
+        let mut r = chain.c[k - 2];
+        let mut lr = la;
+        let db = lb - 1;
+        while lr > db {
+            let dr = lr - 1;
+            let f = r[dr] / b[db];
+            for i in 0..=db {
+                r[dr - db + i] -= f * b[i];
+            }
+            lr -= 1;
+        }
+        while lr > 0 && r[lr - 1] == 0.0 {
+            lr -= 1;
+        }
+        let scale = max_abs(&chain.c[k - 2][..la]).max(max_abs(&b[..lb]));
+        let m = max_abs(&r[..lr]);
+        if lr == 0 || m <= 1e-13 * scale {
             break;
         }
-        chain.push(r.iter().map(|c| -c / m).collect());
+        for v in r[..lr].iter_mut() {
+            *v = -*v / m;
+        }
+        chain.c[k] = r;
+        chain.len[k] = lr;
+        chain.count += 1;
     }
 
-    let mut roots = Vec::new();
-    let mut stack = vec![(
+    let mut roots = Vec::with_capacity(n);
+    let mut stack = [(0.0, 0.0, 0usize, 0usize); 64];
+    let mut top = 1;
+    stack[0] = (
         -bound,
         bound,
-        sign_changes(&chain, -bound),
-        sign_changes(&chain, bound),
-    )];
-    while let Some((a, b, va, vb)) = stack.pop() {
+        chain.sign_changes(-bound),
+        chain.sign_changes(bound),
+    );
+    while top > 0 {
+        top -= 1;
+        let (a, b, va, vb) = stack[top];
         let count = va.saturating_sub(vb);
         if count == 0 {
             continue;
         }
         if count == 1 {
-            roots.push(refine_root(&monic, &chain, a, b));
+            roots.push(refine_root(&monic[..=n], &chain, a, b));
             continue;
         }
         let mid = 0.5 * (a + b);
-        if b - a <= 1e-14 * (1.0 + a.abs().max(b.abs())) {
+        if b - a <= 1e-14 * (1.0 + a.abs().max(b.abs())) || top + 2 > stack.len() {
             roots.push(mid);
             continue;
         }
-        let vm = sign_changes(&chain, mid);
-        stack.push((a, mid, va, vm));
-        stack.push((mid, b, vm, vb));
+        let vm = chain.sign_changes(mid);
+        stack[top] = (a, mid, va, vm);
+        stack[top + 1] = (mid, b, vm, vb);
+        top += 2;
     }
     roots.sort_by(|a, b| a.partial_cmp(b).unwrap());
     roots
@@ -205,7 +244,7 @@ fn real_roots_balanced(p: &[f64]) -> Vec<f64> {
 
 /// The single root of `p` in `(a, b]`: safeguarded Newton on a sign bracket,
 /// falling back to Sturm bisection if the ends do not bracket it.
-fn refine_root(p: &[f64], chain: &[Vec<f64>], mut a: f64, mut b: f64) -> f64 {
+fn refine_root(p: &[f64], chain: &Chain, mut a: f64, mut b: f64) -> f64 {
     let mut fa = eval(p, a);
     let fb = eval(p, b);
     if fb == 0.0 {
@@ -213,10 +252,10 @@ fn refine_root(p: &[f64], chain: &[Vec<f64>], mut a: f64, mut b: f64) -> f64 {
     }
     if fa * fb > 0.0 {
         // A root of even multiplicity or a rounding quirk: bisect by counts.
-        let vb = sign_changes(chain, b);
+        let vb = chain.sign_changes(b);
         for _ in 0..200 {
             let mid = 0.5 * (a + b);
-            if sign_changes(chain, mid) > vb {
+            if chain.sign_changes(mid) > vb {
                 a = mid;
             } else {
                 b = mid;
@@ -245,7 +284,7 @@ fn refine_root(p: &[f64], chain: &[Vec<f64>], mut a: f64, mut b: f64) -> f64 {
         } else {
             0.5 * (a + b)
         };
-        if (next - x).abs() <= 1e-15 * (1.0 + x.abs()) {
+        if (next - x).abs() <= 1e-14 * x.abs() + 1e-300 || (b - a).abs() <= 1e-14 * x.abs() {
             return next;
         }
         x = next;
