@@ -172,19 +172,31 @@ fn main() {
             )
         })
         .collect();
-    let mut observations = Vec::new();
+    // Every point in every camera (dense reduced system), and a typical SfM
+    // visibility: each point in a window of 5 consecutive cameras.
+    let mut all = Vec::new();
+    let mut windowed = Vec::new();
     for (p, x) in points.iter().enumerate() {
+        let first = p % (n_cams - 4);
         for (c, cam) in cameras.iter().enumerate() {
             if let Some(px) = cam.project(x).filter(|px| cam.intrinsics.contains(px)) {
-                observations.push(BundleObservation {
+                let o = BundleObservation {
                     camera: c,
                     point: p,
                     pixel: Point2::new(px.x + 0.5 * gaussian(&mut rng), px.y + 0.5 * gaussian(&mut rng)),
-                });
+                };
+                all.push(o);
+                if c >= first && c < first + 5 {
+                    windowed.push(o);
+                }
             }
         }
     }
-    for solver in [ReducedSolver::DenseCholesky, ReducedSolver::ConjugateGradient] {
+    for (observations, solver) in [
+        (&all, ReducedSolver::DenseCholesky),
+        (&all, ReducedSolver::ConjugateGradient),
+        (&windowed, ReducedSolver::DenseCholesky),
+    ] {
         let mut prng = ChaCha8Rng::seed_from_u64(2);
         let mut bc: Vec<BundleCamera> = cameras
             .iter()
