@@ -13,7 +13,7 @@
 //! [`estimate_relative_pose`] runs the first and turns the essential matrix
 //! into a pose with cheirality; [`estimate_fundamental`] runs the second.
 
-use nalgebra::{Matrix3, Point2, Vector2, Vector3};
+use nalgebra::{Matrix3, Point2, Point3, Vector2, Vector3};
 use rand::Rng;
 
 use crate::engine::deadline::Deadline;
@@ -30,7 +30,9 @@ use crate::engine::solvers::essential::{
     EssentialError, closest_essential, essential_from_pose, pose_from_essential,
 };
 use crate::engine::solvers::five_point::five_point_into;
-use crate::engine::solvers::triangulation::triangulate_midpoint_depths;
+use crate::engine::solvers::triangulation::{
+    triangulate_midpoint, triangulate_midpoint_depths, triangulation_angle,
+};
 
 /// Essential matrix from normalised correspondences (see the module docs).
 #[derive(Clone, Debug)]
@@ -191,6 +193,10 @@ pub struct RelativePose {
     /// Correspondences within the threshold of `essential` that also
     /// triangulate in front of both cameras, ascending.
     pub inliers: Vec<usize>,
+    /// Median over the inliers of the angle between the two viewing rays at the
+    /// triangulated point (degrees). Near zero for a (near) pure rotation, where
+    /// the translation direction is meaningless: check it before trusting `t`.
+    pub median_triangulation_angle_deg: f64,
     pub ransac_iterations: usize,
     pub ransac_score: f64,
     pub stopped_by_deadline: bool,
@@ -261,10 +267,21 @@ pub fn estimate_relative_pose<R: Rng + ?Sized>(
             min_inliers: options.ransac.min_inliers.max(5),
         }));
     }
+    let centre2 = -(pose.rotation.inverse() * pose.translation);
+    let mut angles: Vec<f64> = inliers
+        .iter()
+        .filter_map(|&i| {
+            let p = triangulate_midpoint(&pose, &est.x1[i], &est.x2[i])?;
+            Some(triangulation_angle([Point3::origin(), Point3::from(centre2)].into_iter(), &p).to_degrees())
+        })
+        .collect();
+    angles.sort_by(|a, b| a.total_cmp(b));
+    let median_triangulation_angle_deg = angles.get(angles.len() / 2).copied().unwrap_or(0.0);
     Ok(RelativePose {
         cam2_from_cam1: pose,
         essential,
         inliers,
+        median_triangulation_angle_deg,
         ransac_iterations: report.iterations,
         ransac_score: report.score,
         stopped_by_deadline: report.stopped_by_deadline,
@@ -299,7 +316,7 @@ pub fn estimate_fundamental<R: Rng + ?Sized>(
 mod tests {
     use super::*;
     use crate::engine::deadline::NoDeadline;
-    use crate::engine::solvers::test_support::random_relative_problem;
+    use crate::engine::solvers::test_support::{gaussian, random_relative_problem};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -450,6 +467,71 @@ mod tests {
             r,
             Err(RelativePoseError::Ransac(RansacError::TooFewData { .. }))
         ));
+    }
+
+    #[test]
+    fn pure_rotation_is_flagged_by_the_triangulation_angle() {
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let rot = crate::engine::solvers::test_support::random_rotation(&mut rng, 0.3);
+        let (mut x1, mut x2) = (Vec::new(), Vec::new());
+        for _ in 0..100 {
+            let p = Vector3::new(rng.random_range(-0.5..0.5), rng.random_range(-0.4..0.4), 1.0);
+            let q = rot * p;
+            if q.z > 0.1 {
+                x1.push(p.xy());
+                x2.push(q.xy() / q.z);
+            }
+        }
+        match estimate_relative_pose(
+            &x1,
+            &x2,
+            F,
+            &RelativePoseOptions::default(),
+            &mut ChaCha8Rng::seed_from_u64(4),
+            &NoDeadline,
+        ) {
+            // Exact rays never meet: refused outright (no point in front).
+            Err(e) => assert_eq!(e, RelativePoseError::Essential(EssentialError::NoPointInFront)),
+            Ok(rel) => panic!("{:?}", rel.cam2_from_cam1),
+        }
+        // With 0.5 px of noise some rays meet, at tiny angles: flagged.
+        let noisy = |x: &[Vector2<f64>], rng: &mut ChaCha8Rng| -> Vec<Vector2<f64>> {
+            x.iter()
+                .map(|v| v + Vector2::new(gaussian(rng), gaussian(rng)) * (0.5 / F))
+                .collect()
+        };
+        let (n1, n2) = (noisy(&x1, &mut rng), noisy(&x2, &mut rng));
+        let r = estimate_relative_pose(
+            &n1,
+            &n2,
+            F,
+            &RelativePoseOptions::default(),
+            &mut ChaCha8Rng::seed_from_u64(4),
+            &NoDeadline,
+        );
+        eprintln!("NOISY {:?}", r.as_ref().map(|p| p.median_triangulation_angle_deg));
+        if let Ok(rel) = r {
+            assert!(
+                rel.median_triangulation_angle_deg < 0.5,
+                "{}",
+                rel.median_triangulation_angle_deg
+            );
+        }
+        let (x1, x2, _, _) = with_outliers(32, 100, 0.0, 0.5);
+        let rel = estimate_relative_pose(
+            &x1,
+            &x2,
+            F,
+            &RelativePoseOptions::default(),
+            &mut ChaCha8Rng::seed_from_u64(4),
+            &NoDeadline,
+        )
+        .unwrap();
+        assert!(
+            rel.median_triangulation_angle_deg > 2.0,
+            "{}",
+            rel.median_triangulation_angle_deg
+        );
     }
 
     #[test]
