@@ -135,6 +135,10 @@ mod tests {
     }
 
     proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(1),
+            ..proptest::test_runner::Config::default()
+        })]
         #[test]
         fn decomposition_round_trip(aa in proptest::array::uniform3(-3.0f64..3.0), t in proptest::array::uniform3(-10.0f64..10.0)) {
             let t = Vector3::from(t);

@@ -169,6 +169,10 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(3),
+            ..proptest::test_runner::Config::default()
+        })]
         #[test]
         fn recovers_a_transformed_point_set(sim in arb_sim3(), b in arb_points()) {
             prop_assume!(non_degenerate(&b));

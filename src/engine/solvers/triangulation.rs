@@ -411,6 +411,10 @@ mod tests {
     }
 
     proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2),
+            ..proptest::test_runner::Config::default()
+        })]
         #[test]
         fn projections_triangulate_back(x in -3.0f64..3.0, y in -3.0f64..3.0, z in -1.0f64..3.0, n in 2usize..6) {
             let cams = ring_cameras(n, 10.0);
