@@ -7,4 +7,6 @@
 pub mod deadline;
 pub mod geometry;
 pub mod mesh;
+pub mod optim;
 pub mod ransac;
+pub mod solvers;

@@ -1,0 +1,403 @@
+//! Refinement of an absolute pose, optionally with the focal length and the
+//! principal point, by Levenberg–Marquardt on reprojection errors in pixels
+//! with a robust loss.
+//!
+//! Parameters: a rotation update `ω` applied on the left
+//! (`R ← exp(ω)·R`, in the camera frame), the translation, then optionally
+//! the focal length `fx` (the aspect `fy/fx` is kept) and the principal point.
+//! The principal point is either fixed or free with a Gaussian prior at the
+//! image centre: the pipeline's "principal point where the geometry
+//! constrains it, held near the centre otherwise". Lens distortion is not
+//! modelled: cameras with distortion are refused.
+
+use nalgebra::{DMatrix, DVector, Point2, Point3, UnitQuaternion, Vector2, Vector3};
+
+use super::lm::{LeastSquaresProblem, LmOptions, LmSummary, levenberg_marquardt};
+use super::loss::RobustLoss;
+use crate::engine::geometry::{Camera, Rigid3};
+use crate::engine::solvers::PoseError;
+
+/// How the principal point is treated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PrincipalPointMode {
+    /// Held where the initial camera has it.
+    Fixed,
+    /// Free, with a prior residual `(c − centre) / sigma_px` per axis pulling
+    /// it towards the image centre: where the points constrain it weakly it
+    /// stays near the centre.
+    Prior { sigma_px: f64 },
+}
+
+/// Options of [`refine_absolute_pose`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AbsolutePoseRefineOptions {
+    pub loss: RobustLoss,
+    pub refine_focal: bool,
+    pub principal_point: PrincipalPointMode,
+    pub lm: LmOptions,
+}
+
+impl Default for AbsolutePoseRefineOptions {
+    fn default() -> Self {
+        Self {
+            loss: RobustLoss::Cauchy { scale: 2.0 },
+            refine_focal: false,
+            principal_point: PrincipalPointMode::Fixed,
+            lm: LmOptions {
+                max_iterations: 30,
+                cost_tolerance: 1e-9,
+                ..LmOptions::default()
+            },
+        }
+    }
+}
+
+/// The refined camera and what the optimiser did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AbsolutePoseRefinement {
+    pub camera: Camera,
+    pub summary: LmSummary,
+}
+
+/// Squared residual standing in for a point behind the camera (pixels²).
+const BEHIND_SQ: f64 = 1e8;
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Params {
+    pub rotation: UnitQuaternion<f64>,
+    pub translation: Vector3<f64>,
+    pub fx: f64,
+    pub c: Vector2<f64>,
+}
+
+pub(crate) struct AbsPoseProblem<'a> {
+    pub pixels: &'a [Point2<f64>],
+    pub points: &'a [Point3<f64>],
+    pub subset: Option<&'a [usize]>,
+    pub loss: RobustLoss,
+    pub aspect: f64,
+    pub refine_focal: bool,
+    /// Prior centre and 1/sigma when the principal point is free.
+    pub pp_prior: Option<(Vector2<f64>, f64)>,
+}
+
+impl AbsPoseProblem<'_> {
+    fn for_each_index(&self, mut f: impl FnMut(usize)) {
+        match self.subset {
+            Some(s) => s.iter().for_each(|&i| f(i)),
+            None => (0..self.points.len()).for_each(f),
+        }
+    }
+
+    fn prior_cost(&self, p: &Params) -> f64 {
+        match self.pp_prior {
+            Some((centre, inv_sigma)) => ((p.c - centre) * inv_sigma).norm_squared(),
+            None => 0.0,
+        }
+    }
+}
+
+impl LeastSquaresProblem for AbsPoseProblem<'_> {
+    type Params = Params;
+
+    fn num_params(&self) -> usize {
+        6 + usize::from(self.refine_focal) + if self.pp_prior.is_some() { 2 } else { 0 }
+    }
+
+    fn cost(&self, p: &Params) -> f64 {
+        let r = p.rotation.to_rotation_matrix().into_inner();
+        let fy = p.fx * self.aspect;
+        let mut cost = 0.0;
+        self.for_each_index(|i| {
+            let xc = r * self.points[i].coords + p.translation;
+            let s = if xc.z > 1e-12 {
+                let u = p.fx * xc.x / xc.z + p.c.x - self.pixels[i].x;
+                let v = fy * xc.y / xc.z + p.c.y - self.pixels[i].y;
+                u * u + v * v
+            } else {
+                BEHIND_SQ
+            };
+            cost += self.loss.cost(s);
+        });
+        cost + self.prior_cost(p)
+    }
+
+    fn normal_equations(&self, p: &Params, jtj: &mut DMatrix<f64>, jtr: &mut DVector<f64>) -> f64 {
+        let n = self.num_params();
+        let r = p.rotation.to_rotation_matrix().into_inner();
+        let fx = p.fx;
+        let fy = p.fx * self.aspect;
+        let pp_index = 6 + usize::from(self.refine_focal);
+        let mut a = [[0.0f64; 9]; 9];
+        let mut g = [0.0f64; 9];
+        let mut cost = 0.0;
+        self.for_each_index(|i| {
+            let rx = r * self.points[i].coords;
+            let xc = rx + p.translation;
+            if !(xc.z > 1e-12) {
+                cost += self.loss.cost(BEHIND_SQ);
+                return;
+            }
+            let iz = 1.0 / xc.z;
+            let (xn, yn) = (xc.x * iz, xc.y * iz);
+            let ru = fx * xn + p.c.x - self.pixels[i].x;
+            let rv = fy * yn + p.c.y - self.pixels[i].y;
+            let (rho, w) = self.loss.evaluate(ru * ru + rv * rv);
+            cost += rho;
+            // d(u, v)/d xc.
+            let du = Vector3::new(fx * iz, 0.0, -fx * xn * iz);
+            let dv = Vector3::new(0.0, fy * iz, -fy * yn * iz);
+            // d xc / d ω = −[R x]×  ⇒  du/dω = (R x) × du … written out:
+            let du_w = rx.cross(&du);
+            let dv_w = rx.cross(&dv);
+            let mut ju = [0.0; 9];
+            let mut jv = [0.0; 9];
+            ju[..3].copy_from_slice(du_w.as_slice());
+            jv[..3].copy_from_slice(dv_w.as_slice());
+            ju[3..6].copy_from_slice(du.as_slice());
+            jv[3..6].copy_from_slice(dv.as_slice());
+            if self.refine_focal {
+                ju[6] = xn;
+                jv[6] = self.aspect * yn;
+            }
+            if self.pp_prior.is_some() {
+                ju[pp_index] = 1.0;
+                jv[pp_index + 1] = 1.0;
+            }
+            for k in 0..n {
+                let (wu, wv) = (w * ju[k], w * jv[k]);
+                g[k] += wu * ru + wv * rv;
+                for l in k..n {
+                    a[k][l] += wu * ju[l] + wv * jv[l];
+                }
+            }
+        });
+        if let Some((centre, inv_sigma)) = self.pp_prior {
+            let d = (p.c - centre) * inv_sigma;
+            for axis in 0..2 {
+                let k = pp_index + axis;
+                a[k][k] += inv_sigma * inv_sigma;
+                g[k] += inv_sigma * d[axis];
+            }
+            cost += d.norm_squared();
+        }
+        for k in 0..n {
+            jtr[k] = g[k];
+            for l in k..n {
+                jtj[(k, l)] = a[k][l];
+                jtj[(l, k)] = a[k][l];
+            }
+        }
+        cost
+    }
+
+    fn apply_step(&self, p: &Params, step: &DVector<f64>) -> Params {
+        let dw = Vector3::new(step[0], step[1], step[2]);
+        let mut q = Params {
+            rotation: UnitQuaternion::from_scaled_axis(dw) * p.rotation,
+            translation: p.translation + Vector3::new(step[3], step[4], step[5]),
+            ..*p
+        };
+        let mut k = 6;
+        if self.refine_focal {
+            // Keep the focal length positive.
+            q.fx = (p.fx + step[6]).max(p.fx * 0.1);
+            k = 7;
+        }
+        if self.pp_prior.is_some() {
+            q.c = p.c + Vector2::new(step[k], step[k + 1]);
+        }
+        q
+    }
+}
+
+/// Refine `camera` on the correspondences `pixels[i] ↔ points[i]` (all, or
+/// those in `subset`). Distortion must be zero.
+pub fn refine_absolute_pose(
+    camera: &Camera,
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    subset: Option<&[usize]>,
+    options: &AbsolutePoseRefineOptions,
+) -> Result<AbsolutePoseRefinement, PoseError> {
+    if pixels.len() != points.len() {
+        return Err(PoseError::LengthMismatch {
+            pixels: pixels.len(),
+            points: points.len(),
+        });
+    }
+    let k = &camera.intrinsics;
+    if !k.distortion.is_zero() {
+        return Err(PoseError::DistortionNotSupported);
+    }
+    let used = subset.map_or(points.len(), <[usize]>::len);
+    let need = 3 + usize::from(options.refine_focal);
+    if used < need {
+        return Err(PoseError::TooFewPoints { have: used, need });
+    }
+    if !(k.fx > 0.0) || !(k.fy > 0.0) {
+        return Err(PoseError::BadFocal { focal: k.fx });
+    }
+    let pp_prior = match options.principal_point {
+        PrincipalPointMode::Fixed => None,
+        PrincipalPointMode::Prior { sigma_px } => Some((
+            Vector2::new(k.width as f64 / 2.0, k.height as f64 / 2.0),
+            1.0 / sigma_px.max(1e-9),
+        )),
+    };
+    let problem = AbsPoseProblem {
+        pixels,
+        points,
+        subset,
+        loss: options.loss,
+        aspect: k.fy / k.fx,
+        refine_focal: options.refine_focal,
+        pp_prior,
+    };
+    let initial = Params {
+        rotation: camera.cam_from_world.rotation,
+        translation: camera.cam_from_world.translation,
+        fx: k.fx,
+        c: Vector2::new(k.cx, k.cy),
+    };
+    let (p, summary) = levenberg_marquardt(&problem, initial, &options.lm);
+    if !p.fx.is_finite() || !p.translation.iter().all(|v| v.is_finite()) {
+        return Err(PoseError::NonFinite);
+    }
+    let mut intrinsics = *k;
+    intrinsics.fx = p.fx;
+    intrinsics.fy = p.fx * problem.aspect;
+    intrinsics.cx = p.c.x;
+    intrinsics.cy = p.c.y;
+    Ok(AbsolutePoseRefinement {
+        camera: Camera::new(intrinsics, Rigid3::new(p.rotation, p.translation)),
+        summary,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::geometry::Intrinsics;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn scene(rng: &mut ChaCha8Rng, n: usize, noise: f64) -> (Camera, Vec<Point2<f64>>, Vec<Point3<f64>>) {
+        let k = Intrinsics::centred(1600, 1200, 1400.0);
+        let cam = Camera::look_at(
+            k,
+            Point3::new(rng.random_range(-5.0..5.0), -20.0, rng.random_range(1.0..4.0)),
+            Point3::new(0.0, 0.0, 2.0),
+            Vector3::z(),
+        );
+        let mut px = Vec::new();
+        let mut pts = Vec::new();
+        while pts.len() < n {
+            let u = Point2::new(rng.random_range(0.0..1600.0), rng.random_range(0.0..1200.0));
+            let p = cam.unproject(&u, rng.random_range(15.0..30.0)).unwrap();
+            px.push(u + Vector2::new(rng.random_range(-noise..=noise), rng.random_range(-noise..=noise)));
+            pts.push(p);
+        }
+        (cam, px, pts)
+    }
+
+    fn perturbed(cam: &Camera, df: f64) -> Camera {
+        let mut c = *cam;
+        c.cam_from_world.rotation =
+            UnitQuaternion::from_scaled_axis(Vector3::new(0.01, -0.02, 0.01)) * c.cam_from_world.rotation;
+        c.cam_from_world.translation += Vector3::new(0.3, -0.2, 0.5);
+        c.intrinsics.fx *= df;
+        c.intrinsics.fy *= df;
+        c
+    }
+
+    #[test]
+    fn recovers_pose_and_focal_exactly_without_noise() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let (cam, px, pts) = scene(&mut rng, 100, 0.0);
+        let opts = AbsolutePoseRefineOptions {
+            refine_focal: true,
+            loss: RobustLoss::Trivial,
+            ..Default::default()
+        };
+        let r = refine_absolute_pose(&perturbed(&cam, 1.1), &px, &pts, None, &opts).unwrap();
+        assert!(r.camera.cam_from_world.rotation_angle_to(&cam.cam_from_world) < 1e-8);
+        assert!(
+            (r.camera.intrinsics.fx - 1400.0).abs() < 1e-5,
+            "{}",
+            r.camera.intrinsics.fx
+        );
+        assert!(r.summary.final_cost < 1e-12);
+    }
+
+    #[test]
+    fn robust_loss_resists_outliers() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let (cam, mut px, pts) = scene(&mut rng, 200, 1.0);
+        for u in px.iter_mut().take(30) {
+            *u += Vector2::new(rng.random_range(-80.0..80.0), rng.random_range(-80.0..80.0));
+        }
+        let run = |loss| {
+            let opts = AbsolutePoseRefineOptions {
+                refine_focal: true,
+                loss,
+                ..Default::default()
+            };
+            let r = refine_absolute_pose(&perturbed(&cam, 0.95), &px, &pts, None, &opts).unwrap();
+            (r.camera.position() - cam.position()).norm()
+        };
+        let plain = run(RobustLoss::Trivial);
+        let huber = run(RobustLoss::Huber { scale: 2.0 });
+        let cauchy = run(RobustLoss::Cauchy { scale: 2.0 });
+        assert!(
+            cauchy < 0.5 * plain && huber < plain,
+            "plain {plain} huber {huber} cauchy {cauchy}"
+        );
+        assert!(cauchy < 0.3, "cauchy position error {cauchy}");
+    }
+
+    #[test]
+    fn principal_point_prior_holds_it_near_the_centre() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut cam, px, pts) = scene(&mut rng, 300, 0.5);
+        // The truth is off-centre by 20 px; with a strong prior the estimate
+        // stays close to the centre, with a weak one it moves to the truth.
+        cam.intrinsics.cx += 20.0;
+        let px: Vec<Point2<f64>> = px.iter().map(|u| u + Vector2::new(20.0, 0.0)).collect();
+        let run = |sigma_px| {
+            let opts = AbsolutePoseRefineOptions {
+                refine_focal: true,
+                principal_point: PrincipalPointMode::Prior { sigma_px },
+                loss: RobustLoss::Trivial,
+                ..Default::default()
+            };
+            let mut start = cam;
+            start.intrinsics.cx = 800.0;
+            refine_absolute_pose(&start, &px, &pts, None, &opts)
+                .unwrap()
+                .camera
+                .intrinsics
+                .cx
+        };
+        let weak = run(1e3);
+        let strong = run(1e-3);
+        assert!((weak - 820.0).abs() < 3.0, "weak prior cx {weak}");
+        assert!((strong - 800.0).abs() < 0.1, "strong prior cx {strong}");
+    }
+
+    #[test]
+    fn refuses_distortion_and_too_few_points() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let (mut cam, px, pts) = scene(&mut rng, 10, 0.0);
+        let opts = AbsolutePoseRefineOptions::default();
+        assert!(matches!(
+            refine_absolute_pose(&cam, &px, &pts, Some(&[0, 1]), &opts),
+            Err(PoseError::TooFewPoints { .. })
+        ));
+        cam.intrinsics.distortion.k1 = 0.1;
+        assert_eq!(
+            refine_absolute_pose(&cam, &px, &pts, None, &opts).unwrap_err(),
+            PoseError::DistortionNotSupported
+        );
+    }
+}
