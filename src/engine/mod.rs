@@ -5,6 +5,7 @@
 //! generators are passed in; every stage takes an explicit options struct.
 
 pub mod deadline;
+pub mod estimators;
 pub mod geometry;
 pub mod mesh;
 pub mod optim;

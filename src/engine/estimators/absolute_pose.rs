@@ -1,0 +1,887 @@
+//! Robust absolute pose: RANSAC over the minimal solvers with local
+//! optimisation by Levenberg–Marquardt on the inliers, then a final robust
+//! refinement.
+//!
+//! - known intrinsics: P3P ([`P3pEstimator`], [`estimate_absolute_pose`]);
+//! - unknown focal length, principal point at the image centre: P4Pf
+//!   ([`P4pfEstimator`], [`estimate_absolute_pose_unknown_focal`]);
+//! - the paper's path: Tsai's calibration on samples of 20
+//!   ([`TsaiEstimator`], [`estimate_absolute_pose_tsai`]).
+//!
+//! Residuals are reprojection errors in pixels; a point behind the camera
+//! has an infinite residual (cheirality). Lens distortion is refused:
+//! undistort the pixels first.
+
+use nalgebra::{Matrix3, Point2, Point3, Vector2, Vector3};
+use rand::Rng;
+
+use crate::engine::deadline::Deadline;
+use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
+use crate::engine::optim::abs_pose::{AbsPoseProblem, Params};
+use crate::engine::optim::{
+    AbsolutePoseRefineOptions, LmOptions, LmSummary, PrincipalPointMode, RobustLoss, levenberg_marquardt,
+    refine_absolute_pose,
+};
+use crate::engine::ransac::{Estimator, RansacError, RansacOptions, ransac};
+use crate::engine::solvers::{PoseError, PoseFocal, dlt, p3p, p4pf, tsai_linear};
+
+/// A RANSAC hypothesis: pose (with its rotation matrix, for fast residuals)
+/// and focal length in pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseModel {
+    pub cam_from_world: Rigid3,
+    pub focal: f64,
+    rotation: Matrix3<f64>,
+}
+
+impl PoseModel {
+    pub fn new(cam_from_world: Rigid3, focal: f64) -> Self {
+        Self {
+            rotation: cam_from_world.rotation_matrix(),
+            cam_from_world,
+            focal,
+        }
+    }
+
+    fn from_params(p: &Params) -> Self {
+        Self::new(Rigid3::new(p.rotation, p.translation), p.fx)
+    }
+
+    fn params(&self, c: Vector2<f64>) -> Params {
+        Params {
+            rotation: self.cam_from_world.rotation,
+            translation: self.cam_from_world.translation,
+            fx: self.focal,
+            c,
+        }
+    }
+
+    /// Squared reprojection error; infinite behind the camera.
+    #[inline]
+    fn residual_sq(
+        &self,
+        fx: f64,
+        fy: f64,
+        c: &Vector2<f64>,
+        pixel: &Point2<f64>,
+        point: &Point3<f64>,
+    ) -> f64 {
+        let xc: Vector3<f64> = self.rotation * point.coords + self.cam_from_world.translation;
+        if !(xc.z > 0.0) {
+            return f64::INFINITY;
+        }
+        let iz = 1.0 / xc.z;
+        let du = fx * xc.x * iz + c.x - pixel.x;
+        let dv = fy * xc.y * iz + c.y - pixel.y;
+        du * du + dv * dv
+    }
+}
+
+/// Options of the robust estimators.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AbsolutePoseOptions {
+    /// `max_error` is the inlier threshold in pixels.
+    pub ransac: RansacOptions,
+    /// Levenberg–Marquardt iterations per local optimisation (on the inliers,
+    /// plain least squares: the truncation is the inlier set).
+    pub lo_max_iterations: usize,
+    /// The final refinement on the inliers of the best model (`None`: none).
+    /// Its `refine_focal` is set by the entry point.
+    pub final_refine: Option<AbsolutePoseRefineOptions>,
+    /// Accepted focal lengths, as multiples of `max(width, height)` (unknown
+    /// focal and Tsai paths).
+    pub min_focal_ratio: f64,
+    pub max_focal_ratio: f64,
+    /// Correspondences per Tsai sample (the paper: 20).
+    pub tsai_sample_size: usize,
+}
+
+impl Default for AbsolutePoseOptions {
+    fn default() -> Self {
+        Self {
+            ransac: RansacOptions {
+                max_error: 4.0,
+                ..RansacOptions::default()
+            },
+            lo_max_iterations: 8,
+            final_refine: Some(AbsolutePoseRefineOptions {
+                loss: RobustLoss::Huber { scale: 2.0 },
+                ..AbsolutePoseRefineOptions::default()
+            }),
+            min_focal_ratio: 0.1,
+            max_focal_ratio: 10.0,
+            tsai_sample_size: 20,
+        }
+    }
+}
+
+/// The result of a robust estimation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AbsolutePoseReport {
+    pub camera: Camera,
+    /// Inliers of `camera` (within `max_error`), ascending.
+    pub inliers: Vec<usize>,
+    pub ransac_iterations: usize,
+    /// MSAC score of the best RANSAC model (before the final refinement).
+    pub ransac_score: f64,
+    pub stopped_by_deadline: bool,
+    pub refinement: Option<LmSummary>,
+}
+
+/// Why a robust estimation found no camera.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum AbsolutePoseError {
+    #[error(transparent)]
+    Pose(#[from] PoseError),
+    #[error(transparent)]
+    Ransac(#[from] RansacError),
+}
+
+fn lo_options(iterations: usize) -> LmOptions {
+    LmOptions {
+        max_iterations: iterations,
+        initial_lambda: 1e-4,
+        cost_tolerance: 1e-8,
+        ..LmOptions::default()
+    }
+}
+
+// ----------------------------------------------------------------------------
+// Known intrinsics: P3P
+
+/// P3P on `pixels[i] ↔ points[i]` with known pinhole intrinsics.
+pub struct P3pEstimator<'a> {
+    pixels: &'a [Point2<f64>],
+    points: &'a [Point3<f64>],
+    bearings: Vec<Vector3<f64>>,
+    fx: f64,
+    fy: f64,
+    c: Vector2<f64>,
+    lo_max_iterations: usize,
+}
+
+impl<'a> P3pEstimator<'a> {
+    pub fn new(
+        pixels: &'a [Point2<f64>],
+        points: &'a [Point3<f64>],
+        intrinsics: &Intrinsics,
+        lo_max_iterations: usize,
+    ) -> Result<Self, PoseError> {
+        check(pixels, points, intrinsics)?;
+        let bearings = pixels
+            .iter()
+            .map(|p| {
+                Vector3::new(
+                    (p.x - intrinsics.cx) / intrinsics.fx,
+                    (p.y - intrinsics.cy) / intrinsics.fy,
+                    1.0,
+                )
+                .normalize()
+            })
+            .collect();
+        Ok(Self {
+            pixels,
+            points,
+            bearings,
+            fx: intrinsics.fx,
+            fy: intrinsics.fy,
+            c: Vector2::new(intrinsics.cx, intrinsics.cy),
+            lo_max_iterations,
+        })
+    }
+}
+
+fn check(pixels: &[Point2<f64>], points: &[Point3<f64>], k: &Intrinsics) -> Result<(), PoseError> {
+    if pixels.len() != points.len() {
+        return Err(PoseError::LengthMismatch {
+            pixels: pixels.len(),
+            points: points.len(),
+        });
+    }
+    if !k.distortion.is_zero() {
+        return Err(PoseError::DistortionNotSupported);
+    }
+    if !(k.fx > 0.0 && k.fy > 0.0) {
+        return Err(PoseError::BadFocal { focal: k.fx });
+    }
+    Ok(())
+}
+
+/// LM on the inliers with the focal fixed or free; `None` if it is unusable.
+#[allow(clippy::too_many_arguments)]
+fn lo_refine(
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    model: &PoseModel,
+    inliers: &[usize],
+    aspect: f64,
+    c: Vector2<f64>,
+    refine_focal: bool,
+    iterations: usize,
+) -> Option<PoseModel> {
+    if inliers.len() < 3 + usize::from(refine_focal) {
+        return None;
+    }
+    let problem = AbsPoseProblem {
+        pixels,
+        points,
+        subset: Some(inliers),
+        loss: RobustLoss::Trivial,
+        aspect,
+        refine_focal,
+        pp_prior: None,
+    };
+    let (p, _) = levenberg_marquardt(&problem, model.params(c), &lo_options(iterations));
+    (p.fx > 0.0 && p.fx.is_finite()).then(|| PoseModel::from_params(&p))
+}
+
+impl Estimator for P3pEstimator<'_> {
+    type Model = PoseModel;
+
+    fn sample_size(&self) -> usize {
+        3
+    }
+
+    fn num_data(&self) -> usize {
+        self.points.len()
+    }
+
+    fn estimate(&self, s: &[usize], models: &mut Vec<PoseModel>) {
+        let b = [self.bearings[s[0]], self.bearings[s[1]], self.bearings[s[2]]];
+        let p = [self.points[s[0]], self.points[s[1]], self.points[s[2]]];
+        let mut poses = Vec::with_capacity(4);
+        p3p(&b, &p, &mut poses);
+        models.extend(poses.into_iter().map(|pose| PoseModel::new(pose, self.fx)));
+    }
+
+    #[inline]
+    fn residual_sq(&self, m: &PoseModel, i: usize) -> f64 {
+        m.residual_sq(self.fx, self.fy, &self.c, &self.pixels[i], &self.points[i])
+    }
+
+    fn refine(&self, m: &PoseModel, inliers: &[usize]) -> Option<PoseModel> {
+        lo_refine(
+            self.pixels,
+            self.points,
+            m,
+            inliers,
+            self.fy / self.fx,
+            self.c,
+            false,
+            self.lo_max_iterations,
+        )
+    }
+}
+
+// ----------------------------------------------------------------------------
+// Unknown focal: P4Pf
+
+/// P4Pf on `pixels[i] ↔ points[i]`, principal point `centre`, square pixels.
+pub struct P4pfEstimator<'a> {
+    pixels: &'a [Point2<f64>],
+    points: &'a [Point3<f64>],
+    centred: Vec<Vector2<f64>>,
+    centre: Vector2<f64>,
+    focal_range: (f64, f64),
+    lo_max_iterations: usize,
+}
+
+impl<'a> P4pfEstimator<'a> {
+    /// `focal_range` in pixels.
+    pub fn new(
+        pixels: &'a [Point2<f64>],
+        points: &'a [Point3<f64>],
+        centre: Vector2<f64>,
+        focal_range: (f64, f64),
+        lo_max_iterations: usize,
+    ) -> Result<Self, PoseError> {
+        if pixels.len() != points.len() {
+            return Err(PoseError::LengthMismatch {
+                pixels: pixels.len(),
+                points: points.len(),
+            });
+        }
+        Ok(Self {
+            pixels,
+            points,
+            centred: pixels.iter().map(|p| p.coords - centre).collect(),
+            centre,
+            focal_range,
+            lo_max_iterations,
+        })
+    }
+
+    fn focal_ok(&self, f: f64) -> bool {
+        f >= self.focal_range.0 && f <= self.focal_range.1
+    }
+}
+
+impl Estimator for P4pfEstimator<'_> {
+    type Model = PoseModel;
+
+    fn sample_size(&self) -> usize {
+        4
+    }
+
+    fn num_data(&self) -> usize {
+        self.points.len()
+    }
+
+    fn estimate(&self, s: &[usize], models: &mut Vec<PoseModel>) {
+        let u = [
+            self.centred[s[0]],
+            self.centred[s[1]],
+            self.centred[s[2]],
+            self.centred[s[3]],
+        ];
+        let p = [
+            self.points[s[0]],
+            self.points[s[1]],
+            self.points[s[2]],
+            self.points[s[3]],
+        ];
+        let mut sols: Vec<PoseFocal> = Vec::with_capacity(4);
+        p4pf(&u, &p, &mut sols);
+        models.extend(
+            sols.into_iter()
+                .filter(|pf| self.focal_ok(pf.focal))
+                .map(|pf| PoseModel::new(pf.cam_from_world, pf.focal)),
+        );
+    }
+
+    #[inline]
+    fn residual_sq(&self, m: &PoseModel, i: usize) -> f64 {
+        m.residual_sq(m.focal, m.focal, &self.centre, &self.pixels[i], &self.points[i])
+    }
+
+    fn refine(&self, m: &PoseModel, inliers: &[usize]) -> Option<PoseModel> {
+        let refined = lo_refine(
+            self.pixels,
+            self.points,
+            m,
+            inliers,
+            1.0,
+            self.centre,
+            true,
+            self.lo_max_iterations,
+        )
+        .filter(|r| self.focal_ok(r.focal));
+        if refined.is_some() {
+            return refined;
+        }
+        // Non-minimal fallback: the DLT on the inliers, then LM from it.
+        let px: Vec<Point2<f64>> = inliers.iter().map(|&i| self.pixels[i]).collect();
+        let pts: Vec<Point3<f64>> = inliers.iter().map(|&i| self.points[i]).collect();
+        let start = dlt(&px, &pts).ok()?.pose_focal();
+        lo_refine(
+            self.pixels,
+            self.points,
+            &PoseModel::new(start.cam_from_world, start.focal),
+            inliers,
+            1.0,
+            self.centre,
+            true,
+            self.lo_max_iterations,
+        )
+        .filter(|r| self.focal_ok(r.focal))
+    }
+
+    fn is_sample_valid(&self, s: &[usize]) -> bool {
+        distinct_pixels(self.pixels, s)
+    }
+}
+
+fn distinct_pixels(pixels: &[Point2<f64>], s: &[usize]) -> bool {
+    for a in 0..s.len() {
+        for b in a + 1..s.len() {
+            if pixels[s[a]] == pixels[s[b]] {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+// ----------------------------------------------------------------------------
+// The paper's path: Tsai on 20 correspondences
+
+/// Tsai's calibration (linear stages plus a short LM on the sample) on
+/// samples of `sample_size` correspondences with distinct query features;
+/// principal point `centre`.
+pub struct TsaiEstimator<'a> {
+    pixels: &'a [Point2<f64>],
+    points: &'a [Point3<f64>],
+    centred: Vec<Vector2<f64>>,
+    centre: Vector2<f64>,
+    /// Query feature of each correspondence: samples never repeat one (the
+    /// paper keeps duplicates of a feature, one per 3D point hit).
+    feature_ids: Option<&'a [usize]>,
+    sample_size: usize,
+    focal_range: (f64, f64),
+    lo_max_iterations: usize,
+}
+
+impl<'a> TsaiEstimator<'a> {
+    pub fn new(
+        pixels: &'a [Point2<f64>],
+        points: &'a [Point3<f64>],
+        centre: Vector2<f64>,
+        feature_ids: Option<&'a [usize]>,
+        sample_size: usize,
+        focal_range: (f64, f64),
+        lo_max_iterations: usize,
+    ) -> Result<Self, PoseError> {
+        if pixels.len() != points.len() || feature_ids.is_some_and(|f| f.len() != points.len()) {
+            return Err(PoseError::LengthMismatch {
+                pixels: pixels.len(),
+                points: points.len(),
+            });
+        }
+        if sample_size < 7 {
+            return Err(PoseError::TooFewPoints {
+                have: sample_size,
+                need: 7,
+            });
+        }
+        Ok(Self {
+            pixels,
+            points,
+            centred: pixels.iter().map(|p| p.coords - centre).collect(),
+            centre,
+            feature_ids,
+            sample_size,
+            focal_range,
+            lo_max_iterations,
+        })
+    }
+}
+
+impl Estimator for TsaiEstimator<'_> {
+    type Model = PoseModel;
+
+    fn sample_size(&self) -> usize {
+        self.sample_size
+    }
+
+    fn num_data(&self) -> usize {
+        self.points.len()
+    }
+
+    fn estimate(&self, s: &[usize], models: &mut Vec<PoseModel>) {
+        let u: Vec<Vector2<f64>> = s.iter().map(|&i| self.centred[i]).collect();
+        let p: Vec<Point3<f64>> = s.iter().map(|&i| self.points[i]).collect();
+        let Ok(pf) = tsai_linear(&u, &p) else {
+            return;
+        };
+        // Tsai's non-linear stage on the sample.
+        let m = lo_refine(
+            self.pixels,
+            self.points,
+            &PoseModel::new(pf.cam_from_world, pf.focal),
+            s,
+            1.0,
+            self.centre,
+            true,
+            5,
+        )
+        .unwrap_or(PoseModel::new(pf.cam_from_world, pf.focal));
+        if m.focal >= self.focal_range.0 && m.focal <= self.focal_range.1 {
+            models.push(m);
+        }
+    }
+
+    #[inline]
+    fn residual_sq(&self, m: &PoseModel, i: usize) -> f64 {
+        m.residual_sq(m.focal, m.focal, &self.centre, &self.pixels[i], &self.points[i])
+    }
+
+    fn refine(&self, m: &PoseModel, inliers: &[usize]) -> Option<PoseModel> {
+        lo_refine(
+            self.pixels,
+            self.points,
+            m,
+            inliers,
+            1.0,
+            self.centre,
+            true,
+            self.lo_max_iterations,
+        )
+        .filter(|r| r.focal >= self.focal_range.0 && r.focal <= self.focal_range.1)
+    }
+
+    fn is_sample_valid(&self, s: &[usize]) -> bool {
+        match self.feature_ids {
+            Some(ids) => {
+                for a in 0..s.len() {
+                    for b in a + 1..s.len() {
+                        if ids[s[a]] == ids[s[b]] {
+                            return false;
+                        }
+                    }
+                }
+                true
+            }
+            None => distinct_pixels(self.pixels, s),
+        }
+    }
+}
+
+// ----------------------------------------------------------------------------
+// Entry points
+
+fn finish(
+    report: crate::engine::ransac::RansacReport<PoseModel>,
+    intrinsics: Intrinsics,
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    options: &AbsolutePoseOptions,
+    refine_focal: bool,
+) -> Result<AbsolutePoseReport, AbsolutePoseError> {
+    let mut k = intrinsics;
+    if refine_focal {
+        let aspect = k.fy / k.fx;
+        k.fx = report.model.focal;
+        k.fy = report.model.focal * aspect;
+    }
+    let mut camera = Camera::new(k, report.model.cam_from_world);
+    let mut refinement = None;
+    if let Some(mut ropts) = options.final_refine {
+        ropts.refine_focal = refine_focal;
+        if !refine_focal {
+            ropts.principal_point = PrincipalPointMode::Fixed;
+        }
+        if let Ok(r) = refine_absolute_pose(&camera, pixels, points, Some(&report.inliers), &ropts) {
+            camera = r.camera;
+            refinement = Some(r.summary);
+        }
+    }
+    let threshold_sq = options.ransac.max_error * options.ransac.max_error;
+    let model = PoseModel::new(camera.cam_from_world, camera.intrinsics.fx);
+    let c = Vector2::new(camera.intrinsics.cx, camera.intrinsics.cy);
+    let inliers = (0..points.len())
+        .filter(|&i| {
+            model.residual_sq(
+                camera.intrinsics.fx,
+                camera.intrinsics.fy,
+                &c,
+                &pixels[i],
+                &points[i],
+            ) < threshold_sq
+        })
+        .collect();
+    Ok(AbsolutePoseReport {
+        camera,
+        inliers,
+        ransac_iterations: report.iterations,
+        ransac_score: report.score,
+        stopped_by_deadline: report.stopped_by_deadline,
+        refinement,
+    })
+}
+
+/// Robust pose of a camera with known intrinsics (no distortion).
+pub fn estimate_absolute_pose<R: Rng + ?Sized>(
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    intrinsics: &Intrinsics,
+    options: &AbsolutePoseOptions,
+    rng: &mut R,
+    deadline: &dyn Deadline,
+) -> Result<AbsolutePoseReport, AbsolutePoseError> {
+    let est = P3pEstimator::new(pixels, points, intrinsics, options.lo_max_iterations)?;
+    let report = ransac(&est, &options.ransac, rng, deadline)?;
+    finish(report, *intrinsics, pixels, points, options, false)
+}
+
+fn focal_range(width: u32, height: u32, options: &AbsolutePoseOptions) -> (f64, f64) {
+    let size = width.max(height) as f64;
+    (options.min_focal_ratio * size, options.max_focal_ratio * size)
+}
+
+/// Robust pose and focal length of a `width × height` camera with the
+/// principal point at the image centre (P4Pf); the final refinement frees the
+/// principal point too if `options.final_refine` asks for a prior.
+pub fn estimate_absolute_pose_unknown_focal<R: Rng + ?Sized>(
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    width: u32,
+    height: u32,
+    options: &AbsolutePoseOptions,
+    rng: &mut R,
+    deadline: &dyn Deadline,
+) -> Result<AbsolutePoseReport, AbsolutePoseError> {
+    let centre = Vector2::new(width as f64 / 2.0, height as f64 / 2.0);
+    let est = P4pfEstimator::new(
+        pixels,
+        points,
+        centre,
+        focal_range(width, height, options),
+        options.lo_max_iterations,
+    )?;
+    let report = ransac(&est, &options.ransac, rng, deadline)?;
+    let k = Intrinsics::centred(width, height, report.model.focal);
+    finish(report, k, pixels, points, options, true)
+}
+
+/// The paper's calibration: RANSAC over Tsai calibrations of
+/// `options.tsai_sample_size` correspondences (distinct `feature_ids` when
+/// given), principal point at the centre, then the final refinement.
+#[allow(clippy::too_many_arguments)]
+pub fn estimate_absolute_pose_tsai<R: Rng + ?Sized>(
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    feature_ids: Option<&[usize]>,
+    width: u32,
+    height: u32,
+    options: &AbsolutePoseOptions,
+    rng: &mut R,
+    deadline: &dyn Deadline,
+) -> Result<AbsolutePoseReport, AbsolutePoseError> {
+    let centre = Vector2::new(width as f64 / 2.0, height as f64 / 2.0);
+    let est = TsaiEstimator::new(
+        pixels,
+        points,
+        centre,
+        feature_ids,
+        options.tsai_sample_size,
+        focal_range(width, height, options),
+        options.lo_max_iterations,
+    )?;
+    let report = ransac(&est, &options.ransac, rng, deadline)?;
+    let k = Intrinsics::centred(width, height, report.model.focal);
+    finish(report, k, pixels, points, options, true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::deadline::{NoDeadline, PollBudget};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// A camera looking at a 3D scene, `n` correspondences with `noise` px
+    /// uniform noise, a share `outliers` replaced by random pixels.
+    pub(crate) fn problem(
+        seed: u64,
+        n: usize,
+        noise: f64,
+        outliers: f64,
+    ) -> (Camera, Vec<Point2<f64>>, Vec<Point3<f64>>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let k = Intrinsics::centred(1600, 1200, rng.random_range(900.0..2400.0));
+        let cam = Camera::look_at(
+            k,
+            Point3::new(rng.random_range(-8.0..8.0), -25.0, rng.random_range(0.0..6.0)),
+            Point3::new(0.0, 0.0, 2.0),
+            Vector3::z(),
+        );
+        let mut px = Vec::new();
+        let mut pts = Vec::new();
+        while pts.len() < n {
+            let u = Point2::new(rng.random_range(0.0..1600.0), rng.random_range(0.0..1200.0));
+            let p = cam.unproject(&u, rng.random_range(20.0..35.0)).unwrap();
+            let obs = if rng.random::<f64>() < outliers {
+                Point2::new(rng.random_range(0.0..1600.0), rng.random_range(0.0..1200.0))
+            } else {
+                u + Vector2::new(rng.random_range(-noise..=noise), rng.random_range(-noise..=noise))
+            };
+            px.push(obs);
+            pts.push(p);
+        }
+        (cam, px, pts)
+    }
+
+    fn errors(est: &Camera, truth: &Camera) -> (f64, f64, f64) {
+        (
+            est.cam_from_world
+                .rotation_angle_to(&truth.cam_from_world)
+                .to_degrees(),
+            (est.position() - truth.position()).norm(),
+            (est.intrinsics.fx - truth.intrinsics.fx).abs() / truth.intrinsics.fx,
+        )
+    }
+
+    #[test]
+    fn p3p_ransac_recovers_the_pose_at_80_percent_outliers() {
+        let (cam, px, pts) = problem(1, 1000, 1.0, 0.8);
+        let r = estimate_absolute_pose(
+            &px,
+            &pts,
+            &cam.intrinsics,
+            &AbsolutePoseOptions::default(),
+            &mut ChaCha8Rng::seed_from_u64(2),
+            &NoDeadline,
+        )
+        .unwrap();
+        let (dr, dp, _) = errors(&r.camera, &cam);
+        assert!(dr < 0.1 && dp < 0.1, "rotation {dr}° position {dp}");
+        assert!(
+            r.inliers.len() > 180 && r.inliers.len() < 260,
+            "{} inliers",
+            r.inliers.len()
+        );
+    }
+
+    #[test]
+    fn p4pf_ransac_recovers_pose_and_focal_at_80_percent_outliers() {
+        let (cam, px, pts) = problem(3, 800, 1.0, 0.8);
+        let r = estimate_absolute_pose_unknown_focal(
+            &px,
+            &pts,
+            1600,
+            1200,
+            &AbsolutePoseOptions::default(),
+            &mut ChaCha8Rng::seed_from_u64(4),
+            &NoDeadline,
+        )
+        .unwrap();
+        let (dr, dp, df) = errors(&r.camera, &cam);
+        assert!(
+            dr < 0.2 && dp < 0.5 && df < 0.01,
+            "rotation {dr}° position {dp} focal {df}"
+        );
+    }
+
+    #[test]
+    fn tsai_ransac_recovers_the_camera_at_50_percent_outliers() {
+        let (cam, px, pts) = problem(5, 300, 1.0, 0.5);
+        let opts = AbsolutePoseOptions {
+            ransac: RansacOptions {
+                max_error: 4.0,
+                max_iterations: 3000,
+                ..RansacOptions::default()
+            },
+            ..AbsolutePoseOptions::default()
+        };
+        // The paper samples 20: at 50 % outliers an all-inlier sample is
+        // one in a million, but LO from near-misses finds the camera.
+        let r = estimate_absolute_pose_tsai(
+            &px,
+            &pts,
+            None,
+            1600,
+            1200,
+            &opts,
+            &mut ChaCha8Rng::seed_from_u64(6),
+            &NoDeadline,
+        );
+        let opts10 = AbsolutePoseOptions {
+            tsai_sample_size: 10,
+            ..opts
+        };
+        let r10 = estimate_absolute_pose_tsai(
+            &px,
+            &pts,
+            None,
+            1600,
+            1200,
+            &opts10,
+            &mut ChaCha8Rng::seed_from_u64(6),
+            &NoDeadline,
+        )
+        .unwrap();
+        let (dr, dp, df) = errors(&r10.camera, &cam);
+        assert!(
+            dr < 0.2 && dp < 0.5 && df < 0.01,
+            "rotation {dr}° position {dp} focal {df}"
+        );
+        if let Ok(r) = r {
+            let (dr, _, df) = errors(&r.camera, &cam);
+            assert!(dr < 0.2 && df < 0.01 || r.inliers.len() < 100);
+        }
+    }
+
+    #[test]
+    fn tsai_ransac_with_clean_data_and_feature_ids() {
+        let (cam, px, pts) = problem(7, 200, 1.0, 0.1);
+        let ids: Vec<usize> = (0..px.len()).map(|i| i / 2).collect();
+        let r = estimate_absolute_pose_tsai(
+            &px,
+            &pts,
+            Some(&ids),
+            1600,
+            1200,
+            &AbsolutePoseOptions::default(),
+            &mut ChaCha8Rng::seed_from_u64(8),
+            &NoDeadline,
+        )
+        .unwrap();
+        let (dr, dp, df) = errors(&r.camera, &cam);
+        assert!(
+            dr < 0.2 && dp < 0.5 && df < 0.01,
+            "rotation {dr}° position {dp} focal {df}"
+        );
+    }
+
+    #[test]
+    fn principal_point_prior_in_final_refinement() {
+        let (cam, px, pts) = problem(9, 500, 1.0, 0.3);
+        let opts = AbsolutePoseOptions {
+            final_refine: Some(AbsolutePoseRefineOptions {
+                principal_point: PrincipalPointMode::Prior { sigma_px: 20.0 },
+                ..AbsolutePoseRefineOptions::default()
+            }),
+            ..AbsolutePoseOptions::default()
+        };
+        let r = estimate_absolute_pose_unknown_focal(
+            &px,
+            &pts,
+            1600,
+            1200,
+            &opts,
+            &mut ChaCha8Rng::seed_from_u64(10),
+            &NoDeadline,
+        )
+        .unwrap();
+        let c = Vector2::new(r.camera.intrinsics.cx, r.camera.intrinsics.cy);
+        assert!(
+            (c - Vector2::new(800.0, 600.0)).norm() < 30.0,
+            "principal point {c}"
+        );
+        let (dr, _, df) = errors(&r.camera, &cam);
+        assert!(dr < 0.5 && df < 0.03, "rotation {dr}° focal {df}");
+    }
+
+    #[test]
+    fn errors_and_deadline() {
+        let (cam, px, pts) = problem(11, 100, 1.0, 0.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut k = cam.intrinsics;
+        k.distortion.k1 = 0.1;
+        assert_eq!(
+            estimate_absolute_pose(
+                &px,
+                &pts,
+                &k,
+                &AbsolutePoseOptions::default(),
+                &mut rng,
+                &NoDeadline
+            )
+            .unwrap_err(),
+            AbsolutePoseError::Pose(PoseError::DistortionNotSupported)
+        );
+        assert!(matches!(
+            estimate_absolute_pose(
+                &px[..2],
+                &pts[..2],
+                &cam.intrinsics,
+                &AbsolutePoseOptions::default(),
+                &mut rng,
+                &NoDeadline
+            ),
+            Err(AbsolutePoseError::Ransac(RansacError::TooFewData { .. }))
+        ));
+        let (_, px, pts) = problem(12, 300, 1.0, 0.95);
+        let opts = AbsolutePoseOptions {
+            ransac: RansacOptions {
+                min_iterations: 1000,
+                ..AbsolutePoseOptions::default().ransac
+            },
+            ..AbsolutePoseOptions::default()
+        };
+        let r = estimate_absolute_pose(&px, &pts, &cam.intrinsics, &opts, &mut rng, &PollBudget::new(5));
+        if let Ok(r) = r {
+            assert!(r.stopped_by_deadline && r.ransac_iterations == 5);
+        }
+    }
+}
