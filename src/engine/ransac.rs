@@ -116,6 +116,30 @@ fn score<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64) -> (f64, us
     (cost, count)
 }
 
+/// [`score`], or `None` once the cost reaches `bound`.
+fn score_bounded<E: Estimator>(
+    est: &E,
+    model: &E::Model,
+    threshold_sq: f64,
+    bound: f64,
+) -> Option<(f64, usize)> {
+    let mut cost = 0.0;
+    let mut count = 0;
+    for i in 0..est.num_data() {
+        let r = est.residual_sq(model, i);
+        if r < threshold_sq {
+            cost += r;
+            count += 1;
+        } else {
+            cost += threshold_sq;
+        }
+        if cost >= bound {
+            return None;
+        }
+    }
+    Some((cost, count))
+}
+
 fn inliers_of<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64) -> Vec<usize> {
     (0..est.num_data())
         .filter(|&i| est.residual_sq(model, i) < threshold_sq)
@@ -174,10 +198,12 @@ pub fn ransac<E: Estimator, R: Rng + ?Sized>(
         models.clear();
         est.estimate(&sample, &mut models);
         for model in models.drain(..) {
-            let (cost, count) = score(est, &model, threshold_sq);
-            if best.as_ref().is_some_and(|b| cost >= b.1) {
+            // Stop scoring as soon as the partial cost reaches the best one:
+            // the cost only grows, so this rejects exactly the same models.
+            let bound = best.as_ref().map_or(f64::INFINITY, |b| b.1);
+            let Some((cost, count)) = score_bounded(est, &model, threshold_sq, bound) else {
                 continue;
-            }
+            };
             let mut cand = (model, cost, count);
             if options.local_optimization && count > s {
                 cand = local_optimize(est, cand, threshold_sq, options.lo_iterations);

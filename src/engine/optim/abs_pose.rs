@@ -194,7 +194,9 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
     fn apply_step(&self, p: &Params, step: &DVector<f64>) -> Params {
         let dw = Vector3::new(step[0], step[1], step[2]);
         let mut q = Params {
-            rotation: UnitQuaternion::from_scaled_axis(dw) * p.rotation,
+            rotation: UnitQuaternion::from_quaternion(
+                *(UnitQuaternion::from_scaled_axis(dw) * p.rotation).quaternion(),
+            ),
             translation: p.translation + Vector3::new(step[3], step[4], step[5]),
             ..*p
         };

@@ -19,7 +19,7 @@ pub mod p4pf;
 pub mod poly;
 pub mod tsai;
 
-use nalgebra::{Matrix3, Point3, Vector3};
+use nalgebra::{Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 
 use super::geometry::Rigid3;
 
@@ -107,4 +107,12 @@ pub(crate) fn point_cloud_shape<'a>(
     ev.sort_by(|a, b| b.total_cmp(a));
     let r = if rms > 0.0 { rms } else { 1.0 };
     (mean, rms, [ev[0] / r, ev[1] / r, ev[2] / r])
+}
+
+/// The unit quaternion of a (nearly) orthonormal matrix, normalised: nalgebra's
+/// conversion assumes an exact rotation and would otherwise return a
+/// quaternion of non-unit norm, which then acts as a scaled rotation.
+pub(crate) fn quaternion_from_matrix(r: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
+    UnitQuaternion::from_quaternion(*q.quaternion())
 }

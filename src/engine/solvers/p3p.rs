@@ -13,7 +13,7 @@
 //! polished by Gauss–Newton on the side equations, then `R`, `t` follow from
 //! the two triangles in closed form.
 
-use nalgebra::{Matrix2, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix2, Matrix3, Point3, Vector3};
 
 use super::poly::{real_cubic_roots, real_quadratic_roots};
 use crate::engine::geometry::Rigid3;
@@ -42,7 +42,7 @@ pub fn p3p(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], out: &mut Ve
         // Polished depths make the triangles congruent, so this is a
         // rotation to rounding; the quaternion absorbs what is left.
         let r = ym * xm_inv;
-        let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+        let rotation = super::quaternion_from_matrix(&r);
         let t = (p[0] + p[1] + p[2]) / 3.0 - rotation * x_mean;
         if !t.iter().all(|v| v.is_finite()) || !rotation.coords.iter().all(|v| v.is_finite()) {
             continue;
@@ -279,6 +279,7 @@ fn polish_depths(lam: &mut Vector3<f64>, b: [f64; 3], a: [f64; 3]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::UnitQuaternion;
     use proptest::prelude::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;

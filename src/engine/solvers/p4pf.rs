@@ -16,7 +16,7 @@
 //! matrix of `x` on the basis `{1, x, y, z}`, whose real eigenvectors are the
 //! solutions.
 
-use nalgebra::{Matrix4, Point2, Point3, Rotation3, SMatrix, UnitQuaternion, Vector2, Vector3, Vector4};
+use nalgebra::{Matrix4, Point2, Point3, SMatrix, Vector2, Vector3, Vector4};
 
 use super::PoseFocal;
 use crate::engine::geometry::Rigid3;
@@ -219,7 +219,7 @@ fn extract(
             return None;
         }
     }
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    let rotation = super::quaternion_from_matrix(&r);
     let translation = t * sw - rotation * mean;
     let focal = si / w;
     if !translation.iter().all(|v| v.is_finite()) || !focal.is_finite() {
@@ -322,6 +322,7 @@ fn null_space_4x8(a: &SMatrix<f64, 4, 8>) -> Option<SMatrix<f64, 8, 4>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::UnitQuaternion;
     use proptest::prelude::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -397,6 +398,11 @@ mod tests {
             }
             let mut sols = Vec::new();
             p4pf(&u, &p, &mut sols);
+            for s in &sols {
+                // A proper rotation: nalgebra's matrix conversion alone leaves
+                // a non-unit quaternion for nearly orthonormal input.
+                assert!((s.cam_from_world.rotation.quaternion().norm() - 1.0).abs() < 1e-12);
+            }
             let (dr, _, df) = closest(&sols, &pose, f);
             if dr < 0.05 && df < 0.1 {
                 good += 1;

@@ -14,7 +14,7 @@
 //! 3. Levenberg–Marquardt on the reprojection error over `R`, `t`, `f`
 //!    ([`crate::engine::optim::refine_absolute_pose`]).
 
-use nalgebra::{Matrix2, Matrix3, Point2, Point3, Rotation3, SMatrix, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Point2, Point3, SMatrix, Vector2, Vector3};
 
 use super::dlt::{MIN_NONLINEARITY, MIN_NONPLANARITY};
 use super::{PoseError, PoseFocal, check_input, point_cloud_shape};
@@ -143,7 +143,7 @@ pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<P
         });
     }
     let r = Matrix3::from_rows(&[r1.transpose(), r2.transpose(), r3.transpose()]);
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    let rotation = super::quaternion_from_matrix(&r);
     // Back to the caller's units: x_cam = R (X − mean) + rms t.
     let translation = t * rms - rotation * mean;
     Ok(PoseFocal {
