@@ -131,11 +131,11 @@ def main():
                 "focal": float(np.median(errs[:, 2])), "ms": float(np.median(secs) * 1e3)}
 
     print()
-    print("bench/pose: 1 px Gaussian noise, uniform outliers, 1600x1200, %d problems per row; "
+    print("bench/pose: 1 px Gaussian noise, uniform outliers, 1600x1200, %s problems per row; "
           "same RANSAC settings for all (threshold %.1f px, confidence %.4f, min %d / max %d iterations, "
           "no dynamic multiplier); PoseLib(defaults) = its own defaults (min 1000 iterations, x3 multiplier); "
           "times are medians per robust estimation, single thread"
-          % (len(next(iter(rows.values()))["ours"]), problems[0]["settings"]["max_error_px"],
+          % ("/".join(sorted({str(len(v["ours"])) for v in rows.values()})), problems[0]["settings"]["max_error_px"],
              problems[0]["settings"]["confidence"], problems[0]["settings"]["min_iterations"],
              problems[0]["settings"]["max_iterations"]))
     hdr = "%-7s %5s %5s  %-18s %8s %10s %10s %9s %9s" % ("focal", "n", "outl", "method", "success", "rot[deg]", "pos[m]", "focal[%]", "ms")

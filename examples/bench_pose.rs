@@ -20,7 +20,11 @@ use serde::Serialize;
 
 const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1200;
-const PROBLEMS_PER_CONFIG: usize = 20;
+/// Problems per configuration: more for the cheap small ones, where the
+/// medians are noisier.
+fn problems_per_config(n: usize) -> usize {
+    if n <= 100 { 60 } else { 20 }
+}
 
 /// The RANSAC settings both sides use (the peers are given the same).
 pub const MAX_ERROR_PX: f64 = 4.0;
@@ -271,7 +275,7 @@ fn main() -> anyhow::Result<()> {
     for known_focal in [true, false] {
         for n in [100, 2000] {
             for outlier_ratio in [0.0, 0.5, 0.8] {
-                for _ in 0..PROBLEMS_PER_CONFIG {
+                for _ in 0..problems_per_config(n) {
                     let (p, cam) = make_problem(id, known_focal, n, outlier_ratio, &mut rng);
                     let r = run_ours(&p, &cam);
                     serde_json::to_writer(&mut problems, &p)?;

@@ -544,31 +544,45 @@ fn finish(
         k.fy = report.model.focal * aspect;
     }
     let mut camera = Camera::new(k, report.model.cam_from_world);
+    let threshold_sq = options.ransac.max_error * options.ransac.max_error;
+    let inliers_of = |camera: &Camera| -> Vec<usize> {
+        let model = PoseModel::new(camera.cam_from_world, camera.intrinsics.fx);
+        let c = Vector2::new(camera.intrinsics.cx, camera.intrinsics.cy);
+        (0..points.len())
+            .filter(|&i| {
+                model.residual_sq(
+                    camera.intrinsics.fx,
+                    camera.intrinsics.fy,
+                    &c,
+                    &pixels[i],
+                    &points[i],
+                ) < threshold_sq
+            })
+            .collect()
+    };
+    let mut inliers = report.inliers.clone();
     let mut refinement = None;
     if let Some(mut ropts) = options.final_refine {
         ropts.refine_focal = refine_focal;
         if !refine_focal {
             ropts.principal_point = PrincipalPointMode::Fixed;
         }
-        if let Ok(r) = refine_absolute_pose(&camera, pixels, points, Some(&report.inliers), &ropts) {
+        // Refine, re-select the inliers of the refined camera, and refine
+        // again while the set changes (at most three rounds).
+        for _ in 0..3 {
+            let Ok(r) = refine_absolute_pose(&camera, pixels, points, Some(&inliers), &ropts) else {
+                break;
+            };
             camera = r.camera;
             refinement = Some(r.summary);
+            let next = inliers_of(&camera);
+            if next == inliers || next.len() < 4 {
+                break;
+            }
+            inliers = next;
         }
     }
-    let threshold_sq = options.ransac.max_error * options.ransac.max_error;
-    let model = PoseModel::new(camera.cam_from_world, camera.intrinsics.fx);
-    let c = Vector2::new(camera.intrinsics.cx, camera.intrinsics.cy);
-    let inliers = (0..points.len())
-        .filter(|&i| {
-            model.residual_sq(
-                camera.intrinsics.fx,
-                camera.intrinsics.fy,
-                &c,
-                &pixels[i],
-                &points[i],
-            ) < threshold_sq
-        })
-        .collect();
+    let inliers = inliers_of(&camera);
     Ok(AbsolutePoseReport {
         camera,
         inliers,

@@ -16,12 +16,11 @@
 //! matrix of `x` on the basis `{1, x, y, z}`, whose real eigenvectors are the
 //! solutions.
 
-use nalgebra::{Matrix4, Point2, Point3, SMatrix, Vector2, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix4, Point3, Rotation3, SMatrix, Vector2, Vector3, Vector4};
 
 use super::PoseFocal;
+use super::poly::real_quartic_roots;
 use crate::engine::geometry::Rigid3;
-use crate::engine::optim::abs_pose::{AbsPoseProblem, Params};
-use crate::engine::optim::{LmOptions, RobustLoss, levenberg_marquardt};
 
 /// Monomials of degree ≤ 3 in (x, y, z) as exponent triples; the last four
 /// are the basis `1, x, y, z`, the other 16 are eliminated.
@@ -48,9 +47,47 @@ const MONOMIALS: [[u8; 3]; 20] = [
     [0, 0, 1],
 ];
 
-fn monomial_index(e: [u8; 3]) -> usize {
-    MONOMIALS.iter().position(|m| *m == e).expect("degree ≤ 3")
+const fn monomial_index(e: [u8; 3]) -> usize {
+    let mut k = 0;
+    while k < MONOMIALS.len() {
+        let m = MONOMIALS[k];
+        if m[0] == e[0] && m[1] == e[1] && m[2] == e[2] {
+            return k;
+        }
+        k += 1;
+    }
+    panic!("degree ≤ 3")
 }
+
+/// Column of the product of `c_i c_j` (with `c = (x, y, z, 1)`) and the
+/// shift monomial `{1, x, y, z}[shift]`, for `i ≤ j`.
+const TEMPLATE_COLUMN: [[[usize; 4]; 4]; 4] = {
+    let mut t = [[[0usize; 4]; 4]; 4];
+    let mut shift = 0;
+    while shift < 4 {
+        let mut i = 0;
+        while i < 4 {
+            let mut j = i;
+            while j < 4 {
+                let mut e = [0u8; 3];
+                if shift > 0 {
+                    e[shift - 1] += 1;
+                }
+                if i < 3 {
+                    e[i] += 1;
+                }
+                if j < 3 {
+                    e[j] += 1;
+                }
+                t[shift][i][j] = monomial_index(e);
+                j += 1;
+            }
+            i += 1;
+        }
+        shift += 1;
+    }
+    t
+};
 
 /// Poses and focal lengths (pixels) with `centred[i] = f·(x/z, y/z)` of
 /// `R·points[i] + t`, all four points in front, appended to `out`. `centred`
@@ -119,45 +156,78 @@ pub fn p4pf(centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4], out: &mut Ve
     ];
 
     // The 16×20 template: quadric k times monomial {1, x, y, z}.
-    let mut tmpl = SMatrix::<f64, 16, 20>::zeros();
+    let mut tmpl = [[0.0f64; 20]; 16];
     for (k, q) in quadrics.iter().enumerate() {
-        for (s, shift) in [[0u8, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]].iter().enumerate() {
-            let row = 4 * k + s;
+        for shift in 0..4 {
+            let row = &mut tmpl[4 * k + shift];
             for i in 0..4 {
                 for j in i..4 {
                     let coef = if i == j { q[(i, i)] } else { 2.0 * q[(i, j)] };
-                    let mut e = *shift;
-                    for v in [i, j] {
-                        if v < 3 {
-                            e[v] += 1;
-                        }
-                    }
-                    tmpl[(row, monomial_index(e))] += coef;
+                    row[TEMPLATE_COLUMN[shift][i][j]] += coef;
                 }
             }
         }
     }
-    let c1 = tmpl.fixed_view::<16, 16>(0, 0).into_owned();
-    let c2 = tmpl.fixed_view::<16, 4>(0, 16).into_owned();
-    let Some(elim) = c1.lu().solve(&c2) else {
-        return 0;
-    };
-    // monomial m (non-basis) = −elim[m]·(1, x, y, z).
-    let row_of = |e: [u8; 3]| -> Vector4<f64> { -elim.row(monomial_index(e)).transpose() };
+    // Eliminate the 16 non-basis monomials (Gaussian elimination with
+    // partial pivoting), then back-substitute only the rows of x², xy, xz:
+    // monomial m = −Σ_b elim[m][b]·b over the basis b = (1, x, y, z).
+    for col in 0..16 {
+        let mut piv = col;
+        for r in col + 1..16 {
+            if tmpl[r][col].abs() > tmpl[piv][col].abs() {
+                piv = r;
+            }
+        }
+        if !(tmpl[piv][col].abs() > 1e-12) {
+            return 0;
+        }
+        tmpl.swap(col, piv);
+        let inv = 1.0 / tmpl[col][col];
+        let pivot_row = tmpl[col];
+        for row in tmpl.iter_mut().skip(col + 1) {
+            let f = row[col] * inv;
+            if f != 0.0 {
+                for c in col..20 {
+                    row[c] -= f * pivot_row[c];
+                }
+            }
+        }
+    }
+    // Back substitution for unknowns 15 down to 10 (x² is column 10).
+    let mut sol = [[0.0f64; 4]; 16];
+    for m in (10..16).rev() {
+        for b in 0..4 {
+            let mut v = tmpl[m][16 + b];
+            for c in m + 1..16 {
+                v -= tmpl[m][c] * sol[c][b];
+            }
+            sol[m][b] = v / tmpl[m][m];
+        }
+    }
+    // The basis columns are ordered (1, x, y, z) = columns 16..20.
+    let row_of = |m: usize| -> Vector4<f64> { -Vector4::new(sol[m][0], sol[m][1], sol[m][2], sol[m][3]) };
     let mut action = Matrix4::zeros();
     action[(0, 1)] = 1.0;
-    action.set_row(1, &row_of([2, 0, 0]).transpose());
-    action.set_row(2, &row_of([1, 1, 0]).transpose());
-    action.set_row(3, &row_of([1, 0, 1]).transpose());
+    action.set_row(1, &row_of(10).transpose());
+    action.set_row(2, &row_of(11).transpose());
+    action.set_row(3, &row_of(12).transpose());
     if !action.iter().all(|v| v.is_finite()) {
         return 0;
     }
 
-    for ev in action.complex_eigenvalues().iter() {
-        if ev.im.abs() > 1e-6 * (1.0 + ev.re.abs()) {
-            continue;
-        }
-        let lambda = ev.re;
+    // Eigenvalues: real roots of the characteristic polynomial
+    // (Faddeev–LeVerrier), much cheaper than a Schur decomposition here.
+    let a1 = action;
+    let c3 = -a1.trace();
+    let a2 = a1 * (a1 + Matrix4::identity() * c3);
+    let c2 = -a2.trace() / 2.0;
+    let a3 = a1 * (a2 + Matrix4::identity() * c2);
+    let c1 = -a3.trace() / 3.0;
+    let a4 = a1 * (a3 + Matrix4::identity() * c1);
+    let c0 = -a4.trace() / 4.0;
+    let mut eigenvalues = Vec::with_capacity(4);
+    real_quartic_roots(c3, c2, c1, c0, &mut eigenvalues);
+    for lambda in eigenvalues {
         // Eigenvector (1, x, y, z): least squares on (A − λI) e = 0, e0 = 1.
         let m = action - Matrix4::identity() * lambda;
         let a3 = m.fixed_view::<4, 3>(0, 1).into_owned();
@@ -233,38 +303,81 @@ fn extract(
 
 /// Gauss–Newton on the eight reprojection residuals of the four points
 /// (seven unknowns): with noisy points the algebraic solution is only close,
-/// and this makes it the least-squares camera of the sample.
+/// and this makes it the least-squares camera of the sample. Fixed size, no
+/// allocation: it runs for every hypothesis.
 fn polish(pf: PoseFocal, centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4]) -> Option<PoseFocal> {
-    let pixels: [Point2<f64>; 4] = std::array::from_fn(|i| Point2::from(centred[i]));
-    let problem = AbsPoseProblem {
-        pixels: &pixels,
-        points,
-        subset: None,
-        loss: RobustLoss::Trivial,
-        aspect: 1.0,
-        refine_focal: true,
-        pp_prior: None,
+    let mut r = pf.cam_from_world.rotation_matrix();
+    let mut t = pf.cam_from_world.translation;
+    let mut f = pf.focal;
+    let cost_of = |r: &Matrix3<f64>, t: &Vector3<f64>, f: f64| -> f64 {
+        let mut c = 0.0;
+        for (u, x) in centred.iter().zip(points) {
+            let xc = r * x.coords + t;
+            if !(xc.z > 0.0) {
+                return f64::INFINITY;
+            }
+            c += (Vector2::new(f * xc.x / xc.z, f * xc.y / xc.z) - u).norm_squared();
+        }
+        c
     };
-    let start = Params {
-        rotation: pf.cam_from_world.rotation,
-        translation: pf.cam_from_world.translation,
-        fx: pf.focal,
-        c: Vector2::zeros(),
-    };
-    let opts = LmOptions {
-        max_iterations: 4,
-        initial_lambda: 1e-6,
-        ..LmOptions::default()
-    };
-    let (p, _) = levenberg_marquardt(&problem, start, &opts);
-    let ok = p.fx > 0.0
-        && p.fx.is_finite()
-        && points
-            .iter()
-            .all(|x| (p.rotation * x.coords + p.translation).z > 0.0);
-    ok.then(|| PoseFocal {
-        cam_from_world: Rigid3::new(p.rotation, p.translation),
-        focal: p.fx,
+    let mut cost = cost_of(&r, &t, f);
+    if !cost.is_finite() {
+        return None;
+    }
+    for _ in 0..2 {
+        let mut a = SMatrix::<f64, 7, 7>::zeros();
+        let mut g = SMatrix::<f64, 7, 1>::zeros();
+        for (u, x) in centred.iter().zip(points) {
+            let rx = r * x.coords;
+            let xc = rx + t;
+            let iz = 1.0 / xc.z;
+            let (xn, yn) = (xc.x * iz, xc.y * iz);
+            let res = [f * xn - u.x, f * yn - u.y];
+            let du = Vector3::new(f * iz, 0.0, -f * xn * iz);
+            let dv = Vector3::new(0.0, f * iz, -f * yn * iz);
+            for (k, d) in [du, dv].iter().enumerate() {
+                let dw = rx.cross(d);
+                let j = SMatrix::<f64, 7, 1>::from_column_slice(&[
+                    dw.x,
+                    dw.y,
+                    dw.z,
+                    d.x,
+                    d.y,
+                    d.z,
+                    if k == 0 { xn } else { yn },
+                ]);
+                a += j * j.transpose();
+                g += j * res[k];
+            }
+        }
+        if g.amax() < 1e-12 * (1.0 + f) {
+            break;
+        }
+        for i in 0..7 {
+            a[(i, i)] *= 1.0 + 1e-9;
+        }
+        let Some(ch) = a.cholesky() else {
+            break;
+        };
+        let step = -ch.solve(&g);
+        let rn = Rotation3::new(Vector3::new(step[0], step[1], step[2])).into_inner() * r;
+        let tn = t + Vector3::new(step[3], step[4], step[5]);
+        let fnew = f + step[6];
+        let cn = if fnew > 0.0 {
+            cost_of(&rn, &tn, fnew)
+        } else {
+            f64::INFINITY
+        };
+        if cn < cost {
+            (r, t, f, cost) = (rn, tn, fnew, cn);
+        } else {
+            break;
+        }
+    }
+    let rotation = super::quaternion_from_matrix(&r);
+    (f > 0.0 && f.is_finite()).then(|| PoseFocal {
+        cam_from_world: Rigid3::new(rotation, t),
+        focal: f,
     })
 }
 

@@ -76,6 +76,75 @@ pub fn real_cubic_roots(c3: f64, c2: f64, c1: f64, c0: f64, out: &mut Vec<f64>) 
     }
 }
 
+/// Real roots of the monic quartic `x⁴ + c3 x³ + c2 x² + c1 x + c0`,
+/// appended to `out` ascending: the critical points (roots of the derivative
+/// cubic) split the line into monotone pieces, and each sign change is
+/// bracketed and solved by safeguarded Newton.
+pub fn real_quartic_roots(c3: f64, c2: f64, c1: f64, c0: f64, out: &mut Vec<f64>) {
+    if ![c3, c2, c1, c0].iter().all(|v| v.is_finite()) {
+        return;
+    }
+    let p = |x: f64| (((x + c3) * x + c2) * x + c1) * x + c0;
+    let dp = |x: f64| ((4.0 * x + 3.0 * c3) * x + 2.0 * c2) * x + c1;
+    // Cauchy bound on the roots.
+    let bound = 1.0 + c3.abs().max(c2.abs()).max(c1.abs()).max(c0.abs());
+    let mut crit = Vec::with_capacity(3);
+    real_cubic_roots(4.0, 3.0 * c3, 2.0 * c2, c1, &mut crit);
+    crit.retain(|x| x.is_finite() && x.abs() < bound);
+    crit.sort_by(f64::total_cmp);
+    let mut knots = [0.0; 5];
+    let mut nk = 0;
+    knots[nk] = -bound;
+    nk += 1;
+    for &c in &crit {
+        knots[nk] = c;
+        nk += 1;
+    }
+    knots[nk] = bound;
+    nk += 1;
+    for w in 0..nk - 1 {
+        let (mut lo, mut hi) = (knots[w], knots[w + 1]);
+        let (plo, phi) = (p(lo), p(hi));
+        if plo == 0.0 {
+            if w == 0 || out.last().is_none_or(|&r| r != lo) {
+                out.push(lo);
+            }
+            continue;
+        }
+        if plo.signum() == phi.signum() {
+            // A double root at a critical point touches zero without a sign change.
+            if w + 1 < nk - 1 && phi.abs() <= 1e-12 * (1.0 + bound).powi(4) {
+                out.push(hi);
+            }
+            continue;
+        }
+        let rising = phi > plo;
+        let mut x = 0.5 * (lo + hi);
+        for _ in 0..100 {
+            let fx = p(x);
+            if fx == 0.0 {
+                break;
+            }
+            if (fx > 0.0) == rising {
+                hi = x;
+            } else {
+                lo = x;
+            }
+            let d = dp(x);
+            let mut next = if d != 0.0 { x - fx / d } else { f64::NAN };
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - x).abs() <= 1e-15 * (1.0 + x.abs()) {
+                x = next;
+                break;
+            }
+            x = next;
+        }
+        out.push(x);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,5 +182,25 @@ mod tests {
         real_cubic_roots(1.0, 0.0, 1.0, 1.0, &mut r);
         assert_eq!(r.len(), 1);
         assert!((r[0] + 0.682_327_803_828_019_3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn quartic_roots() {
+        let mut r = Vec::new();
+        // (x-1)(x+2)(x-3)(x+0.5) = x⁴ - 1.5x³ - 6x² + 3.5x + 3
+        real_quartic_roots(-1.5, -6.0, 3.5, 3.0, &mut r);
+        assert_eq!(r.len(), 4, "{r:?}");
+        for (x, e) in r.iter().zip([-2.0, -0.5, 1.0, 3.0]) {
+            assert!((x - e).abs() < 1e-10, "{r:?}");
+        }
+        r.clear();
+        // x⁴ + 1: none.
+        real_quartic_roots(0.0, 0.0, 0.0, 1.0, &mut r);
+        assert!(r.is_empty());
+        r.clear();
+        // (x² + 1)(x - 2)(x + 1) = x⁴ - x³ - x² - x - 2
+        real_quartic_roots(-1.0, -1.0, -1.0, -2.0, &mut r);
+        assert_eq!(r.len(), 2, "{r:?}");
+        assert!((r[0] + 1.0).abs() < 1e-10 && (r[1] - 2.0).abs() < 1e-10);
     }
 }
