@@ -55,10 +55,10 @@ def run_poselib(p, x2, x3, defaults=False):
     if not defaults:
         ropt.update({"success_prob": s["confidence"], "min_iterations": s["min_iterations"],
                      "max_iterations": s["max_iterations"], "dyn_num_trials_mult": 1.0})
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     pose, info = poselib.estimate_absolute_pose(x2, x3, cam, ropt, {})
-    dt = time.perf_counter() - t0
-    return {"ok": True, "R": quat_to_r(pose.q), "t": np.array(pose.t), "focal": p["focal"], "seconds": dt,
+    dt, dc = time.perf_counter() - t0, time.thread_time() - c0
+    return {"ok": True, "R": quat_to_r(pose.q), "t": np.array(pose.t), "focal": p["focal"], "seconds": dt, "cpu": dc,
             "iterations": info["iterations"], "inliers": info["num_inliers"]}
 
 
@@ -77,14 +77,14 @@ def run_pycolmap(p, x2, x3):
     eo.ransac.random_seed = p["id"]
     ro = pycolmap.AbsolutePoseRefinementOptions()
     ro.refine_focal_length = not p["known_focal"]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     r = pycolmap.estimate_and_refine_absolute_pose(x2, x3, cam, eo, ro)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.thread_time() - c0
     if r is None:
-        return {"ok": False, "seconds": dt}
+        return {"ok": False, "seconds": dt, "cpu": dc}
     cfw = r["cam_from_world"]
     return {"ok": True, "R": np.array(cfw.rotation.matrix()), "t": np.array(cfw.translation),
-            "focal": float(cam.params[0]), "seconds": dt, "iterations": None, "inliers": int(r["num_inliers"])}
+            "focal": float(cam.params[0]), "seconds": dt, "cpu": dc, "iterations": None, "inliers": int(r["num_inliers"])}
 
 
 def errors(p, res):
@@ -112,33 +112,36 @@ def main():
         key = (p["known_focal"], p["n"], p["outlier_ratio"])
         o = ours_raw[p["id"]]
         ours = {"ok": o["ok"], "R": np.array(o["rotation"]).reshape(3, 3), "t": np.array(o["translation"]),
-                "focal": o["focal"], "seconds": o["seconds"]}
+                "focal": o["focal"], "seconds": o["seconds"], "cpu": o["cpu_seconds"]}
         results = {"ours": ours}
         if p["known_focal"]:
             results["poselib"] = run_poselib(p, x2, x3)
             results["poselib(defaults)"] = run_poselib(p, x2, x3, defaults=True)
         results["pycolmap"] = run_pycolmap(p, x2, x3)
         for name, res in results.items():
-            rows.setdefault(key, {}).setdefault(name, []).append((errors(p, res), res["seconds"]))
+            rows.setdefault(key, {}).setdefault(name, []).append((errors(p, res), res["cpu"], res["seconds"]))
 
     def stats(lst, known):
-        errs = np.array([e for e, _ in lst])
-        secs = np.array([s for _, s in lst])
+        errs = np.array([e for e, _, _ in lst])
+        secs = np.array([s for _, s, _ in lst])
+        wall = np.array([w for _, _, w in lst])
         ok = (errs[:, 0] < SUCCESS_ROT_DEG) & (errs[:, 1] < SUCCESS_POS_M)
         if not known:
             ok &= errs[:, 2] < SUCCESS_FOCAL
         return {"success": float(ok.mean()), "rot": float(np.median(errs[:, 0])), "pos": float(np.median(errs[:, 1])),
-                "focal": float(np.median(errs[:, 2])), "ms": float(np.median(secs) * 1e3)}
+                "focal": float(np.median(errs[:, 2])), "ms": float(np.median(secs) * 1e3),
+                "wall_ms": float(np.median(wall) * 1e3)}
 
     print()
     print("bench/pose: 1 px Gaussian noise, uniform outliers, 1600x1200, %s problems per row; "
           "same RANSAC settings for all (threshold %.1f px, confidence %.4f, min %d / max %d iterations, "
           "no dynamic multiplier); PoseLib(defaults) = its own defaults (min 1000 iterations, x3 multiplier); "
-          "times are medians per robust estimation, single thread"
+          "times are medians per robust estimation, single thread: ms = CPU time of the calling thread "
+          "(the machine is shared), wall = wall clock"
           % ("/".join(sorted({str(len(v["ours"])) for v in rows.values()})), problems[0]["settings"]["max_error_px"],
              problems[0]["settings"]["confidence"], problems[0]["settings"]["min_iterations"],
              problems[0]["settings"]["max_iterations"]))
-    hdr = "%-7s %5s %5s  %-18s %8s %10s %10s %9s %9s" % ("focal", "n", "outl", "method", "success", "rot[deg]", "pos[m]", "focal[%]", "ms")
+    hdr = "%-7s %5s %5s  %-18s %8s %10s %10s %9s %9s %9s" % ("focal", "n", "outl", "method", "success", "rot[deg]", "pos[m]", "focal[%]", "ms", "wall[ms]")
     print(hdr)
     print("-" * len(hdr))
     table = {}
@@ -147,11 +150,11 @@ def main():
         for name, lst in rows[key].items():
             s = stats(lst, known)
             table[(key, name)] = s
-            print("%-7s %5d %4d%%  %-18s %7.0f%% %10.4f %10.4f %9.3f %9.2f" % (
+            print("%-7s %5d %4d%%  %-18s %7.0f%% %10.4f %10.4f %9.3f %9.2f %9.2f" % (
                 "known" if known else "unknown", n, round(outl * 100), name, s["success"] * 100, s["rot"], s["pos"],
-                s["focal"] * 100 if not known else float("nan"), s["ms"]))
+                s["focal"] * 100 if not known else float("nan"), s["ms"], s["wall_ms"]))
     print()
-    print("minimal solvers alone (ours, native Rust, mean per call on random instances):")
+    print("minimal solvers alone (ours, native Rust, mean CPU time per call on random instances):")
     print("  P3P  %.3f us (%.2f solutions)   PoseLib native (quoted) %.2f us   ratio %.2f" % (
         minimal["p3p_us"], minimal["p3p_solutions"], POSELIB_NATIVE_US["p3p"], minimal["p3p_us"] / POSELIB_NATIVE_US["p3p"]))
     print("  P4Pf %.3f us (%.2f solutions)   PoseLib native (quoted) %.2f us   ratio %.2f" % (

@@ -65,8 +65,21 @@ struct Result {
     translation: [f64; 3],
     focal: f64,
     seconds: f64,
+    cpu_seconds: f64,
     iterations: usize,
     inliers: usize,
+}
+
+/// CPU time of the calling thread, in seconds: the machine is shared, so
+/// wall-clock times include waiting for a core.
+fn cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the timespec we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
@@ -154,11 +167,13 @@ fn run_ours(p: &Problem, cam: &Camera) -> Result {
     };
     let mut rng = ChaCha8Rng::seed_from_u64(1000 + p.id as u64);
     let start = Instant::now();
+    let cpu_start = cpu_seconds();
     let r = if p.known_focal {
         estimate_absolute_pose(&px, &pts, &cam.intrinsics, &opts, &mut rng, &NoDeadline)
     } else {
         estimate_absolute_pose_unknown_focal(&px, &pts, p.width, p.height, &opts, &mut rng, &NoDeadline)
     };
+    let cpu = cpu_seconds() - cpu_start;
     let seconds = start.elapsed().as_secs_f64();
     match r {
         Ok(r) => {
@@ -170,6 +185,7 @@ fn run_ours(p: &Problem, cam: &Camera) -> Result {
                 translation: r.camera.cam_from_world.translation.into(),
                 focal: r.camera.intrinsics.fx,
                 seconds,
+                cpu_seconds: cpu,
                 iterations: r.ransac_iterations,
                 inliers: r.inliers.len(),
             }
@@ -181,13 +197,14 @@ fn run_ours(p: &Problem, cam: &Camera) -> Result {
             translation: [0.0; 3],
             focal: 0.0,
             seconds,
+            cpu_seconds: cpu,
             iterations: 0,
             inliers: 0,
         },
     }
 }
 
-/// Mean microseconds per call of the minimal solvers on random instances.
+/// Mean CPU microseconds per call of the minimal solvers on random instances.
 fn time_minimal() -> serde_json::Value {
     let mut rng = ChaCha8Rng::seed_from_u64(77);
     let k = Intrinsics::centred(WIDTH, HEIGHT, 1500.0);
@@ -210,7 +227,7 @@ fn time_minimal() -> serde_json::Value {
     let centred: Vec<Vector2<f64>> = px.iter().map(|u| u.coords - Vector2::new(800.0, 600.0)).collect();
     let reps = 20;
     let mut out = Vec::with_capacity(8);
-    let start = Instant::now();
+    let start = cpu_seconds();
     let mut count = 0usize;
     for _ in 0..reps {
         for i in 0..m {
@@ -223,10 +240,10 @@ fn time_minimal() -> serde_json::Value {
             );
         }
     }
-    let p3p_us = start.elapsed().as_secs_f64() * 1e6 / (reps * m) as f64;
+    let p3p_us = (cpu_seconds() - start) * 1e6 / (reps * m) as f64;
     let p3p_sols = count as f64 / (reps * m) as f64;
     let mut out = Vec::with_capacity(8);
-    let start = Instant::now();
+    let start = cpu_seconds();
     let mut count = 0usize;
     for _ in 0..reps / 4 {
         for i in 0..m {
@@ -239,21 +256,21 @@ fn time_minimal() -> serde_json::Value {
             );
         }
     }
-    let p4pf_us = start.elapsed().as_secs_f64() * 1e6 / ((reps / 4) * m) as f64;
+    let p4pf_us = (cpu_seconds() - start) * 1e6 / ((reps / 4) * m) as f64;
     let p4pf_sols = count as f64 / ((reps / 4) * m) as f64;
-    let start = Instant::now();
+    let start = cpu_seconds();
     let dlt_reps = 2000;
     for i in 0..dlt_reps {
         let j = (i * 7) % (m * 4 - 100);
         std::hint::black_box(dlt(&px[j..j + 100], &pts[j..j + 100]).ok());
     }
-    let dlt_us = start.elapsed().as_secs_f64() * 1e6 / dlt_reps as f64;
-    let start = Instant::now();
+    let dlt_us = (cpu_seconds() - start) * 1e6 / dlt_reps as f64;
+    let start = cpu_seconds();
     for i in 0..dlt_reps {
         let j = (i * 7) % (m * 4 - 20);
         std::hint::black_box(tsai_linear(&centred[j..j + 20], &pts[j..j + 20]).ok());
     }
-    let tsai_us = start.elapsed().as_secs_f64() * 1e6 / dlt_reps as f64;
+    let tsai_us = (cpu_seconds() - start) * 1e6 / dlt_reps as f64;
     serde_json::json!({
         "p3p_us": p3p_us, "p3p_solutions": p3p_sols,
         "p4pf_us": p4pf_us, "p4pf_solutions": p4pf_sols,

@@ -228,14 +228,20 @@ pub fn p4pf(centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4], out: &mut Ve
     let mut eigenvalues = Vec::with_capacity(4);
     real_quartic_roots(c3, c2, c1, c0, &mut eigenvalues);
     for lambda in eigenvalues {
-        // Eigenvector (1, x, y, z): least squares on (A − λI) e = 0, e0 = 1.
+        // Eigenvector (1, x, y, z) of the action of x: the first row gives
+        // x = λ, rows 1–3 of (A − λI) e = 0 give (y, z) by least squares.
         let m = action - Matrix4::identity() * lambda;
-        let a3 = m.fixed_view::<4, 3>(0, 1).into_owned();
-        let rhs = -m.column(0).into_owned();
-        let Some(sol) = (a3.transpose() * a3).lu().solve(&(a3.transpose() * rhs)) else {
+        let mut ata = nalgebra::Matrix2::zeros();
+        let mut atb = Vector2::zeros();
+        for r in 1..4 {
+            let row = Vector2::new(m[(r, 2)], m[(r, 3)]);
+            ata += row * row.transpose();
+            atb -= row * (m[(r, 0)] + m[(r, 1)] * lambda);
+        }
+        let Some(yz) = ata.try_inverse().map(|inv| inv * atb) else {
             continue;
         };
-        let cvec = Vector4::new(sol[0], sol[1], sol[2], 1.0);
+        let cvec = Vector4::new(lambda, yz.x, yz.y, 1.0);
         if let Some(pf) = extract(&n1, &n2, &d, &cvec, &xh, sw, si, &mean) {
             if let Some(pf) = polish(pf, centred, points) {
                 out.push(pf);
