@@ -280,6 +280,29 @@ fn time_minimal() -> serde_json::Value {
 
 fn main() -> anyhow::Result<()> {
     let out_dir = std::env::args().nth(1).unwrap_or_else(|| "bench/out".into());
+    if out_dir == "--profile" {
+        // One configuration run repeatedly, for a profiler.
+        let known = std::env::args().nth(2).as_deref() == Some("known");
+        let n: usize = std::env::args()
+            .nth(3)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(2000);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut total = 0.0;
+        for id in 0..10 {
+            let (p, cam) = make_problem(id, known, n, 0.8, &mut rng);
+            let r = run_ours(&p, &cam);
+            total += r.cpu_seconds;
+            println!(
+                "{} iterations {} cpu {:.2} ms",
+                id,
+                r.iterations,
+                r.cpu_seconds * 1e3
+            );
+        }
+        println!("total {:.1} ms", total * 1e3);
+        return Ok(());
+    }
     if out_dir == "--minimal" {
         println!("{}", time_minimal());
         return Ok(());

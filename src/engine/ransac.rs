@@ -116,26 +116,33 @@ fn score<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64) -> (f64, us
     (cost, count)
 }
 
-/// [`score`], or `None` once the cost reaches `bound`.
+/// [`score`], or `None` once the cost reaches `bound` (checked every few
+/// data, so the residuals of a block are independent of the test).
 fn score_bounded<E: Estimator>(
     est: &E,
     model: &E::Model,
     threshold_sq: f64,
     bound: f64,
 ) -> Option<(f64, usize)> {
+    const BLOCK: usize = 16;
+    let n = est.num_data();
     let mut cost = 0.0;
     let mut count = 0;
-    for i in 0..est.num_data() {
-        let r = est.residual_sq(model, i);
-        if r < threshold_sq {
-            cost += r;
-            count += 1;
-        } else {
-            cost += threshold_sq;
+    let mut start = 0;
+    while start < n {
+        let end = (start + BLOCK).min(n);
+        let mut block = 0.0;
+        for i in start..end {
+            let r = est.residual_sq(model, i);
+            // NaN and infinite residuals count as outliers.
+            count += usize::from(r < threshold_sq);
+            block += r.min(threshold_sq);
         }
+        cost += block;
         if cost >= bound {
             return None;
         }
+        start = end;
     }
     Some((cost, count))
 }

@@ -23,7 +23,7 @@ use crate::engine::optim::{
     refine_absolute_pose,
 };
 use crate::engine::ransac::{Estimator, RansacError, RansacOptions, ransac};
-use crate::engine::solvers::{PoseError, PoseFocal, dlt, p3p, p4pf, tsai_linear};
+use crate::engine::solvers::{PoseError, PoseFocal, dlt, p3p_fixed, p4pf, tsai_linear};
 
 /// A RANSAC hypothesis: pose (with its rotation matrix, for fast residuals)
 /// and focal length in pixels.
@@ -249,9 +249,8 @@ impl Estimator for P3pEstimator<'_> {
     fn estimate(&self, s: &[usize], models: &mut Vec<PoseModel>) {
         let b = [self.bearings[s[0]], self.bearings[s[1]], self.bearings[s[2]]];
         let p = [self.points[s[0]], self.points[s[1]], self.points[s[2]]];
-        let mut poses = Vec::with_capacity(4);
-        p3p(&b, &p, &mut poses);
-        models.extend(poses.into_iter().map(|pose| PoseModel::new(pose, self.fx)));
+        let (poses, n) = p3p_fixed(&b, &p);
+        models.extend(poses[..n].iter().map(|pose| PoseModel::new(*pose, self.fx)));
     }
 
     #[inline]

@@ -24,7 +24,7 @@ use nalgebra::{Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 use super::geometry::Rigid3;
 
 pub use dlt::{DltCamera, dlt};
-pub use p3p::p3p;
+pub use p3p::{p3p, p3p_fixed};
 pub use p4pf::p4pf;
 pub use tsai::{TsaiOptions, tsai_calibrate, tsai_linear};
 

@@ -15,14 +15,22 @@
 
 use nalgebra::{Matrix2, Matrix3, Point3, Vector3};
 
-use super::poly::{real_cubic_roots, real_quadratic_roots};
+use super::poly::{cubic_roots, quadratic_roots};
 use crate::engine::geometry::Rigid3;
 
 /// Poses `cam_from_world` with `bearings[i] ∝ R·points[i] + t` and every
 /// point in front of the camera, appended to `out` (at most four). Bearings
 /// need not be unit. Collinear world points or repeated bearings give none.
 pub fn p3p(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], out: &mut Vec<Rigid3>) -> usize {
-    let start = out.len();
+    let (poses, n) = p3p_fixed(bearings, points);
+    out.extend_from_slice(&poses[..n]);
+    n
+}
+
+/// [`p3p`] without allocation: the poses and their number.
+pub fn p3p_fixed(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3]) -> ([Rigid3; 4], usize) {
+    let mut out = [Rigid3::identity(); 4];
+    let mut count = 0;
     let mut depths = [[0.0; 3]; 4];
     let n = p3p_depths(bearings, points, &mut depths);
     let y = bearings.map(|b| b.normalize());
@@ -31,7 +39,7 @@ pub fn p3p(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], out: &mut Ve
     let x3 = dx1.cross(&dx2);
     let xm = Matrix3::from_columns(&[dx1, dx2, x3]);
     let Some(xm_inv) = xm.try_inverse() else {
-        return 0;
+        return (out, 0);
     };
     let x_mean = (points[0].coords + points[1].coords + points[2].coords) / 3.0;
     for l in &depths[..n] {
@@ -47,9 +55,10 @@ pub fn p3p(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], out: &mut Ve
         if !t.iter().all(|v| v.is_finite()) || !rotation.coords.iter().all(|v| v.is_finite()) {
             continue;
         }
-        out.push(Rigid3::new(rotation, t));
+        out[count] = Rigid3::new(rotation, t);
+        count += 1;
     }
-    out.len() - start
+    (out, count)
 }
 
 /// Positive depth triples along the (normalised) bearings; returns how many
@@ -102,35 +111,37 @@ pub(crate) fn p3p_depths(
     };
     let c1 = mixed(&d1, &d2);
     let c2 = mixed(&d2, &d1);
-    let mut roots = Vec::with_capacity(3);
-    real_cubic_roots(c3, c2, c1, c0, &mut roots);
-    if roots.is_empty() {
-        return 0;
-    }
-
-    // Pick the root whose degenerate conic is most clearly a pair of planes.
+    // Take the first root (largest first) whose degenerate conic is clearly
+    // a pair of planes; failing that, the one closest to being one.
+    let (mut roots, nroots) = cubic_roots(c3, c2, c1, c0);
+    roots[..nroots].sort_by(|a, b| b.total_cmp(a));
     let mut best: Option<(f64, Matrix3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>)> = None;
-    for &g in &roots {
+    for &g in &roots[..nroots] {
         let d0 = d1 + d2 * g;
         let Some((n, u, v)) = null_and_basis(&d0) else {
             continue;
         };
         let q = plane_form(&d0, &u, &v);
-        let norm2 = d0.norm_squared().max(1e-300);
-        let score = -q.determinant() / norm2;
+        let score = -q.determinant() / d0.norm_squared().max(1e-300);
         if best.as_ref().is_none_or(|b| score > b.0) {
             best = Some((score, d0, n, u, v));
+        }
+        if score > 1e-6 {
+            break;
         }
     }
     let Some((score, d0, n, u, v)) = best else {
         return 0;
     };
     // Directions w in span(u, v) with wᵀ D0 w = 0: the two planes span(n, w).
-    let mut plane_dirs: Vec<Vector3<f64>> = Vec::with_capacity(2);
+    let mut plane_dirs = [Vector3::zeros(); 2];
+    let mut nplanes = 0;
     if score >= -1e-12 {
         let q = plane_form(&d0, &u, &v);
-        for (a, b) in quadratic_directions(q[(0, 0)], q[(0, 1)], q[(1, 1)]) {
-            plane_dirs.push(u * a + v * b);
+        let (dirs, nd) = quadratic_directions(q[(0, 0)], q[(0, 1)], q[(1, 1)]);
+        for &(a, b) in &dirs[..nd] {
+            plane_dirs[nplanes] = u * a + v * b;
+            nplanes += 1;
         }
     }
     // The second homogeneous quadric restricted to each plane: use whichever
@@ -156,7 +167,7 @@ pub(crate) fn p3p_depths(
         depths[*count] = [lam[0], lam[1], lam[2]];
         *count += 1;
     };
-    for w in &plane_dirs {
+    for w in &plane_dirs[..nplanes] {
         let g1 = plane_form(&d1, &n, w);
         let g2 = plane_form(&d2, &n, w);
         let g = if g1.norm_squared() >= g2.norm_squared() {
@@ -164,7 +175,8 @@ pub(crate) fn p3p_depths(
         } else {
             g2
         };
-        for (a, b) in quadratic_directions(g[(0, 0)], g[(0, 1)], g[(1, 1)]) {
+        let (dirs, nd) = quadratic_directions(g[(0, 0)], g[(0, 1)], g[(1, 1)]);
+        for &(a, b) in &dirs[..nd] {
             let dir = n * a + w * b;
             let s = dir.dot(&(msum * dir));
             if !(s > 0.0) {
@@ -218,17 +230,15 @@ fn plane_form(m: &Matrix3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> Matrix2<f
 }
 
 /// Directions `(a, b)` with `q11 a² + 2 q12 a b + q22 b² = 0`.
-fn quadratic_directions(q11: f64, q12: f64, q22: f64) -> impl Iterator<Item = (f64, f64)> {
-    let mut roots = Vec::with_capacity(2);
+fn quadratic_directions(q11: f64, q12: f64, q22: f64) -> ([(f64, f64); 2], usize) {
     let flip = q11.abs() < q22.abs();
-    if flip {
-        real_quadratic_roots(q22, 2.0 * q12, q11, &mut roots);
+    let (roots, n) = if flip {
+        quadratic_roots(q22, 2.0 * q12, q11)
     } else {
-        real_quadratic_roots(q11, 2.0 * q12, q22, &mut roots);
-    }
-    roots
-        .into_iter()
-        .map(move |r| if flip { (1.0, r) } else { (r, 1.0) })
+        quadratic_roots(q11, 2.0 * q12, q22)
+    };
+    let dir = |r: f64| if flip { (1.0, r) } else { (r, 1.0) };
+    ([dir(roots[0]), dir(roots[1])], n)
 }
 
 /// Gauss–Newton on `λi² + λj² − 2 bij λi λj = aij`; false if it diverges.
@@ -259,9 +269,10 @@ fn polish_depths(lam: &mut Vector3<f64>, b: [f64; 3], a: [f64; 3]) -> bool {
             2.0 * (l[1] - b23 * l[2]),
             2.0 * (l[2] - b23 * l[1]),
         );
-        let Some(step) = j.lu().solve(&r) else {
+        let Some(jinv) = j.try_inverse() else {
             break;
         };
+        let step = jinv * r;
         let next = l - step;
         let rn = residual(&next);
         if rn.norm_squared() < r.norm_squared() {

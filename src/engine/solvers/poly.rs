@@ -4,68 +4,79 @@
 /// A slightly negative discriminant (within rounding of the coefficients)
 /// counts as a double root.
 pub fn real_quadratic_roots(a: f64, b: f64, c: f64, out: &mut Vec<f64>) {
+    let (r, n) = quadratic_roots(a, b, c);
+    out.extend_from_slice(&r[..n]);
+}
+
+/// [`real_quadratic_roots`] without allocation: the roots and their number.
+pub fn quadratic_roots(a: f64, b: f64, c: f64) -> ([f64; 2], usize) {
     let scale = a.abs().max(b.abs()).max(c.abs());
     if scale == 0.0 || !scale.is_finite() {
-        return;
+        return ([0.0; 2], 0);
     }
     if a.abs() <= 1e-14 * scale {
         if b.abs() > 1e-14 * scale {
-            out.push(-c / b);
+            return ([-c / b, 0.0], 1);
         }
-        return;
+        return ([0.0; 2], 0);
     }
     let disc = b * b - 4.0 * a * c;
     if disc < 0.0 {
         if disc > -1e-12 * b.mul_add(b, (4.0 * a * c).abs()) {
-            out.push(-b / (2.0 * a));
+            return ([-b / (2.0 * a), 0.0], 1);
         }
-        return;
+        return ([0.0; 2], 0);
     }
     // Numerically stable pair: q = -(b + sign(b) √disc) / 2.
     let q = -0.5 * (b + b.signum() * disc.sqrt());
-    out.push(q / a);
-    if q != 0.0 {
-        out.push(c / q);
-    } else {
-        out.push(0.0);
-    }
+    ([q / a, if q != 0.0 { c / q } else { 0.0 }], 2)
 }
 
 /// Real roots of `c3 x³ + c2 x² + c1 x + c0` (falls back to the quadratic
 /// when `c3` vanishes), polished by two Newton steps.
 pub fn real_cubic_roots(c3: f64, c2: f64, c1: f64, c0: f64, out: &mut Vec<f64>) {
+    let (r, n) = cubic_roots(c3, c2, c1, c0);
+    out.extend_from_slice(&r[..n]);
+}
+
+/// [`real_cubic_roots`] without allocation: the roots and their number.
+pub fn cubic_roots(c3: f64, c2: f64, c1: f64, c0: f64) -> ([f64; 3], usize) {
+    let mut roots = [0.0; 3];
     let scale = c3.abs().max(c2.abs()).max(c1.abs()).max(c0.abs());
     if scale == 0.0 || !scale.is_finite() {
-        return;
+        return (roots, 0);
     }
     if c3.abs() <= 1e-12 * scale {
-        real_quadratic_roots(c2, c1, c0, out);
-        return;
+        let (q, n) = quadratic_roots(c2, c1, c0);
+        roots[..2].copy_from_slice(&q);
+        return (roots, n);
     }
-    let start = out.len();
     let (a, b, c) = (c2 / c3, c1 / c3, c0 / c3);
     // Depressed cubic t³ + p t + q with x = t − a/3.
     let shift = a / 3.0;
     let p = b - a * a / 3.0;
     let q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + c;
     let disc = (q / 2.0).powi(2) + (p / 3.0).powi(3);
-    if disc > 0.0 {
+    let n = if disc > 0.0 {
         let s = disc.sqrt();
         let u = (-q / 2.0 + s).cbrt();
         let v = (-q / 2.0 - s).cbrt();
-        out.push(u + v - shift);
+        roots[0] = u + v - shift;
+        1
     } else if p == 0.0 {
-        out.push(-shift);
+        roots[0] = -shift;
+        1
     } else {
         // Three real roots (trigonometric form).
         let m = 2.0 * (-p / 3.0).sqrt();
         let arg = (3.0 * q / (p * m)).clamp(-1.0, 1.0);
         let theta = arg.acos() / 3.0;
-        for k in 0..3 {
-            out.push(m * (theta - 2.0 * std::f64::consts::PI * k as f64 / 3.0).cos() - shift);
+        for (k, r) in roots.iter_mut().enumerate() {
+            *r = m * (theta - 2.0 * std::f64::consts::PI * k as f64 / 3.0).cos() - shift;
         }
-    }
-    for x in &mut out[start..] {
+        3
+    };
+    for x in &mut roots[..n] {
         for _ in 0..2 {
             let f = ((*x + a) * *x + b) * *x + c;
             let df = (3.0 * *x + 2.0 * a) * *x + b;
@@ -74,6 +85,7 @@ pub fn real_cubic_roots(c3: f64, c2: f64, c1: f64, c0: f64, out: &mut Vec<f64>) 
             }
         }
     }
+    (roots, n)
 }
 
 /// Real roots of the monic quartic `x⁴ + c3 x³ + c2 x² + c1 x + c0`,
@@ -86,19 +98,27 @@ pub fn real_quartic_roots(c3: f64, c2: f64, c1: f64, c0: f64, out: &mut Vec<f64>
     }
     let p = |x: f64| (((x + c3) * x + c2) * x + c1) * x + c0;
     let dp = |x: f64| ((4.0 * x + 3.0 * c3) * x + 2.0 * c2) * x + c1;
-    // Cauchy bound on the roots.
-    let bound = 1.0 + c3.abs().max(c2.abs()).max(c1.abs()).max(c0.abs());
-    let mut crit = Vec::with_capacity(3);
-    real_cubic_roots(4.0, 3.0 * c3, 2.0 * c2, c1, &mut crit);
-    crit.retain(|x| x.is_finite() && x.abs() < bound);
+    // Fujiwara's bound on the roots (much tighter than Cauchy's when the
+    // coefficients are large), slightly widened.
+    let bound = 2.0
+        * c3.abs()
+            .max(c2.abs().sqrt())
+            .max(c1.abs().cbrt())
+            .max((0.5 * c0.abs()).sqrt().sqrt())
+        * 1.0001
+        + 1e-300;
+    let (mut crit, nc) = cubic_roots(4.0, 3.0 * c3, 2.0 * c2, c1);
+    let crit = &mut crit[..nc];
     crit.sort_by(f64::total_cmp);
     let mut knots = [0.0; 5];
     let mut nk = 0;
     knots[nk] = -bound;
     nk += 1;
-    for &c in &crit {
-        knots[nk] = c;
-        nk += 1;
+    for &c in crit.iter() {
+        if c.is_finite() && c.abs() < bound {
+            knots[nk] = c;
+            nk += 1;
+        }
     }
     knots[nk] = bound;
     nk += 1;
