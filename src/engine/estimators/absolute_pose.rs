@@ -101,6 +101,9 @@ impl Default for AbsolutePoseOptions {
         Self {
             ransac: RansacOptions {
                 max_error: 4.0,
+                // A model supported by little more than its own sample is
+                // unverified: report no model instead.
+                min_inliers: 8,
                 ..RansacOptions::default()
             },
             lo_max_iterations: 8,
