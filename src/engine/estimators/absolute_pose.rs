@@ -285,16 +285,19 @@ pub struct P4pfEstimator<'a> {
     centred: Vec<Vector2<f64>>,
     centre: Vector2<f64>,
     focal_range: (f64, f64),
+    max_error_sq: f64,
     lo_max_iterations: usize,
 }
 
 impl<'a> P4pfEstimator<'a> {
-    /// `focal_range` in pixels.
+    /// `focal_range` in pixels; `max_error` is RANSAC's inlier threshold
+    /// (pixels), used to drop inconsistent samples before scoring.
     pub fn new(
         pixels: &'a [Point2<f64>],
         points: &'a [Point3<f64>],
         centre: Vector2<f64>,
         focal_range: (f64, f64),
+        max_error: f64,
         lo_max_iterations: usize,
     ) -> Result<Self, PoseError> {
         if pixels.len() != points.len() {
@@ -309,6 +312,7 @@ impl<'a> P4pfEstimator<'a> {
             centred: pixels.iter().map(|p| p.coords - centre).collect(),
             centre,
             focal_range,
+            max_error_sq: max_error * max_error,
             lo_max_iterations,
         })
     }
@@ -344,10 +348,19 @@ impl Estimator for P4pfEstimator<'_> {
         ];
         let mut sols: Vec<PoseFocal> = Vec::with_capacity(4);
         p4pf(&u, &p, &mut sols);
+        // Four points overdetermine the seven unknowns by one, so a sample
+        // need not be consistent. Were the sample all inliers, the true
+        // camera would fit it within 4·max_error² in total, and its
+        // least-squares camera (what the solver aims at) at least as well:
+        // a worse fit means an outlier in the sample, or a solver miss, and
+        // the hypothesis is dropped before it is scored (margin 2). At 80 %
+        // outliers this halves the time; P3P has no such spare equation.
+        let budget = 8.0 * self.max_error_sq;
         models.extend(
             sols.into_iter()
                 .filter(|pf| self.focal_ok(pf.focal))
-                .map(|pf| PoseModel::new(pf.cam_from_world, pf.focal)),
+                .map(|pf| PoseModel::new(pf.cam_from_world, pf.focal))
+                .filter(|m| s.iter().map(|&i| self.residual_sq(m, i)).sum::<f64>() <= budget),
         );
     }
 
@@ -632,6 +645,7 @@ pub fn estimate_absolute_pose_unknown_focal<R: Rng + ?Sized>(
         points,
         centre,
         focal_range(width, height, options),
+        options.ransac.max_error,
         options.lo_max_iterations,
     )?;
     let report = ransac(&est, &options.ransac, rng, deadline)?;
@@ -672,7 +686,7 @@ pub fn estimate_absolute_pose_tsai<R: Rng + ?Sized>(
 mod tests {
     use super::*;
     use crate::engine::deadline::{NoDeadline, PollBudget};
-    use rand::SeedableRng;
+    use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     /// A camera looking at a 3D scene, `n` correspondences with `noise` px
@@ -755,6 +769,57 @@ mod tests {
         assert!(
             dr < 0.2 && dp < 0.5 && df < 0.01,
             "rotation {dr}° position {dp} focal {df}"
+        );
+    }
+
+    #[test]
+    fn p4pf_sample_consistency_test_keeps_inlier_samples() {
+        // 1 px noise against a 4 px threshold: all-inlier samples survive the
+        // early consistency test (up to the solver's own misses), while
+        // samples with an outlier are dropped.
+        let (_, px, pts) = problem(13, 400, 1.0, 0.0);
+        let (_, bad_px, _) = problem(13, 400, 1.0, 1.0);
+        let est =
+            P4pfEstimator::new(&px, &pts, Vector2::new(800.0, 600.0), (100.0, 20000.0), 4.0, 8).unwrap();
+        let mixed: Vec<Point2<f64>> = px
+            .iter()
+            .zip(&bad_px)
+            .enumerate()
+            .map(|(i, (g, b))| if i % 4 == 0 { *b } else { *g })
+            .collect();
+        let est_bad =
+            P4pfEstimator::new(&mixed, &pts, Vector2::new(800.0, 600.0), (100.0, 20000.0), 4.0, 8).unwrap();
+        let est_all =
+            P4pfEstimator::new(&px, &pts, Vector2::new(800.0, 600.0), (100.0, 20000.0), 1e9, 8).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(14);
+        let (mut kept, mut kept_bad, mut solved) = (0, 0, 0);
+        let mut models = Vec::new();
+        for _ in 0..500 {
+            let s: Vec<usize> = (0..4)
+                .map(|_| rng.random_range(0..100usize) * 4 + rng.random_range(1..4usize))
+                .collect();
+            models.clear();
+            est.estimate(&s, &mut models);
+            kept += usize::from(!models.is_empty());
+            models.clear();
+            est_all.estimate(&s, &mut models);
+            solved += usize::from(!models.is_empty());
+            // The same sample with its first point replaced by an outlier.
+            let mut sb = s.clone();
+            sb[0] = rng.random_range(0..100usize) * 4;
+            models.clear();
+            est_bad.estimate(&sb, &mut models);
+            kept_bad += usize::from(!models.is_empty());
+        }
+        // Inlier samples are lost only where the solver missed the sample's
+        // least-squares camera (then even 64× the budget keeps few more).
+        assert!(
+            kept * 100 >= solved * 85,
+            "{kept} of {solved} solved inlier samples kept"
+        );
+        assert!(
+            kept_bad * 10 < 500,
+            "{kept_bad} of 500 samples with an outlier kept"
         );
     }
 

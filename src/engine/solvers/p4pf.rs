@@ -182,13 +182,14 @@ pub fn p4pf(centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4], out: &mut Ve
             return 0;
         }
         tmpl.swap(col, piv);
-        let inv = 1.0 / tmpl[col][col];
-        let pivot_row = tmpl[col];
-        for row in tmpl.iter_mut().skip(col + 1) {
+        let (head, tail) = tmpl.split_at_mut(col + 1);
+        let pivot_row = &head[col];
+        let inv = 1.0 / pivot_row[col];
+        for row in tail.iter_mut() {
             let f = row[col] * inv;
             if f != 0.0 {
-                for c in col..20 {
-                    row[c] -= f * pivot_row[c];
+                for (r, p) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                    *r -= f * p;
                 }
             }
         }
@@ -311,6 +312,10 @@ fn extract(
 /// (seven unknowns): with noisy points the algebraic solution is only close,
 /// and this makes it the least-squares camera of the sample. Fixed size, no
 /// allocation: it runs for every hypothesis.
+/// Gauss–Newton steps per solution (two reach the least-squares camera of
+/// the sample closely, which RANSAC's sample-consistency test relies on).
+const POLISH_ITERATIONS: usize = 2;
+
 fn polish(pf: PoseFocal, centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4]) -> Option<PoseFocal> {
     let mut r = pf.cam_from_world.rotation_matrix();
     let mut t = pf.cam_from_world.translation;
@@ -330,7 +335,7 @@ fn polish(pf: PoseFocal, centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4])
     if !cost.is_finite() {
         return None;
     }
-    for _ in 0..2 {
+    for _ in 0..POLISH_ITERATIONS {
         let mut a = SMatrix::<f64, 7, 7>::zeros();
         let mut g = SMatrix::<f64, 7, 1>::zeros();
         for (u, x) in centred.iter().zip(points) {

@@ -155,7 +155,7 @@ pub fn real_quartic_roots(c3: f64, c2: f64, c1: f64, c0: f64, out: &mut Vec<f64>
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);
             }
-            if (next - x).abs() <= 1e-15 * (1.0 + x.abs()) {
+            if (next - x).abs() <= 1e-13 * (1.0 + x.abs()) {
                 x = next;
                 break;
             }
