@@ -25,6 +25,15 @@ pub trait Estimator {
     /// Squared residual of datum `i` under `model` (same unit as `max_error²`).
     fn residual_sq(&self, model: &Self::Model, i: usize) -> f64;
 
+    /// Squared residuals of data `start..start + out.len()`, for scoring. The
+    /// default calls [`residual_sq`](Self::residual_sq); an estimator can
+    /// override it with a loop the compiler vectorises.
+    fn residuals_sq(&self, model: &Self::Model, start: usize, out: &mut [f64]) {
+        for (k, r) in out.iter_mut().enumerate() {
+            *r = self.residual_sq(model, start + k);
+        }
+    }
+
     /// A better model from many inliers (least squares, non-minimal solver).
     /// `None` keeps the current model. Used by local optimisation.
     fn refine(&self, _model: &Self::Model, _inliers: &[usize]) -> Option<Self::Model> {
@@ -124,16 +133,18 @@ fn score_bounded<E: Estimator>(
     threshold_sq: f64,
     bound: f64,
 ) -> Option<(f64, usize)> {
-    const BLOCK: usize = 16;
+    const BLOCK: usize = 32;
     let n = est.num_data();
     let mut cost = 0.0;
     let mut count = 0;
     let mut start = 0;
+    let mut buf = [0.0f64; BLOCK];
     while start < n {
         let end = (start + BLOCK).min(n);
+        let out = &mut buf[..end - start];
+        est.residuals_sq(model, start, out);
         let mut block = 0.0;
-        for i in start..end {
-            let r = est.residual_sq(model, i);
+        for &r in out.iter() {
             // NaN and infinite residuals count as outliers.
             count += usize::from(r < threshold_sq);
             block += r.min(threshold_sq);

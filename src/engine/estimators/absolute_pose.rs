@@ -56,6 +56,37 @@ impl PoseModel {
         }
     }
 
+    /// Squared reprojection errors of a block of points stored as columns
+    /// (`pts[0..3]` = x, y, z; `obs[0..2]` = u, v), written to `out`:
+    /// branch-free so that it vectorises.
+    #[inline]
+    fn residuals_sq_soa(
+        &self,
+        fx: f64,
+        fy: f64,
+        c: &Vector2<f64>,
+        pts: [&[f64]; 3],
+        obs: [&[f64]; 2],
+        out: &mut [f64],
+    ) {
+        let r = &self.rotation;
+        let t = &self.cam_from_world.translation;
+        let n = out.len();
+        let (xs, ys, zs) = (&pts[0][..n], &pts[1][..n], &pts[2][..n]);
+        let (us, vs) = (&obs[0][..n], &obs[1][..n]);
+        for k in 0..n {
+            let (x, y, z) = (xs[k], ys[k], zs[k]);
+            let xc = r[(0, 0)] * x + r[(0, 1)] * y + r[(0, 2)] * z + t.x;
+            let yc = r[(1, 0)] * x + r[(1, 1)] * y + r[(1, 2)] * z + t.y;
+            let zc = r[(2, 0)] * x + r[(2, 1)] * y + r[(2, 2)] * z + t.z;
+            let iz = 1.0 / zc;
+            let du = fx * xc * iz + c.x - us[k];
+            let dv = fy * yc * iz + c.y - vs[k];
+            let e = du * du + dv * dv;
+            out[k] = if zc > 0.0 { e } else { f64::INFINITY };
+        }
+    }
+
     /// Squared reprojection error; infinite behind the camera.
     #[inline]
     fn residual_sq(
@@ -152,10 +183,37 @@ fn lo_options(iterations: usize) -> LmOptions {
 // ----------------------------------------------------------------------------
 // Known intrinsics: P3P
 
+/// Correspondences as columns, for vectorised scoring.
+struct Columns {
+    pts: [Vec<f64>; 3],
+    obs: [Vec<f64>; 2],
+}
+
+impl Columns {
+    fn new(pixels: &[Point2<f64>], points: &[Point3<f64>]) -> Self {
+        Self {
+            pts: [0, 1, 2].map(|a| points.iter().map(|p| p[a]).collect()),
+            obs: [0, 1].map(|a| pixels.iter().map(|p| p[a]).collect()),
+        }
+    }
+
+    fn block(&self, start: usize) -> ([&[f64]; 3], [&[f64]; 2]) {
+        (
+            [
+                &self.pts[0][start..],
+                &self.pts[1][start..],
+                &self.pts[2][start..],
+            ],
+            [&self.obs[0][start..], &self.obs[1][start..]],
+        )
+    }
+}
+
 /// P3P on `pixels[i] ↔ points[i]` with known pinhole intrinsics.
 pub struct P3pEstimator<'a> {
     pixels: &'a [Point2<f64>],
     points: &'a [Point3<f64>],
+    columns: Columns,
     bearings: Vec<Vector3<f64>>,
     fx: f64,
     fy: f64,
@@ -185,6 +243,7 @@ impl<'a> P3pEstimator<'a> {
         Ok(Self {
             pixels,
             points,
+            columns: Columns::new(pixels, points),
             bearings,
             fx: intrinsics.fx,
             fy: intrinsics.fy,
@@ -261,6 +320,11 @@ impl Estimator for P3pEstimator<'_> {
         m.residual_sq(self.fx, self.fy, &self.c, &self.pixels[i], &self.points[i])
     }
 
+    fn residuals_sq(&self, m: &PoseModel, start: usize, out: &mut [f64]) {
+        let (pts, obs) = self.columns.block(start);
+        m.residuals_sq_soa(self.fx, self.fy, &self.c, pts, obs, out);
+    }
+
     fn refine(&self, m: &PoseModel, inliers: &[usize]) -> Option<PoseModel> {
         lo_refine(
             self.pixels,
@@ -282,6 +346,7 @@ impl Estimator for P3pEstimator<'_> {
 pub struct P4pfEstimator<'a> {
     pixels: &'a [Point2<f64>],
     points: &'a [Point3<f64>],
+    columns: Columns,
     centred: Vec<Vector2<f64>>,
     centre: Vector2<f64>,
     focal_range: (f64, f64),
@@ -309,6 +374,7 @@ impl<'a> P4pfEstimator<'a> {
         Ok(Self {
             pixels,
             points,
+            columns: Columns::new(pixels, points),
             centred: pixels.iter().map(|p| p.coords - centre).collect(),
             centre,
             focal_range,
@@ -367,6 +433,11 @@ impl Estimator for P4pfEstimator<'_> {
     #[inline]
     fn residual_sq(&self, m: &PoseModel, i: usize) -> f64 {
         m.residual_sq(m.focal, m.focal, &self.centre, &self.pixels[i], &self.points[i])
+    }
+
+    fn residuals_sq(&self, m: &PoseModel, start: usize, out: &mut [f64]) {
+        let (pts, obs) = self.columns.block(start);
+        m.residuals_sq_soa(m.focal, m.focal, &self.centre, pts, obs, out);
     }
 
     fn refine(&self, m: &PoseModel, inliers: &[usize]) -> Option<PoseModel> {
@@ -770,6 +841,31 @@ mod tests {
             dr < 0.2 && dp < 0.5 && df < 0.01,
             "rotation {dr}° position {dp} focal {df}"
         );
+    }
+
+    #[test]
+    fn block_residuals_match_single_residuals() {
+        let (cam, px, mut pts) = problem(15, 70, 1.0, 0.3);
+        // One point behind the camera.
+        pts[5] = cam
+            .cam_from_world
+            .inverse()
+            .transform_point(&Point3::new(0.5, 0.2, -3.0));
+        let model = PoseModel::new(cam.cam_from_world, cam.intrinsics.fx);
+        let p3 = P3pEstimator::new(&px, &pts, &cam.intrinsics, 4).unwrap();
+        let p4 = P4pfEstimator::new(&px, &pts, Vector2::new(800.0, 600.0), (1.0, 1e5), 4.0, 4).unwrap();
+        let mut out = vec![0.0; 40];
+        for start in [0, 30] {
+            p3.residuals_sq(&model, start, &mut out);
+            for (k, r) in out.iter().enumerate() {
+                assert_eq!(*r, p3.residual_sq(&model, start + k));
+            }
+            p4.residuals_sq(&model, start, &mut out);
+            for (k, r) in out.iter().enumerate() {
+                assert_eq!(*r, p4.residual_sq(&model, start + k));
+            }
+        }
+        assert_eq!(p3.residual_sq(&model, 5), f64::INFINITY);
     }
 
     #[test]
