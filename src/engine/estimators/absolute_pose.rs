@@ -23,24 +23,32 @@ use crate::engine::optim::{
     refine_absolute_pose,
 };
 use crate::engine::ransac::{Estimator, RansacError, RansacOptions, ransac};
-use crate::engine::solvers::{PoseError, PoseFocal, dlt, p3p_fixed, p4pf, tsai_linear};
+use crate::engine::solvers::p3p::p3p_matrices;
+use crate::engine::solvers::{PoseError, PoseFocal, dlt, p4pf, quaternion_from_matrix, tsai_linear};
 
-/// A RANSAC hypothesis: pose (with its rotation matrix, for fast residuals)
-/// and focal length in pixels.
+/// A RANSAC hypothesis: pose as a rotation matrix (for fast residuals) and
+/// translation, and the focal length in pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseModel {
-    pub cam_from_world: Rigid3,
-    pub focal: f64,
     rotation: Matrix3<f64>,
+    pub translation: Vector3<f64>,
+    pub focal: f64,
 }
 
 impl PoseModel {
     pub fn new(cam_from_world: Rigid3, focal: f64) -> Self {
         Self {
             rotation: cam_from_world.rotation_matrix(),
-            cam_from_world,
+            translation: cam_from_world.translation,
             focal,
         }
+    }
+
+    /// The pose (the rotation re-orthonormalised).
+    pub fn cam_from_world(&self) -> Rigid3 {
+        let rotation = quaternion_from_matrix(&self.rotation);
+        // The matrix is orthonormal to rounding, so t stays as it is.
+        Rigid3::new(rotation, self.translation)
     }
 
     fn from_params(p: &Params) -> Self {
@@ -49,8 +57,8 @@ impl PoseModel {
 
     fn params(&self, c: Vector2<f64>) -> Params {
         Params {
-            rotation: self.cam_from_world.rotation,
-            translation: self.cam_from_world.translation,
+            rotation: quaternion_from_matrix(&self.rotation),
+            translation: self.translation,
             fx: self.focal,
             c,
         }
@@ -70,7 +78,7 @@ impl PoseModel {
         out: &mut [f64],
     ) {
         let r = &self.rotation;
-        let t = &self.cam_from_world.translation;
+        let t = &self.translation;
         let n = out.len();
         let (xs, ys, zs) = (&pts[0][..n], &pts[1][..n], &pts[2][..n]);
         let (us, vs) = (&obs[0][..n], &obs[1][..n]);
@@ -97,7 +105,7 @@ impl PoseModel {
         pixel: &Point2<f64>,
         point: &Point3<f64>,
     ) -> f64 {
-        let xc: Vector3<f64> = self.rotation * point.coords + self.cam_from_world.translation;
+        let xc: Vector3<f64> = self.rotation * point.coords + self.translation;
         if !(xc.z > 0.0) {
             return f64::INFINITY;
         }
@@ -311,8 +319,12 @@ impl Estimator for P3pEstimator<'_> {
     fn estimate(&self, s: &[usize], models: &mut Vec<PoseModel>) {
         let b = [self.bearings[s[0]], self.bearings[s[1]], self.bearings[s[2]]];
         let p = [self.points[s[0]], self.points[s[1]], self.points[s[2]]];
-        let (poses, n) = p3p_fixed(&b, &p);
-        models.extend(poses[..n].iter().map(|pose| PoseModel::new(*pose, self.fx)));
+        let (poses, n) = p3p_matrices(&b, &p);
+        models.extend(poses[..n].iter().map(|&(rotation, translation)| PoseModel {
+            rotation,
+            translation,
+            focal: self.fx,
+        }));
     }
 
     #[inline]
@@ -629,7 +641,7 @@ fn finish(
         k.fx = report.model.focal;
         k.fy = report.model.focal * aspect;
     }
-    let mut camera = Camera::new(k, report.model.cam_from_world);
+    let mut camera = Camera::new(k, report.model.cam_from_world());
     let threshold_sq = options.ransac.max_error * options.ransac.max_error;
     let inliers_of = |camera: &Camera| -> Vec<usize> {
         let model = PoseModel::new(camera.cam_from_world, camera.intrinsics.fx);

@@ -112,7 +112,7 @@ pub(crate) fn point_cloud_shape<'a>(
 /// The unit quaternion of a (nearly) orthonormal matrix, normalised: nalgebra's
 /// conversion assumes an exact rotation and would otherwise return a
 /// quaternion of non-unit norm, which then acts as a scaled rotation.
-pub(crate) fn quaternion_from_matrix(r: &Matrix3<f64>) -> UnitQuaternion<f64> {
+pub fn quaternion_from_matrix(r: &Matrix3<f64>) -> UnitQuaternion<f64> {
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
     UnitQuaternion::from_quaternion(*q.quaternion())
 }

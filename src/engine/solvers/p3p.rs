@@ -30,10 +30,28 @@ pub fn p3p(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], out: &mut Ve
 /// [`p3p`] without allocation: the poses and their number.
 pub fn p3p_fixed(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3]) -> ([Rigid3; 4], usize) {
     let mut out = [Rigid3::identity(); 4];
+    let (mats, n) = p3p_matrices(bearings, points);
+    let x_mean = (points[0].coords + points[1].coords + points[2].coords) / 3.0;
+    for (o, (r, t)) in out.iter_mut().zip(&mats[..n]) {
+        let rotation = super::quaternion_from_matrix(r);
+        // Same image of the centroid under the (re-orthonormalised) rotation.
+        *o = Rigid3::new(rotation, t + r * x_mean - rotation * x_mean);
+    }
+    (out, n)
+}
+
+/// The solutions as rotation matrices (orthonormal to rounding: the
+/// polished depths make the triangles congruent) and translations, for
+/// callers that score many points and want no quaternion round trip.
+pub(crate) fn p3p_matrices(
+    bearings: &[Vector3<f64>; 3],
+    points: &[Point3<f64>; 3],
+) -> ([(Matrix3<f64>, Vector3<f64>); 4], usize) {
+    let mut out = [(Matrix3::identity(), Vector3::zeros()); 4];
     let mut count = 0;
     let mut depths = [[0.0; 3]; 4];
-    let n = p3p_depths(bearings, points, &mut depths);
     let y = bearings.map(|b| b.normalize());
+    let n = p3p_depths(&y, points, &mut depths);
     let dx1 = points[0] - points[1];
     let dx2 = points[0] - points[2];
     let x3 = dx1.cross(&dx2);
@@ -47,28 +65,20 @@ pub fn p3p_fixed(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3]) -> ([R
         let dy1 = p[0] - p[1];
         let dy2 = p[0] - p[2];
         let ym = Matrix3::from_columns(&[dy1, dy2, dy1.cross(&dy2)]);
-        // Polished depths make the triangles congruent, so this is a
-        // rotation to rounding; the quaternion absorbs what is left.
         let r = ym * xm_inv;
-        let rotation = super::quaternion_from_matrix(&r);
-        let t = (p[0] + p[1] + p[2]) / 3.0 - rotation * x_mean;
-        if !t.iter().all(|v| v.is_finite()) || !rotation.coords.iter().all(|v| v.is_finite()) {
+        let t = (p[0] + p[1] + p[2]) / 3.0 - r * x_mean;
+        if !t.iter().all(|v| v.is_finite()) || !r.iter().all(|v| v.is_finite()) {
             continue;
         }
-        out[count] = Rigid3::new(rotation, t);
+        out[count] = (r, t);
         count += 1;
     }
     (out, count)
 }
 
-/// Positive depth triples along the (normalised) bearings; returns how many
-/// were written.
-pub(crate) fn p3p_depths(
-    bearings: &[Vector3<f64>; 3],
-    points: &[Point3<f64>; 3],
-    depths: &mut [[f64; 3]; 4],
-) -> usize {
-    let y = bearings.map(|b| b.normalize());
+/// Positive depth triples along unit bearings `y`; returns how many were
+/// written.
+fn p3p_depths(y: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], depths: &mut [[f64; 3]; 4]) -> usize {
     if y.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
         return 0;
     }
