@@ -25,6 +25,15 @@ pub trait Estimator {
     /// Squared residual of datum `i` under `model` (same unit as `max_error²`).
     fn residual_sq(&self, model: &Self::Model, i: usize) -> f64;
 
+    /// Squared residuals of data `start..start + out.len()`, for scoring. The
+    /// default calls [`residual_sq`](Self::residual_sq); an estimator can
+    /// override it with a loop the compiler vectorises.
+    fn residuals_sq(&self, model: &Self::Model, start: usize, out: &mut [f64]) {
+        for (k, r) in out.iter_mut().enumerate() {
+            *r = self.residual_sq(model, start + k);
+        }
+    }
+
     /// A better model from many inliers (least squares, non-minimal solver).
     /// `None` keeps the current model. Used by local optimisation.
     fn refine(&self, _model: &Self::Model, _inliers: &[usize]) -> Option<Self::Model> {
@@ -102,12 +111,6 @@ pub enum RansacError {
 
 /// MSAC score and inlier count of a model.
 fn score<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64) -> (f64, usize) {
-    score_bounded(est, model, threshold_sq, f64::INFINITY)
-}
-
-/// Like [`score`], but gives up (returning a cost ≥ `bound`) as soon as the
-/// partial cost reaches `bound`: such a model cannot become the best.
-fn score_bounded<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64, bound: f64) -> (f64, usize) {
     let mut cost = 0.0;
     let mut count = 0;
     for i in 0..est.num_data() {
@@ -118,11 +121,41 @@ fn score_bounded<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64, bou
         } else {
             cost += threshold_sq;
         }
-        if cost >= bound {
-            break;
-        }
     }
     (cost, count)
+}
+
+/// [`score`], or `None` once the cost reaches `bound` (checked every few
+/// data, so the residuals of a block are independent of the test).
+fn score_bounded<E: Estimator>(
+    est: &E,
+    model: &E::Model,
+    threshold_sq: f64,
+    bound: f64,
+) -> Option<(f64, usize)> {
+    const BLOCK: usize = 32;
+    let n = est.num_data();
+    let mut cost = 0.0;
+    let mut count = 0;
+    let mut start = 0;
+    let mut buf = [0.0f64; BLOCK];
+    while start < n {
+        let end = (start + BLOCK).min(n);
+        let out = &mut buf[..end - start];
+        est.residuals_sq(model, start, out);
+        let mut block = 0.0;
+        for &r in out.iter() {
+            // NaN and infinite residuals count as outliers.
+            count += usize::from(r < threshold_sq);
+            block += r.min(threshold_sq);
+        }
+        cost += block;
+        if cost >= bound {
+            return None;
+        }
+        start = end;
+    }
+    Some((cost, count))
 }
 
 fn inliers_of<E: Estimator>(est: &E, model: &E::Model, threshold_sq: f64) -> Vec<usize> {
@@ -183,11 +216,12 @@ pub fn ransac<E: Estimator, R: Rng + ?Sized>(
         models.clear();
         est.estimate(&sample, &mut models);
         for model in models.drain(..) {
+            // Stop scoring as soon as the partial cost reaches the best one:
+            // the cost only grows, so this rejects exactly the same models.
             let bound = best.as_ref().map_or(f64::INFINITY, |b| b.1);
-            let (cost, count) = score_bounded(est, &model, threshold_sq, bound);
-            if cost >= bound {
+            let Some((cost, count)) = score_bounded(est, &model, threshold_sq, bound) else {
                 continue;
-            }
+            };
             let mut cand = (model, cost, count);
             if options.local_optimization && count > s {
                 cand = local_optimize(est, cand, threshold_sq, options.lo_iterations);

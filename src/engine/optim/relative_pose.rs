@@ -9,7 +9,8 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
-use super::bundle::{RobustLoss, Termination};
+use super::bundle::Termination;
+use super::loss::RobustLoss;
 use crate::engine::geometry::Rigid3;
 use crate::engine::solvers::essential::{essential_from_pose, skew};
 

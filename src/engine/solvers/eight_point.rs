@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Point2, SMatrix, Vector3};
 
 use super::essential::closest_essential;
-use super::poly;
+use super::sturm;
 
 /// Why a linear epipolar solver gave nothing.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -151,7 +151,7 @@ pub fn fundamental_seven_point_into(
     let c3 = ((d2 - c0 - 4.0 * c2) * 0.5 - 0.5 * (d1 - dm)) / 3.0;
     let c1 = 0.5 * (d1 - dm) - c3;
     let before = out.len();
-    for a in poly::real_roots(&[c0, c1, c2, c3]) {
+    for a in sturm::real_roots(&[c0, c1, c2, c3]) {
         let f = t2.transpose() * (f2 + (f1 - f2) * a) * t1;
         let norm = f.norm();
         if norm > 0.0 && norm.is_finite() {

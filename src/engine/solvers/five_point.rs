@@ -17,7 +17,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::poly;
+use super::sturm;
 
 /// Why the five-point solver gave nothing.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -315,21 +315,21 @@ pub fn five_point_into(x1: &[Vector3<f64>], x2: &[Vector3<f64>], out: &mut Vec<M
         bc[k] = [p[19], p[18] - q[19], p[17] - q[18], p[16] - q[17], -q[16]];
     }
     // det B = bx0 (by1 bc2 − bc1 by2) − by0 (bx1 bc2 − bc1 bx2) + bc0 (bx1 by2 − by1 bx2).
-    let cof0 = poly::sub(&poly::mul(&by[1], &bc[2]), &poly::mul(&bc[1], &by[2]));
-    let cof1 = poly::sub(&poly::mul(&bx[1], &bc[2]), &poly::mul(&bc[1], &bx[2]));
-    let cof2 = poly::sub(&poly::mul(&bx[1], &by[2]), &poly::mul(&by[1], &bx[2]));
-    let det_b = poly::add(
-        &poly::sub(&poly::mul(&bx[0], &cof0), &poly::mul(&by[0], &cof1)),
-        &poly::mul(&bc[0], &cof2),
+    let cof0 = sturm::sub(&sturm::mul(&by[1], &bc[2]), &sturm::mul(&bc[1], &by[2]));
+    let cof1 = sturm::sub(&sturm::mul(&bx[1], &bc[2]), &sturm::mul(&bc[1], &bx[2]));
+    let cof2 = sturm::sub(&sturm::mul(&bx[1], &by[2]), &sturm::mul(&by[1], &bx[2]));
+    let det_b = sturm::add(
+        &sturm::sub(&sturm::mul(&bx[0], &cof0), &sturm::mul(&by[0], &cof1)),
+        &sturm::mul(&bc[0], &cof2),
     );
 
     let before = out.len();
-    for z in poly::real_roots(&det_b) {
+    for z in sturm::real_roots(&det_b) {
         let row = |k: usize| {
             Vector3::new(
-                poly::eval(&bx[k], z),
-                poly::eval(&by[k], z),
-                poly::eval(&bc[k], z),
+                sturm::eval(&bx[k], z),
+                sturm::eval(&by[k], z),
+                sturm::eval(&bc[k], z),
             )
         };
         let (r0, r1, r2) = (row(0), row(1), row(2));
