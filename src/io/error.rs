@@ -5,12 +5,10 @@ use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
-    #[error("{path}: {source}")]
-    File {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    // The OS error is part of the message, not a `source`: chained, it would
+    // print twice under anyhow.
+    #[error("{path}: {error}")]
+    File { path: PathBuf, error: std::io::Error },
     /// A file whose content is malformed; `at` says where ("line 12", "byte 4096", "vertex 7").
     #[error("{path}: {at}: {message}")]
     Malformed {
@@ -39,10 +37,7 @@ fn several(errors: &[IoError]) -> String {
 
 impl IoError {
     pub fn file(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self::File {
-            path: path.into(),
-            source,
-        }
+        Self::File { path: path.into(), error: source }
     }
 
     pub fn malformed(path: impl Into<PathBuf>, at: impl Into<String>, message: impl Into<String>) -> Self {
