@@ -5,27 +5,65 @@
 //!   location.json   metadata, cameras, list of photos (this module's `LocationFile`)
 //!   mesh.ply        the site model (any mesh format the io layer reads; binary PLY when written)
 //!   images/…        the support photos, named relative to LOCATION_DIR in location.json
-//!   queries/        (synthetic sites only) query photos and queries.json with their true cameras
-//!   negatives/      (synthetic sites only) photos of another site, to be rejected
+//!   queries/        optional: query photos and queries.json with their true cameras (`QueriesFile`)
+//!   negatives/      optional: photos of other places, to be rejected, and negatives.json (`NegativesFile`)
 //!   .gail-cache/    derived data (features, index), rebuilt when stale; never authoritative
 //! ```
 //!
+//! `location.json`:
+//!
+//! ```json
+//! {
+//!   "format": "gail-location", "version": 1,
+//!   "name": "synth-1", "units": "m", "up": [0.0, 0.0, 1.0],
+//!   "geo": { "latitude": 43.7, "longitude": 10.4, "height": 12.0 },
+//!   "mesh": "mesh.ply",
+//!   "photos": [
+//!     { "image": "images/0000.png",
+//!       "camera": { "width": 640, "height": 480, "fx": 612.0, "fy": 612.0, "cx": 320.0, "cy": 240.0,
+//!                   "distortion": { "k1": 0.0, "k2": 0.0, "p1": 0.0, "p2": 0.0 },
+//!                   "cam_from_world": { "rotation_wxyz": [1.0, 0.0, 0.0, 0.0], "translation": [0.0, 0.0, 0.0] } } }
+//!   ]
+//! }
+//! ```
+//!
+//! `units` is `"m"` for metric sites or `"sfm"` for arbitrary units; `up` and
+//! `geo` are optional, and so is `distortion` (absent means none). Every path
+//! is relative to the folder of the JSON file that names it, with forward
+//! slashes and no `..`: `location.json`'s to the location folder,
+//! `queries.json`'s to `queries/`, `negatives.json`'s to `negatives/`.
+//! `queries/queries.json` is `{"format": "gail-queries", "version": 1,
+//! "photos": [...]}` with entries shaped as in `location.json` (the camera is
+//! the ground truth, in the mesh's frame); `negatives/negatives.json` is
+//! `{"format": "gail-negatives", "version": 1, "photos": [{"image": "0000.png",
+//! "width": 640, "height": 480}]}`.
+//!
 //! Cameras follow the project conventions (see `engine::geometry::camera`):
-//! `cam_from_world` with the quaternion in `[w, x, y, z]`, pixel (0, 0) at the
-//! top-left corner, in the mesh's frame. A location is written to a temporary
-//! sibling folder and renamed into place, so a failed write leaves nothing
-//! half-written.
+//! `cam_from_world` (x_in_cam = R·x_in_world + t) with the quaternion in
+//! `[w, x, y, z]`, the camera looking down +z with y down, pixel (0, 0) at the
+//! top-left corner of the top-left pixel, in the mesh's frame. A location is
+//! written to a temporary sibling folder and renamed into place
+//! ([`StagedDir`]), so a failed write leaves nothing half-written.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::engine::geometry::{Camera, CameraJson};
+use crate::engine::mesh::Mesh;
 use crate::io::error::{IoError, Result};
 
 pub const FORMAT: &str = "gail-location";
 pub const VERSION: u32 = 1;
 pub const META_FILE: &str = "location.json";
+/// Query photos and their true cameras: `queries/queries.json`.
+pub const QUERIES_DIR: &str = "queries";
+pub const QUERIES_FILE: &str = "queries.json";
+pub const QUERIES_FORMAT: &str = "gail-queries";
+/// Photos of other places: `negatives/negatives.json`.
+pub const NEGATIVES_DIR: &str = "negatives";
+pub const NEGATIVES_FILE: &str = "negatives.json";
+pub const NEGATIVES_FORMAT: &str = "gail-negatives";
 
 /// Geographic reference of the location's frame.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -123,23 +161,244 @@ pub fn read_location_file(dir: &Path) -> Result<LocationFile> {
             ),
         ));
     }
-    for (i, p) in meta.photos.iter().enumerate() {
-        check_relative(&path, &p.image).map_err(|m| IoError::invalid(&path, format!("photo {i}: {m}")))?;
-        let k = &p.camera.intrinsics;
-        if k.width == 0
-            || k.height == 0
-            || !(k.fx > 0.0 && k.fy > 0.0)
-            || !k.cx.is_finite()
-            || !k.cy.is_finite()
-        {
-            return Err(IoError::invalid(
-                &path,
-                format!("photo {i} ({}): camera has a bad size or focal length", p.image),
-            ));
+    check_photos(&path, &meta.photos)?;
+    if let Some(up) = meta.up {
+        let n = up.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if !(n > 1e-9 && n.is_finite()) {
+            return Err(IoError::invalid(&path, format!("up {up:?} is not a direction")));
         }
     }
     check_relative(&path, &meta.mesh).map_err(|m| IoError::invalid(&path, format!("mesh: {m}")))?;
     Ok(meta)
+}
+
+/// Parse a JSON file of the format, with errors naming the file and line.
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| IoError::file(path, e))?;
+    serde_json::from_str(&text).map_err(|e| {
+        IoError::malformed(
+            path,
+            format!("line {} column {}", e.line(), e.column()),
+            e.to_string(),
+        )
+    })
+}
+
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).expect("location metadata serialises");
+    std::fs::write(path, text + "\n").map_err(|e| IoError::file(path, e))
+}
+
+fn check_header(path: &Path, format: &str, expected: &str, version: u32) -> Result<()> {
+    if format != expected {
+        return Err(IoError::invalid(
+            path,
+            format!("format is {format:?}, expected {expected:?}"),
+        ));
+    }
+    if version != VERSION {
+        return Err(IoError::unsupported(
+            path,
+            format!("{expected} version {version} (this build reads {VERSION})"),
+        ));
+    }
+    Ok(())
+}
+
+/// Paths relative and cameras sane (positive size and focal, finite values).
+fn check_photos(path: &Path, photos: &[PhotoEntry]) -> Result<()> {
+    for (i, p) in photos.iter().enumerate() {
+        check_relative(path, &p.image).map_err(|m| IoError::invalid(path, format!("photo {i}: {m}")))?;
+        let k = &p.camera.intrinsics;
+        if k.width == 0
+            || k.height == 0
+            || !(k.fx > 0.0 && k.fy > 0.0)
+            || !k.fx.is_finite()
+            || !k.fy.is_finite()
+            || !k.cx.is_finite()
+            || !k.cy.is_finite()
+        {
+            return Err(IoError::invalid(
+                path,
+                format!("photo {i} ({}): camera has a bad size or focal length", p.image),
+            ));
+        }
+        let t = &p.camera.cam_from_world;
+        let q = t.rotation_wxyz;
+        let qn = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if !t.translation.iter().chain(&q).all(|c| c.is_finite()) || !(qn > 1e-6) {
+            return Err(IoError::invalid(
+                path,
+                format!(
+                    "photo {i} ({}): cam_from_world is not a finite rotation and translation",
+                    p.image
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `queries/queries.json`: query photos with their true cameras.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct QueriesFile {
+    pub format: String,
+    pub version: u32,
+    /// Images relative to the `queries/` folder.
+    pub photos: Vec<PhotoEntry>,
+}
+
+impl QueriesFile {
+    pub fn new(photos: Vec<PhotoEntry>) -> Self {
+        Self {
+            format: QUERIES_FORMAT.into(),
+            version: VERSION,
+            photos,
+        }
+    }
+}
+
+/// A photo of another place.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NegativeEntry {
+    /// Relative to the `negatives/` folder.
+    pub image: String,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// `negatives/negatives.json`: photos that must not localize on this location.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NegativesFile {
+    pub format: String,
+    pub version: u32,
+    pub photos: Vec<NegativeEntry>,
+}
+
+impl NegativesFile {
+    pub fn new(photos: Vec<NegativeEntry>) -> Self {
+        Self {
+            format: NEGATIVES_FORMAT.into(),
+            version: VERSION,
+            photos,
+        }
+    }
+}
+
+/// Read `DIR/queries/queries.json`; `None` if the location has no queries.
+pub fn read_queries(dir: &Path) -> Result<Option<QueriesFile>> {
+    let path = dir.join(QUERIES_DIR).join(QUERIES_FILE);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let q: QueriesFile = read_json(&path)?;
+    check_header(&path, &q.format, QUERIES_FORMAT, q.version)?;
+    check_photos(&path, &q.photos)?;
+    Ok(Some(q))
+}
+
+/// Write `DIR/queries/queries.json` (the folder is created).
+pub fn write_queries(dir: &Path, queries: &QueriesFile) -> Result<()> {
+    let folder = dir.join(QUERIES_DIR);
+    std::fs::create_dir_all(&folder).map_err(|e| IoError::file(&folder, e))?;
+    write_json(&folder.join(QUERIES_FILE), queries)
+}
+
+/// Read `DIR/negatives/negatives.json`; `None` if the location has none.
+pub fn read_negatives(dir: &Path) -> Result<Option<NegativesFile>> {
+    let path = dir.join(NEGATIVES_DIR).join(NEGATIVES_FILE);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let n: NegativesFile = read_json(&path)?;
+    check_header(&path, &n.format, NEGATIVES_FORMAT, n.version)?;
+    for (i, p) in n.photos.iter().enumerate() {
+        check_relative(&path, &p.image).map_err(|m| IoError::invalid(&path, format!("photo {i}: {m}")))?;
+    }
+    Ok(Some(n))
+}
+
+/// Write `DIR/negatives/negatives.json` (the folder is created).
+pub fn write_negatives(dir: &Path, negatives: &NegativesFile) -> Result<()> {
+    let folder = dir.join(NEGATIVES_DIR);
+    std::fs::create_dir_all(&folder).map_err(|e| IoError::file(&folder, e))?;
+    write_json(&folder.join(NEGATIVES_FILE), negatives)
+}
+
+/// A location loaded from disk: its metadata and its mesh. Photos stay on
+/// disk ([`Location::photo_path`]); queries and negatives load on demand.
+#[derive(Clone, Debug)]
+pub struct Location {
+    pub dir: PathBuf,
+    pub meta: LocationFile,
+    pub mesh: Mesh,
+}
+
+impl Location {
+    /// Load `dir` with the given mesh reader. Checks `location.json`, that the
+    /// mesh and every support photo exist, and that the mesh has triangles.
+    pub fn open_with(dir: &Path, read_mesh: impl FnOnce(&Path) -> Result<Mesh>) -> Result<Self> {
+        let meta = read_location_file(dir)?;
+        let mesh_file = mesh_path(dir, &meta);
+        if !mesh_file.is_file() {
+            return Err(IoError::invalid(
+                dir.join(META_FILE),
+                format!("mesh {:?} does not exist", meta.mesh),
+            ));
+        }
+        for (i, p) in meta.photos.iter().enumerate() {
+            if !dir.join(&p.image).is_file() {
+                return Err(IoError::invalid(
+                    dir.join(META_FILE),
+                    format!("photo {i}: {:?} does not exist", p.image),
+                ));
+            }
+        }
+        let mesh = read_mesh(&mesh_file)?;
+        if mesh.num_triangles() == 0 {
+            return Err(IoError::invalid(&mesh_file, "the mesh has no triangles"));
+        }
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            meta,
+            mesh,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.meta.name
+    }
+
+    /// The support cameras, in photo order.
+    pub fn cameras(&self) -> Vec<Camera> {
+        self.meta.cameras().collect()
+    }
+
+    /// The file of support photo `i`.
+    pub fn photo_path(&self, i: usize) -> PathBuf {
+        self.dir.join(&self.meta.photos[i].image)
+    }
+
+    /// The query photos (file, true camera), if the location has any.
+    pub fn queries(&self) -> Result<Vec<(PathBuf, Camera)>> {
+        let folder = self.dir.join(QUERIES_DIR);
+        Ok(read_queries(&self.dir)?
+            .map(|q| {
+                q.photos
+                    .iter()
+                    .map(|p| (folder.join(&p.image), Camera::from(&p.camera)))
+                    .collect()
+            })
+            .unwrap_or_default())
+    }
+
+    /// The negative photos' files, if the location has any.
+    pub fn negatives(&self) -> Result<Vec<PathBuf>> {
+        let folder = self.dir.join(NEGATIVES_DIR);
+        Ok(read_negatives(&self.dir)?
+            .map(|n| n.photos.iter().map(|p| folder.join(&p.image)).collect())
+            .unwrap_or_default())
+    }
 }
 
 /// A path inside the location folder: relative, no `..`.
@@ -159,9 +418,7 @@ fn check_relative(_file: &Path, rel: &str) -> std::result::Result<(), String> {
 
 /// Write `location.json` into `dir` (which must exist).
 pub fn write_location_file(dir: &Path, meta: &LocationFile) -> Result<()> {
-    let path = dir.join(META_FILE);
-    let text = serde_json::to_string_pretty(meta).expect("location metadata serialises");
-    std::fs::write(&path, text + "\n").map_err(|e| IoError::file(&path, e))
+    write_json(&dir.join(META_FILE), meta)
 }
 
 /// A folder being written: created beside its final place, renamed into it by

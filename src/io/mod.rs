@@ -3,5 +3,6 @@
 pub mod error;
 pub mod location;
 pub mod ply;
+pub mod synth;
 
 pub use error::IoError;

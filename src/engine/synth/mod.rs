@@ -1,0 +1,347 @@
+//! Synthetic sites: a procedurally built place, photos of it rendered by ray
+//! casting with their exact cameras, query photos with their ground truth,
+//! and negative photos of a different site.
+//!
+//! Pure computation (the io layer's `io::synth` writes the result as a
+//! location folder). Deterministic: all randomness comes from the RNG passed
+//! to [`generate`]; each photo draws from its own ChaCha stream seeded from
+//! it, and pixels are computed independently, so rayon's scheduling cannot
+//! change a byte.
+//!
+//! - [`scene`]: geometry and materials ([`build_scene`], [`SiteOptions`]).
+//! - [`texture`]: the procedural albedo, a function of the 3D point.
+//! - [`views`]: camera placement ([`ViewOptions`]).
+//! - [`render`]: shading, film and noise ([`RenderOptions`]).
+
+pub mod render;
+pub mod scene;
+pub mod texture;
+pub mod views;
+
+use std::f64::consts::TAU;
+
+use image::RgbImage;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+pub use render::{Antialias, RenderOptions, render};
+pub use scene::{Facade, Layout, Scene, SiteOptions, build_scene};
+pub use views::{ViewOptions, sample_camera};
+
+use crate::engine::geometry::Camera;
+use crate::engine::mesh::{RayCaster, RayCasterOptions};
+
+/// Options of [`generate`]. The default makes a test-sized location: 24
+/// support photos, 6 queries and 4 negatives of 640 × 480 pixels on a site of
+/// about 150,000 triangles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SynthOptions {
+    pub site: SiteOptions,
+    /// Number of support photos (default 24), queries (6) and negatives (4).
+    pub support: usize,
+    pub queries: usize,
+    pub negatives: usize,
+    pub views: ViewOptions,
+    pub render: RenderOptions,
+    pub caster: RayCasterOptions,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        Self {
+            site: SiteOptions::default(),
+            support: 24,
+            queries: 6,
+            negatives: 4,
+            views: ViewOptions::default(),
+            render: RenderOptions::default(),
+            caster: RayCasterOptions::default(),
+        }
+    }
+}
+
+impl SynthOptions {
+    /// A small location for unit and integration tests (a second or two):
+    /// 6 support photos, 2 queries, 2 negatives of 192 × 144 on 40,000 triangles.
+    pub fn tiny() -> Self {
+        Self {
+            site: SiteOptions {
+                triangles: 40_000,
+                ..Default::default()
+            },
+            support: 6,
+            queries: 2,
+            negatives: 2,
+            views: ViewOptions {
+                width: 192,
+                height: 144,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+}
+
+/// A rendered photo and the exact camera that took it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynthPhoto {
+    /// Short stable name ("0000", "0001", …), unique within its set.
+    pub name: String,
+    pub camera: Camera,
+    pub image: RgbImage,
+}
+
+/// A generated location.
+#[derive(Clone, Debug)]
+pub struct SyntheticLocation {
+    pub scene: Scene,
+    /// Support photos, spread around the plaza so neighbours overlap.
+    pub support: Vec<SynthPhoto>,
+    /// Query photos from other viewpoints; their cameras are the ground truth.
+    pub queries: Vec<SynthPhoto>,
+    /// The other site the negatives show (`None` when there are none).
+    pub negative_scene: Option<Scene>,
+    /// Photos of the other site: no camera on `scene` explains them.
+    pub negatives: Vec<SynthPhoto>,
+}
+
+/// How the viewing azimuths of a set of photos are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coverage {
+    /// Evenly around the plaza (jittered): neighbouring photos overlap.
+    Around,
+    /// Uniformly at random.
+    Random,
+}
+
+/// Photos of `scene`: photo `i` samples its camera and renders from the ChaCha
+/// stream `i` of `seed`, so any photo can be regenerated on its own.
+pub fn photos(
+    scene: &Scene,
+    caster: &RayCaster,
+    options: &SynthOptions,
+    count: usize,
+    coverage: Coverage,
+    seed: u64,
+) -> Vec<SynthPhoto> {
+    (0..count)
+        .map(|i| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(i as u64);
+            let azimuth = match coverage {
+                Coverage::Around => Some(TAU * (i as f64 + 0.5) / count as f64),
+                Coverage::Random => None,
+            };
+            let camera = sample_camera(scene, caster, &options.views, azimuth, &mut rng);
+            let image = render(scene, caster, &camera, &options.render, &mut rng);
+            SynthPhoto {
+                name: format!("{i:04}"),
+                camera,
+                image,
+            }
+        })
+        .collect()
+}
+
+/// Generate a location: the site, its support photos and queries, and
+/// negatives of another site built from the same RNG.
+pub fn generate(options: &SynthOptions, rng: &mut impl Rng) -> SyntheticLocation {
+    let site_seed: u64 = rng.random();
+    let support_seed: u64 = rng.random();
+    let query_seed: u64 = rng.random();
+    let negative_site_seed: u64 = rng.random();
+    let negative_seed: u64 = rng.random();
+    let scene = build_scene(&options.site, &mut ChaCha8Rng::seed_from_u64(site_seed));
+    let caster = RayCaster::new(&scene.mesh, &options.caster);
+    let support = photos(
+        &scene,
+        &caster,
+        options,
+        options.support,
+        Coverage::Around,
+        support_seed,
+    );
+    let queries = photos(
+        &scene,
+        &caster,
+        options,
+        options.queries,
+        Coverage::Random,
+        query_seed,
+    );
+    drop(caster);
+    let (negative_scene, negatives) = if options.negatives > 0 {
+        let other = build_scene(&options.site, &mut ChaCha8Rng::seed_from_u64(negative_site_seed));
+        let caster = RayCaster::new(&other.mesh, &options.caster);
+        let negatives = photos(
+            &other,
+            &caster,
+            options,
+            options.negatives,
+            Coverage::Random,
+            negative_seed,
+        );
+        (Some(other), negatives)
+    } else {
+        (None, Vec::new())
+    };
+    SyntheticLocation {
+        scene,
+        support,
+        queries,
+        negative_scene,
+        negatives,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point2, Vector3};
+
+    fn digest(bytes: impl IntoIterator<Item = u8>) -> u64 {
+        // FNV-1a: enough to compare outputs.
+        bytes.into_iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+        })
+    }
+
+    fn location_digest(loc: &SyntheticLocation) -> u64 {
+        let mesh = loc
+            .scene
+            .mesh
+            .positions()
+            .iter()
+            .flat_map(|p| p.coords.iter().flat_map(|c| c.to_le_bytes()).collect::<Vec<_>>())
+            .chain(
+                loc.scene
+                    .mesh
+                    .triangles()
+                    .iter()
+                    .flat_map(|t| t.iter().flat_map(|i| i.to_le_bytes())),
+            );
+        let photos = loc
+            .support
+            .iter()
+            .chain(&loc.queries)
+            .chain(&loc.negatives)
+            .flat_map(|p| p.image.as_raw().iter().copied());
+        digest(mesh.chain(photos))
+    }
+
+    fn tiny(seed: u64) -> SyntheticLocation {
+        generate(&SynthOptions::tiny(), &mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    #[test]
+    fn same_seed_same_bytes_other_seed_other_site() {
+        let a = tiny(1);
+        let b = tiny(1);
+        assert_eq!(location_digest(&a), location_digest(&b));
+        for (p, q) in a.support.iter().zip(&b.support) {
+            assert_eq!(p.camera, q.camera);
+        }
+        // The same on a single thread: scheduling does not matter.
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let c = pool.install(|| tiny(1));
+        assert_eq!(location_digest(&a), location_digest(&c));
+        let d = tiny(2);
+        assert_ne!(location_digest(&a), location_digest(&d));
+        assert_ne!(
+            a.scene.mesh.bounds(),
+            a.negative_scene.as_ref().unwrap().mesh.bounds()
+        );
+        assert_eq!(a.support.len(), 6);
+        assert_eq!(a.queries.len(), 2);
+        assert_eq!(a.negatives.len(), 2);
+    }
+
+    #[test]
+    fn every_support_camera_sees_mostly_the_site() {
+        let loc = tiny(4);
+        let caster = RayCaster::new(&loc.scene.mesh, &Default::default());
+        for p in loc.support.iter().chain(&loc.queries) {
+            let (hit, _) = render::coverage(&caster, &p.camera, (48, 36), 1.5);
+            assert!(
+                hit > 0.7,
+                "photo {} sees the site in {hit:.2} of its pixels",
+                p.name
+            );
+            let f = p.camera.intrinsics.fx / p.camera.intrinsics.width as f64;
+            assert!((0.7..=1.5).contains(&f), "focal {f}");
+            // Standing in the open plaza, upright.
+            let c = p.camera.position();
+            assert!(loc.scene.layout.is_free(&Point2::new(c.x, c.y), 0.5));
+            let up_in_cam = p.camera.cam_from_world.transform_vector(&Vector3::z());
+            assert!(-up_in_cam.y > 0.5, "camera {} is not upright", p.name);
+        }
+    }
+
+    #[test]
+    fn photos_have_contrast_and_differ_in_exposure() {
+        let loc = tiny(5);
+        let mut means = Vec::new();
+        for p in &loc.support {
+            let luma: Vec<f64> = p
+                .image
+                .pixels()
+                .map(|px| px.0.iter().map(|&c| c as f64).sum::<f64>() / 3.0)
+                .collect();
+            let mean = luma.iter().sum::<f64>() / luma.len() as f64;
+            let var = luma.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / luma.len() as f64;
+            assert!(var.sqrt() > 15.0, "photo {} is flat: sd {}", p.name, var.sqrt());
+            assert!((30.0..230.0).contains(&mean), "photo {} mean {mean}", p.name);
+            // Local contrast: mean absolute difference of horizontal neighbours.
+            let w = p.image.width() as usize;
+            let grad = luma
+                .windows(2)
+                .enumerate()
+                .filter(|(i, _)| (i + 1) % w != 0)
+                .map(|(_, d)| (d[1] - d[0]).abs())
+                .sum::<f64>()
+                / luma.len() as f64;
+            assert!(grad > 3.0, "photo {} lacks detail: {grad}", p.name);
+            means.push(mean);
+        }
+        let spread =
+            means.iter().cloned().fold(f64::MIN, f64::max) - means.iter().cloned().fold(f64::MAX, f64::min);
+        assert!(spread > 8.0, "exposures barely differ: {means:?}");
+    }
+
+    #[test]
+    fn texture_is_not_periodic() {
+        // Albedo along a facade line: no shift in 1–20 m reproduces it.
+        let loc = tiny(6);
+        let scene = &loc.scene;
+        let m = scene
+            .materials
+            .iter()
+            .find(|m| {
+                matches!(
+                    m.kind,
+                    texture::MaterialKind::Stone | texture::MaterialKind::Plaster
+                )
+            })
+            .unwrap();
+        let n = Vector3::y();
+        let step = 0.02;
+        let signal: Vec<f64> = (0..3000)
+            .map(|i| {
+                let p = nalgebra::Point3::new(i as f64 * step, 0.0, 2.3);
+                texture::albedo(m, &p, &n, step).sum()
+            })
+            .collect();
+        let mean = signal.iter().sum::<f64>() / signal.len() as f64;
+        let centred: Vec<f64> = signal.iter().map(|s| s - mean).collect();
+        let energy: f64 = centred[..1500].iter().map(|x| x * x).sum();
+        assert!(energy / 1500.0 > 1e-3, "texture too flat");
+        for shift in (50..1000).step_by(7) {
+            let corr: f64 = (0..1500).map(|i| centred[i] * centred[i + shift]).sum::<f64>() / energy;
+            assert!(
+                corr < 0.8,
+                "period-like correlation {corr:.2} at {:.2} m",
+                shift as f64 * step
+            );
+        }
+    }
+}

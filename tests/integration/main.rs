@@ -1,0 +1,4 @@
+//! The integration tests: one binary (faster to link than one per file),
+//! one module per area.
+
+mod synth;
