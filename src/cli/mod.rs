@@ -1,6 +1,7 @@
 //! The `gail` command line: parses arguments, calls the io layer and the
 //! engine, formats results. No computation lives here.
 
+pub mod import;
 pub mod synth;
 
 use clap::{Parser, Subcommand};
@@ -16,6 +17,10 @@ pub struct Cli {
 pub enum Command {
     /// Print the version and exit.
     Version,
+    /// Import calibrated photos (COLMAP, Bundler, Open3D) and a mesh as a location.
+    Import(import::ImportArgs),
+    /// Export a location's cameras as COLMAP text or Bundler.
+    Export(import::ExportArgs),
     /// Generate a synthetic location (site, photos, cameras, queries, negatives).
     Synth(synth::SynthArgs),
 }
@@ -26,6 +31,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             println!("gail {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
+        Command::Import(args) => import::run_import(args),
+        Command::Export(args) => import::run_export(args),
         Command::Synth(args) => synth::run(args),
     }
 }

@@ -9,3 +9,4 @@ pub mod geometry;
 pub mod mesh;
 pub mod ransac;
 pub mod synth;
+pub mod validate;

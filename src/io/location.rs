@@ -325,8 +325,9 @@ pub fn write_negatives(dir: &Path, negatives: &NegativesFile) -> Result<()> {
     write_json(&folder.join(NEGATIVES_FILE), negatives)
 }
 
-/// A location loaded from disk: its metadata and its mesh. Photos stay on
-/// disk ([`Location::photo_path`]); queries and negatives load on demand.
+/// A location loaded from disk ([`Location::open`]): its metadata and its
+/// mesh. Photos stay on disk ([`Location::photo_path`]); queries and
+/// negatives load on demand.
 #[derive(Clone, Debug)]
 pub struct Location {
     pub dir: PathBuf,
@@ -335,6 +336,12 @@ pub struct Location {
 }
 
 impl Location {
+    /// Load `dir`: `location.json` checked, the mesh read by
+    /// [`crate::io::read_mesh`] (PLY or OBJ), every support photo present.
+    pub fn open(dir: &Path) -> Result<Self> {
+        Self::open_with(dir, crate::io::read_mesh)
+    }
+
     /// Load `dir` with the given mesh reader. Checks `location.json`, that the
     /// mesh and every support photo exist, and that the mesh has triangles.
     pub fn open_with(dir: &Path, read_mesh: impl FnOnce(&Path) -> Result<Mesh>) -> Result<Self> {
@@ -577,5 +584,82 @@ mod tests {
         assert!(target.join("x").exists());
         assert!(StagedDir::new(&target, false).is_err(), "refuses to overwrite");
         assert!(StagedDir::new(&target, true).is_ok());
+    }
+
+    fn triangle() -> Mesh {
+        use nalgebra::Point3;
+        Mesh::new(
+            vec![
+                Point3::origin(),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+            ],
+            vec![[0, 1, 2]],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn open_reads_the_mesh_and_names_what_is_missing() {
+        let dir = tempfile::tempdir().unwrap();
+        let meta = sample();
+        write_location_file(dir.path(), &meta).unwrap();
+        let err = Location::open(dir.path()).unwrap_err().to_string();
+        assert!(err.contains("mesh \"mesh.ply\" does not exist"), "{err}");
+        crate::io::ply::write_ply_file(&triangle(), &dir.path().join("mesh.ply")).unwrap();
+        let err = Location::open(dir.path()).unwrap_err().to_string();
+        assert!(
+            err.contains("photo 0") && err.contains("images/0001.jpg"),
+            "{err}"
+        );
+        std::fs::create_dir_all(dir.path().join("images")).unwrap();
+        std::fs::write(dir.path().join("images/0001.jpg"), b"not decoded here").unwrap();
+        let loc = Location::open(dir.path()).unwrap();
+        assert_eq!(loc.mesh, triangle());
+        assert_eq!(loc.name(), "square");
+        assert_eq!(loc.cameras().len(), 1);
+        assert!(loc.queries().unwrap().is_empty() && loc.negatives().unwrap().is_empty());
+        let err = Location::open_with(dir.path(), |_| Ok(Mesh::default()))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("no triangles"), "{err}");
+    }
+
+    #[test]
+    fn queries_and_negatives_round_trip_and_are_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let q = QueriesFile::new(sample().photos);
+        write_queries(dir.path(), &q).unwrap();
+        assert_eq!(read_queries(dir.path()).unwrap(), Some(q.clone()));
+        let n = NegativesFile::new(vec![NegativeEntry {
+            image: "0000.png".into(),
+            width: 64,
+            height: 48,
+        }]);
+        write_negatives(dir.path(), &n).unwrap();
+        assert_eq!(read_negatives(dir.path()).unwrap(), Some(n.clone()));
+
+        let mut bad = q;
+        bad.format = "gail-location".into();
+        write_queries(dir.path(), &bad).unwrap();
+        let err = read_queries(dir.path()).unwrap_err().to_string();
+        assert!(
+            err.contains("queries.json") && err.contains("expected \"gail-queries\""),
+            "{err}"
+        );
+        let mut bad = n;
+        bad.photos[0].image = "/etc/passwd".into();
+        write_negatives(dir.path(), &bad).unwrap();
+        assert!(read_negatives(dir.path()).is_err());
+
+        let mut meta = sample();
+        meta.up = Some([0.0, 0.0, 0.0]);
+        write_location_file(dir.path(), &meta).unwrap();
+        assert!(
+            read_location_file(dir.path())
+                .unwrap_err()
+                .to_string()
+                .contains("up")
+        );
     }
 }

@@ -1,8 +1,16 @@
 //! The io layer: everything that reads or writes files.
 
+pub mod bundler;
+pub mod colmap;
 pub mod error;
+pub mod import;
 pub mod location;
+pub mod mesh;
+pub mod obj;
+pub mod open3d;
 pub mod ply;
 pub mod synth;
+mod text;
 
 pub use error::IoError;
+pub use mesh::{MeshFormat, read_mesh, read_mesh_bytes};

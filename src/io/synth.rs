@@ -127,7 +127,8 @@ mod tests {
             "refuses to overwrite"
         );
 
-        let opened = Location::open_with(&a, |_| Ok(loc.scene.mesh.clone())).unwrap();
+        let opened = Location::open(&a).unwrap();
+        assert_eq!(opened.mesh, loc.scene.mesh, "the mesh reads back exactly");
         assert_eq!(opened.meta.photos.len(), 3);
         assert_eq!(opened.meta.up, Some([0.0, 0.0, 1.0]));
         assert_eq!(opened.cameras()[1], loc.support[1].camera);

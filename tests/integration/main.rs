@@ -1,4 +1,5 @@
 //! The integration tests: one binary (faster to link than one per file),
 //! one module per area.
 
+mod import;
 mod synth;

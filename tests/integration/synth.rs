@@ -11,8 +11,8 @@ use nalgebra::Point3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// `count` points spread uniformly over the surface (by area).
-fn surface_points(mesh: &Mesh, count: usize, rng: &mut impl Rng) -> Vec<Point3<f64>> {
+/// `count` points spread uniformly over the surface (by area), with their triangles.
+fn surface_points(mesh: &Mesh, count: usize, rng: &mut impl Rng) -> Vec<(Point3<f64>, u32)> {
     let mut cumulative = Vec::with_capacity(mesh.num_triangles());
     let mut total = 0.0;
     for i in 0..mesh.num_triangles() {
@@ -31,7 +31,7 @@ fn surface_points(mesh: &Mesh, count: usize, rng: &mut impl Rng) -> Vec<Point3<f
             if u + v > 1.0 {
                 (u, v) = (1.0 - u, 1.0 - v);
             }
-            a + (b - a) * u + (c - a) * v
+            (a + (b - a) * u + (c - a) * v, i as u32)
         })
         .collect()
 }
@@ -50,9 +50,8 @@ fn written_site_reads_back_and_its_cameras_see_the_mesh_where_they_should() {
         std::fs::read(dir.join("mesh.ply")).unwrap() == expected,
         "mesh.ply is not the site's mesh"
     );
-    // Until the PLY reader lands, the mesh read back is the one checked
-    // byte for byte above; the cameras and photos do come from the files.
-    let location = Location::open_with(&dir, |_| Ok(site.scene.mesh.clone())).unwrap();
+    let location = Location::open(&dir).unwrap();
+    assert_eq!(location.mesh, site.scene.mesh, "mesh.ply reads back exactly");
     assert_eq!(location.meta.units, "m");
     assert_eq!(location.meta.photos.len(), options.support);
     for (i, p) in location.meta.photos.iter().enumerate() {
@@ -66,12 +65,12 @@ fn written_site_reads_back_and_its_cameras_see_the_mesh_where_they_should() {
     let mesh = &location.mesh;
     let caster = RayCaster::new(mesh, &Default::default());
     let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let points = surface_points(mesh, 20_000, &mut rng);
+    let points = surface_points(mesh, 40_000, &mut rng);
     let queries: Vec<Camera> = location.queries().unwrap().into_iter().map(|(_, c)| c).collect();
     assert_eq!(queries.len(), options.queries);
     for (k, camera) in location.cameras().iter().chain(&queries).enumerate() {
-        let (mut in_view, mut visible, mut exact) = (0usize, 0usize, 0usize);
-        for p in &points {
+        let (mut in_view, mut near, mut visible) = (0usize, 0usize, 0usize);
+        for (p, triangle) in &points {
             let Some(pixel) = camera.project(p) else { continue };
             if !camera.intrinsics.contains(&pixel) {
                 continue;
@@ -90,17 +89,17 @@ fn written_site_reads_back_and_its_cameras_see_the_mesh_where_they_should() {
                 "camera {k}: the ray through {pixel} passes {p} and lands {:.4} m behind it ({footprint:.4} m a pixel)",
                 hit.distance - range
             );
-            if hit.distance > range - footprint {
-                // Visible (or occluded by a surface within a pixel of it).
+            let miss = (hit.point_in_world - p).norm();
+            if hit.triangle == *triangle {
+                // Seen: the ray lands on the point itself.
                 visible += 1;
-                let miss = (hit.point_in_world - p).norm();
                 assert!(
-                    miss <= footprint,
-                    "camera {k}: hit {miss:.4} m from the point ({footprint:.4} m a pixel)"
+                    miss <= 0.01 * footprint,
+                    "camera {k}: hit {miss:.5} m from the point ({footprint:.4} m a pixel)"
                 );
-                if miss <= 0.01 * footprint {
-                    exact += 1;
-                }
+            } else if miss <= footprint {
+                // Another surface within a pixel of it (relief, a poster on a wall).
+                near += 1;
             }
         }
         assert!(in_view > 300, "camera {k} sees only {in_view} of the points");
@@ -108,10 +107,6 @@ fn written_site_reads_back_and_its_cameras_see_the_mesh_where_they_should() {
             visible >= 30,
             "camera {k}: only {visible} of {in_view} points in view are visible"
         );
-        assert!(
-            exact as f64 >= 0.9 * visible as f64,
-            "camera {k}: only {exact} of {visible} visible points are hit within 1/100 pixel"
-        );
-        eprintln!("camera {k}: {exact} of {visible} visible points hit exactly ({in_view} in view)");
+        eprintln!("camera {k}: {visible} points hit exactly, {near} within a pixel, of {in_view} in view");
     }
 }
