@@ -80,18 +80,39 @@ impl Sample {
     }
 }
 
+/// A camera's rays, with the pose inverted once.
+struct Rays {
+    origin: nalgebra::Point3<f64>,
+    world_from_cam: nalgebra::Matrix3<f64>,
+    k: crate::engine::geometry::Intrinsics,
+}
+
+impl Rays {
+    fn new(camera: &Camera) -> Self {
+        Self {
+            origin: camera.position(),
+            world_from_cam: camera.cam_from_world.rotation_matrix().transpose(),
+            k: camera.intrinsics,
+        }
+    }
+
+    /// The ray through pixel coordinates `(x, y)` (no distortion).
+    fn through(&self, x: f64, y: f64) -> crate::engine::geometry::Ray {
+        let d = Vector3::new((x - self.k.cx) / self.k.fx, (y - self.k.cy) / self.k.fy, 1.0);
+        crate::engine::geometry::Ray::new(self.origin, self.world_from_cam * d)
+    }
+}
+
 fn trace(
     scene: &Scene,
     caster: &RayCaster,
-    camera: &Camera,
+    rays: &Rays,
     options: &RenderOptions,
     x: f64,
     y: f64,
     aa: f64,
 ) -> Sample {
-    let ray = camera
-        .ray_in_world(&Point2::new(x, y))
-        .expect("undistorted cameras unproject every pixel");
+    let ray = rays.through(x, y);
     let d = ray.dir.into_inner();
     let Some(hit) = caster.closest_hit(&ray, f64::INFINITY) else {
         return Sample {
@@ -108,7 +129,7 @@ fn trace(
         n = -n;
     }
     let cos_view = (-n.dot(&d)).max(0.2);
-    let footprint = aa * hit.distance / (camera.intrinsics.fx * cos_view);
+    let footprint = aa * hit.distance / (rays.k.fx * cos_view);
     let material = scene.triangle_material[t];
     let a = albedo(
         &scene.materials[material as usize],
@@ -180,13 +201,19 @@ pub fn render(
         camera.intrinsics.height as usize,
     );
     let look = Look::random(options, rng);
+    assert!(
+        camera.intrinsics.distortion.is_zero(),
+        "synthetic cameras are undistorted pinholes"
+    );
+    let rays = Rays::new(camera);
+    let rays = &rays;
     let full = options.antialias == Antialias::Full;
     // 2×2 samples on a rotated grid.
     const GRID: [(f64, f64); 4] = [(0.375, 0.125), (0.875, 0.375), (0.625, 0.875), (0.125, 0.625)];
     let subsample = |x: usize, y: usize| -> Vector3<f64> {
         let mut sum = Vector3::zeros();
         for (dx, dy) in GRID {
-            sum += trace(scene, caster, camera, options, x as f64 + dx, y as f64 + dy, 0.5).radiance;
+            sum += trace(scene, caster, rays, options, x as f64 + dx, y as f64 + dy, 0.5).radiance;
         }
         sum * 0.25
     };
@@ -195,7 +222,7 @@ pub fn render(
     let refine = |x: usize, y: usize, centre: Vector3<f64>| -> Vector3<f64> {
         let mut sum = centre;
         for (dx, dy) in RING {
-            sum += trace(scene, caster, camera, options, x as f64 + dx, y as f64 + dy, 0.5).radiance;
+            sum += trace(scene, caster, rays, options, x as f64 + dx, y as f64 + dy, 0.5).radiance;
         }
         sum * 0.25
     };
@@ -214,7 +241,7 @@ pub fn render(
                 trace(
                     scene,
                     caster,
-                    camera,
+                    rays,
                     options,
                     (i % w) as f64 + 0.5,
                     (i / w) as f64 + 0.5,

@@ -286,7 +286,7 @@ pub fn albedo(m: &Material, p: &Point3<f64>, n: &Vector3<f64>, footprint: f64) -
             let slab = cell_fade(slab, tint, ch, fp);
             let mortar = joint(d, 0.018, ch, fp);
             let mut c = lerp3(slab, tint * 0.35, mortar);
-            let stain = fbm(pv, 0.12, 4, 0.55, fp, s ^ 0x22);
+            let stain = fbm(pv, 0.12, 3, 0.55, fp, s ^ 0x22);
             c *= 1.0 + 0.45 * stain;
             let spots = smoothstep(0.35, 0.6, fbm(pv, 1.1, 3, 0.5, fp, s ^ 0x33));
             c *= 1.0 - 0.45 * spots;
@@ -298,7 +298,7 @@ pub fn albedo(m: &Material, p: &Point3<f64>, n: &Vector3<f64>, footprint: f64) -
             let (i, j, d) = bond(u, v, cw, ch);
             let h = hash3(i, j, 11, s);
             let block = tint.component_mul(&cell_jitter(h, 0.3, 0.06))
-                * (1.0 + 0.3 * fbm(pv, 2.5, 5, 0.6, fp, s ^ 0x55));
+                * (1.0 + 0.3 * fbm(pv, 2.5, 4, 0.6, fp, s ^ 0x55));
             let block = cell_fade(block, tint, ch, fp);
             let mut c = lerp3(block, tint * 0.45, joint(d, 0.02, ch, fp));
             // Vertical weathering streaks and grime near the ground.
@@ -311,13 +311,13 @@ pub fn albedo(m: &Material, p: &Point3<f64>, n: &Vector3<f64>, footprint: f64) -
                 s ^ 0x66,
             );
             c *= 1.0 - 0.35 * smoothstep(0.0, 0.6, streak);
-            c *= 1.0 + 0.15 * fbm(pv, 0.2, 3, 0.5, fp, s ^ 0x77);
+            c *= 1.0 + 0.15 * fbm(pv, 0.2, 2, 0.5, fp, s ^ 0x77);
             c *= 0.7 + 0.3 * smoothstep(0.0, 1.2, p.z);
             c * grime(pv, fp, 0.9, s ^ 0x78)
         }
         MaterialKind::Plaster => {
-            let mut c = tint * (1.0 + 0.3 * fbm(pv, 0.25, 4, 0.55, fp, s ^ 0x88));
-            c *= 1.0 + 0.2 * fbm(pv, 4.0, 5, 0.62, fp, s ^ 0x99);
+            let mut c = tint * (1.0 + 0.3 * fbm(pv, 0.25, 3, 0.55, fp, s ^ 0x88));
+            c *= 1.0 + 0.2 * fbm(pv, 4.0, 4, 0.62, fp, s ^ 0x99);
             // Patches of repaired plaster: bright, irregular.
             let patch = smoothstep(0.25, 0.35, fbm(pv, 0.6, 3, 0.5, fp, s ^ 0xaa));
             c = lerp3(c, c.component_mul(&Vector3::new(1.2, 1.15, 1.05)), patch);
