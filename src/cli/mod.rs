@@ -2,6 +2,7 @@
 //! engine, formats results. No computation lives here.
 
 pub mod import;
+pub mod synth;
 
 use clap::{Parser, Subcommand};
 
@@ -20,6 +21,8 @@ pub enum Command {
     Import(import::ImportArgs),
     /// Export a location's cameras as COLMAP text or Bundler.
     Export(import::ExportArgs),
+    /// Generate a synthetic location (site, photos, cameras, queries, negatives).
+    Synth(synth::SynthArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -30,5 +33,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Import(args) => import::run_import(args),
         Command::Export(args) => import::run_export(args),
+        Command::Synth(args) => synth::run(args),
     }
 }

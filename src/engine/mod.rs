@@ -11,4 +11,5 @@ pub mod mesh;
 pub mod optim;
 pub mod ransac;
 pub mod solvers;
+pub mod synth;
 pub mod validate;

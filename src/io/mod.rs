@@ -9,6 +9,7 @@ pub mod mesh;
 pub mod obj;
 pub mod open3d;
 pub mod ply;
+pub mod synth;
 mod text;
 
 pub use error::IoError;

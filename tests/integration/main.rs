@@ -2,3 +2,4 @@
 //! one module per area.
 
 mod import;
+mod synth;
