@@ -1,0 +1,232 @@
+//! The localization result: the contract of DESIGN.md §4, shared by the CLI
+//! (`gail localize`) and the HTTP service.
+//!
+//! Pure data. The pipeline produces it, the shells serialise it. A rejection
+//! is a result (`status: rejected` with the `stage` where it happened and a
+//! `reason`), never an error.
+//!
+//! The `utoipa::ToSchema` derives only describe the JSON shape (for the
+//! service's OpenAPI document); they add no behaviour.
+
+use serde::{Deserialize, Serialize};
+
+/// Accepted (the camera was verified) or rejected (with a stage and reason).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Accepted,
+    Rejected,
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Accepted => "accepted",
+            Status::Rejected => "rejected",
+        }
+    }
+}
+
+/// A stage of the pipeline, in order. Used both for progress reports and to
+/// say where a photo was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    Retrieval,
+    Reconstruction,
+    Calibration,
+    Validation,
+}
+
+impl Stage {
+    pub const ALL: [Stage; 4] = [
+        Stage::Retrieval,
+        Stage::Reconstruction,
+        Stage::Calibration,
+        Stage::Validation,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Stage::Retrieval => "retrieval",
+            Stage::Reconstruction => "reconstruction",
+            Stage::Calibration => "calibration",
+            Stage::Validation => "validation",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Stage> {
+        Stage::ALL.into_iter().find(|st| st.as_str() == s)
+    }
+}
+
+/// `cam_from_world`: x_in_cam = R·x_in_world + t, R as a unit quaternion `[w, x, y, z]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct PoseJson {
+    pub rotation_wxyz: [f64; 4],
+    pub translation: [f64; 3],
+}
+
+/// The camera found for the query photo, in the location's (mesh's) frame.
+/// Pixel (0, 0) is the top-left corner; the camera looks down +z.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct CameraResult {
+    pub width: u32,
+    pub height: u32,
+    pub focal_px: f64,
+    pub principal_point: [f64; 2],
+    pub cam_from_world: PoseJson,
+    /// The camera centre in the world frame: -Rᵀ·t.
+    pub position: [f64; 3],
+}
+
+/// The geometric check of the paper (range maps from the calibrated and the
+/// SfM camera compared): accept iff `e_xor` and `e_ssd` are below their thresholds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct ValidationResult {
+    pub e_xor: f64,
+    pub e_ssd: f64,
+    pub passed: bool,
+}
+
+/// Wall time spent in each stage, milliseconds (0 for a stage not reached).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Timings {
+    #[serde(default)]
+    pub retrieval: u64,
+    #[serde(default)]
+    pub reconstruction: u64,
+    #[serde(default)]
+    pub calibration: u64,
+    #[serde(default)]
+    pub validation: u64,
+    #[serde(default)]
+    pub total: u64,
+}
+
+impl Timings {
+    pub fn of(&self, stage: Stage) -> u64 {
+        match stage {
+            Stage::Retrieval => self.retrieval,
+            Stage::Reconstruction => self.reconstruction,
+            Stage::Calibration => self.calibration,
+            Stage::Validation => self.validation,
+        }
+    }
+}
+
+/// WGS84 position of a GeoPose.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct GeoPosition {
+    pub lat: f64,
+    pub lon: f64,
+    /// Ellipsoidal height, metres.
+    pub h: f64,
+}
+
+/// Orientation of a GeoPose as a unit quaternion (x, y, z, w) from the local
+/// east-north-up frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct GeoQuaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+/// OGC GeoPose 1.0 (Basic-Quaternion), present when the location is geo-referenced.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct GeoPose {
+    pub position: GeoPosition,
+    pub quaternion: GeoQuaternion,
+}
+
+/// The answer for one photo (DESIGN.md §4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct LocalizationResult {
+    pub status: Status,
+    /// The location the photo was localized on (or voted for before a rejection).
+    pub location: Option<String>,
+    /// Where the photo was rejected; `null` when accepted.
+    pub stage: Option<Stage>,
+    /// Why the photo was rejected; `null` when accepted.
+    pub reason: Option<String>,
+    pub camera: Option<CameraResult>,
+    pub validation: Option<ValidationResult>,
+    pub timings_ms: Timings,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geopose: Option<GeoPose>,
+}
+
+impl LocalizationResult {
+    /// A rejection at `stage`, with everything else empty.
+    pub fn rejected(location: Option<String>, stage: Stage, reason: impl Into<String>) -> Self {
+        Self {
+            status: Status::Rejected,
+            location,
+            stage: Some(stage),
+            reason: Some(reason.into()),
+            camera: None,
+            validation: None,
+            timings_ms: Timings::default(),
+            geopose: None,
+        }
+    }
+
+    pub fn is_accepted(&self) -> bool {
+        self.status == Status::Accepted
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn serialises_in_the_documented_shape() {
+        let r = LocalizationResult {
+            status: Status::Accepted,
+            location: Some("sceaux".into()),
+            stage: None,
+            reason: None,
+            camera: Some(CameraResult {
+                width: 2832,
+                height: 2128,
+                focal_px: 2985.3,
+                principal_point: [1416.0, 1064.0],
+                cam_from_world: PoseJson {
+                    rotation_wxyz: [1.0, 0.0, 0.0, 0.0],
+                    translation: [0.57, 0.30, 8.22],
+                },
+                position: [1.2, -3.4, 7.9],
+            }),
+            validation: Some(ValidationResult {
+                e_xor: 0.03,
+                e_ssd: 0.004,
+                passed: true,
+            }),
+            timings_ms: Timings {
+                retrieval: 3,
+                reconstruction: 180,
+                calibration: 40,
+                validation: 6,
+                total: 260,
+            },
+            geopose: None,
+        };
+        let v = serde_json::to_value(&r).unwrap();
+        assert_eq!(v["status"], "accepted");
+        assert!(v["stage"].is_null() && v["reason"].is_null());
+        assert_eq!(v["camera"]["cam_from_world"]["translation"][2], 8.22);
+        assert_eq!(v["timings_ms"]["total"], 260);
+        assert!(v.get("geopose").is_none());
+        let back: LocalizationResult = serde_json::from_value(v).unwrap();
+        assert_eq!(back, r);
+
+        let rej = LocalizationResult::rejected(None, Stage::Validation, "E_XOR 0.4 > 0.15");
+        let v = serde_json::to_value(&rej).unwrap();
+        assert_eq!(v["status"], "rejected");
+        assert_eq!(v["stage"], "validation");
+        assert!(v["camera"].is_null());
+    }
+}
