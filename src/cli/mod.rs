@@ -1,6 +1,8 @@
 //! The `gail` command line: parses arguments, calls the io layer and the
 //! engine, formats results. No computation lives here.
 
+pub mod serve;
+
 use clap::{Parser, Subcommand};
 
 #[derive(Debug, Parser)]
@@ -14,6 +16,8 @@ pub struct Cli {
 pub enum Command {
     /// Print the version and exit.
     Version,
+    /// Run the HTTP localization service.
+    Serve(serve::ServeArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -22,5 +26,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             println!("gail {}", env!("CARGO_PKG_VERSION"));
             Ok(())
         }
+        Command::Serve(args) => serve::run(args),
     }
 }

@@ -1,0 +1,125 @@
+//! JSON documents of the HTTP API (besides the localization result itself,
+//! `engine::result`, and problems, `problem.rs`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::result::LocalizationResult;
+
+use super::db::{JobRecord, JobState};
+use super::localizer::LocationInfo;
+use super::state::rfc3339;
+
+/// A localization job.
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct JobDoc {
+    pub id: String,
+    pub state: JobState,
+    /// While running: the stage in progress; when rejected: the stage that rejected it.
+    pub stage: Option<String>,
+    /// The location asked for (null: every loaded location).
+    pub location: Option<String>,
+    pub focal_px: Option<f64>,
+    pub client_ref: Option<String>,
+    pub callback_url: Option<String>,
+    pub media_type: String,
+    pub width: u32,
+    pub height: u32,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+    /// How many times a worker started the job (more than one after a crash).
+    pub attempts: u32,
+    /// The localization result (DESIGN.md §4) once `state` is `done`.
+    pub result: Option<LocalizationResult>,
+    /// Why the job failed (`state` = `failed`).
+    pub error: Option<String>,
+    pub webhook: Option<WebhookDoc>,
+    pub promoted: bool,
+    pub links: JobLinks,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct WebhookDoc {
+    /// pending | delivered | failed
+    pub state: String,
+    pub attempts: u32,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct JobLinks {
+    #[serde(rename = "self")]
+    pub self_: String,
+    /// Present when the job was accepted.
+    pub overlay: Option<String>,
+}
+
+impl JobDoc {
+    pub fn from_record(j: &JobRecord) -> Self {
+        let result: Option<LocalizationResult> =
+            j.result.as_deref().and_then(|s| serde_json::from_str(s).ok());
+        let accepted = result.as_ref().is_some_and(|r| r.is_accepted());
+        let self_ = format!("/v1/localizations/{}", j.id);
+        JobDoc {
+            id: j.id.clone(),
+            state: j.state,
+            stage: j.stage.clone(),
+            location: j.location.clone(),
+            focal_px: j.focal_px,
+            client_ref: j.client_ref.clone(),
+            callback_url: j.callback_url.clone(),
+            media_type: j.media_type.clone(),
+            width: j.width as u32,
+            height: j.height as u32,
+            created_at: rfc3339(j.created_at),
+            started_at: j.started_at.map(rfc3339),
+            finished_at: j.finished_at.map(rfc3339),
+            attempts: j.attempts as u32,
+            result,
+            error: j.error.clone(),
+            webhook: j.webhook_state.as_ref().map(|s| WebhookDoc {
+                state: s.clone(),
+                attempts: j.webhook_attempts as u32,
+            }),
+            promoted: j.promoted_at.is_some(),
+            links: JobLinks {
+                overlay: accepted.then(|| format!("{self_}/overlay.png")),
+                self_,
+            },
+        }
+    }
+}
+
+/// A page of jobs, newest first.
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct JobPage {
+    pub items: Vec<JobDoc>,
+    /// Pass as `cursor` to get the next page; null on the last page.
+    pub next_cursor: Option<String>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct LocationList {
+    pub items: Vec<LocationInfo>,
+}
+
+/// Register a location stored on the server, under the configured locations root.
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RegisterLocation {
+    /// Folder relative to the locations root (`locations.root`); cannot leave it.
+    pub path: String,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Health {
+    pub status: String,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Readiness {
+    pub ready: bool,
+    pub database: bool,
+    pub locations: usize,
+    /// Whether this build can localize (false until the pipeline, issue 7, is wired in).
+    pub pipeline: bool,
+}

@@ -1,0 +1,696 @@
+//! The job store: SQLite (embedded default) or PostgreSQL (shared by several
+//! servers). Queries are written once with `$N` parameters (both dialects
+//! accept them) and run on whichever pool is configured; where the dialects
+//! differ (claiming a job) each backend has its own statement. Schema changes
+//! live in `migrations/sqlite` and `migrations/postgres` and run at start.
+//!
+//! Claiming is the one place concurrency matters: SQLite serialises writers,
+//! so `UPDATE … WHERE id = (SELECT …) RETURNING *` is atomic; PostgreSQL uses
+//! `FOR UPDATE SKIP LOCKED` so concurrent claimers never get the same row.
+//! Every later write of a running job is guarded by its `worker_id` and
+//! `attempts`, so a worker whose claim was taken away cannot overwrite anything.
+
+use std::path::Path;
+use std::str::FromStr;
+use std::time::Duration;
+
+use sqlx::migrate::{Migration, MigrationType, Migrator};
+use sqlx::postgres::{PgPool, PgPoolOptions};
+use sqlx::sqlite::{
+    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous,
+};
+use sqlx::{Row, SqlStr};
+
+use super::config::DatabaseSettings;
+use super::error::ServiceError;
+
+#[derive(Clone, Debug)]
+enum Pool {
+    Sqlite(SqlitePool),
+    Postgres(PgPool),
+}
+
+#[derive(Clone, Debug)]
+pub struct Db {
+    pool: Pool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum JobState {
+    Queued,
+    Running,
+    Done,
+    Failed,
+    Cancelled,
+}
+
+impl JobState {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobState::Queued => "queued",
+            JobState::Running => "running",
+            JobState::Done => "done",
+            JobState::Failed => "failed",
+            JobState::Cancelled => "cancelled",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        [
+            JobState::Queued,
+            JobState::Running,
+            JobState::Done,
+            JobState::Failed,
+            JobState::Cancelled,
+        ]
+        .into_iter()
+        .find(|x| x.as_str() == s)
+    }
+
+    pub fn is_final(self) -> bool {
+        matches!(self, JobState::Done | JobState::Failed | JobState::Cancelled)
+    }
+}
+
+/// A job row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobRecord {
+    pub id: String,
+    pub owner: String,
+    pub state: JobState,
+    pub stage: Option<String>,
+    pub location: Option<String>,
+    pub focal_px: Option<f64>,
+    pub client_ref: Option<String>,
+    pub callback_url: Option<String>,
+    pub photo_sha256: String,
+    pub media_type: String,
+    pub width: i64,
+    pub height: i64,
+    pub idempotency_key: Option<String>,
+    pub request_hash: Option<String>,
+    pub result: Option<String>,
+    pub outcome: Option<String>,
+    pub error: Option<String>,
+    pub attempts: i64,
+    pub worker_id: Option<String>,
+    pub created_at: i64,
+    pub started_at: Option<i64>,
+    pub finished_at: Option<i64>,
+    pub webhook_state: Option<String>,
+    pub webhook_attempts: i64,
+    pub promoted_at: Option<i64>,
+}
+
+/// What a submission stores.
+#[derive(Clone, Debug)]
+pub struct NewJob {
+    pub id: String,
+    pub owner: String,
+    pub location: Option<String>,
+    pub focal_px: Option<f64>,
+    pub client_ref: Option<String>,
+    pub callback_url: Option<String>,
+    pub photo_sha256: String,
+    pub media_type: String,
+    pub width: i64,
+    pub height: i64,
+    pub idempotency_key: Option<String>,
+    pub request_hash: Option<String>,
+    pub created_at: i64,
+}
+
+pub enum Inserted {
+    New(JobRecord),
+    /// A job with the same owner and idempotency key existed already.
+    Existing(JobRecord),
+}
+
+/// Filters of a job listing (all optional), newest first, `before` = cursor (an id).
+#[derive(Clone, Debug, Default)]
+pub struct JobFilter {
+    pub owner: Option<String>,
+    pub state: Option<String>,
+    pub location: Option<String>,
+    pub outcome: Option<String>,
+    pub client_ref: Option<String>,
+    pub before: Option<String>,
+    pub limit: i64,
+}
+
+/// How a job ended, as written by its worker.
+#[derive(Clone, Debug)]
+pub struct Finish {
+    pub state: JobState,
+    pub result: Option<String>,
+    pub outcome: Option<String>,
+    pub error: Option<String>,
+    pub stage: Option<String>,
+    /// Whether a callback should be delivered (the job has a callback_url).
+    pub webhook: bool,
+}
+
+macro_rules! on_pool {
+    ($db:expr, $p:ident => $body:expr) => {
+        match &$db.pool {
+            Pool::Sqlite($p) => $body,
+            Pool::Postgres($p) => $body,
+        }
+    };
+}
+
+macro_rules! job_from_row {
+    ($row:expr) => {{
+        let r = &$row;
+        let state: String = r.try_get("state")?;
+        JobRecord {
+            id: r.try_get("id")?,
+            owner: r.try_get("owner")?,
+            state: JobState::parse(&state)
+                .ok_or_else(|| sqlx::Error::Decode(format!("job state {state:?}").into()))?,
+            stage: r.try_get("stage")?,
+            location: r.try_get("location")?,
+            focal_px: r.try_get("focal_px")?,
+            client_ref: r.try_get("client_ref")?,
+            callback_url: r.try_get("callback_url")?,
+            photo_sha256: r.try_get("photo_sha256")?,
+            media_type: r.try_get("media_type")?,
+            width: r.try_get("width")?,
+            height: r.try_get("height")?,
+            idempotency_key: r.try_get("idempotency_key")?,
+            request_hash: r.try_get("request_hash")?,
+            result: r.try_get("result")?,
+            outcome: r.try_get("outcome")?,
+            error: r.try_get("error")?,
+            attempts: r.try_get("attempts")?,
+            worker_id: r.try_get("worker_id")?,
+            created_at: r.try_get("created_at")?,
+            started_at: r.try_get("started_at")?,
+            finished_at: r.try_get("finished_at")?,
+            webhook_state: r.try_get("webhook_state")?,
+            webhook_attempts: r.try_get("webhook_attempts")?,
+            promoted_at: r.try_get("promoted_at")?,
+        }
+    }};
+}
+
+fn migration(version: i64, name: &'static str, sql: &'static str) -> Migration {
+    Migration::new(
+        version,
+        name.into(),
+        MigrationType::Simple,
+        SqlStr::from_static(sql),
+        false,
+    )
+}
+
+fn sqlite_migrator() -> Migrator {
+    Migrator::with_migrations(vec![migration(
+        1,
+        "jobs",
+        include_str!("../../../migrations/sqlite/0001_jobs.sql"),
+    )])
+}
+
+fn postgres_migrator() -> Migrator {
+    Migrator::with_migrations(vec![migration(
+        1,
+        "jobs",
+        include_str!("../../../migrations/postgres/0001_jobs.sql"),
+    )])
+}
+
+const CLAIM_SQLITE: &str = "UPDATE jobs SET state = 'running', worker_id = $1, instance_id = $2, lease_until = $3, \
+     started_at = $4, attempts = attempts + 1, stage = NULL \
+     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1) RETURNING *";
+
+const CLAIM_POSTGRES: &str = "UPDATE jobs SET state = 'running', worker_id = $1, instance_id = $2, lease_until = $3, \
+     started_at = $4, attempts = attempts + 1, stage = NULL \
+     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1 FOR UPDATE SKIP LOCKED) \
+     RETURNING *";
+
+const CLAIM_WEBHOOK_SQLITE: &str = "UPDATE jobs SET webhook_next_at = $1 WHERE id = (SELECT id FROM jobs \
+     WHERE webhook_state = 'pending' AND webhook_next_at <= $2 ORDER BY webhook_next_at LIMIT 1) RETURNING *";
+
+const CLAIM_WEBHOOK_POSTGRES: &str = "UPDATE jobs SET webhook_next_at = $1 WHERE id = (SELECT id FROM jobs \
+     WHERE webhook_state = 'pending' AND webhook_next_at <= $2 ORDER BY webhook_next_at LIMIT 1 \
+     FOR UPDATE SKIP LOCKED) RETURNING *";
+
+impl Db {
+    /// Connect (creating the SQLite file under `data_dir` when no URL is set) and migrate.
+    pub async fn connect(settings: &DatabaseSettings, data_dir: &Path) -> Result<Self, ServiceError> {
+        let url = settings.url.trim();
+        let pool = if url.starts_with("postgres://") || url.starts_with("postgresql://") {
+            let pool = PgPoolOptions::new()
+                .max_connections(settings.max_connections)
+                .acquire_timeout(Duration::from_secs(10))
+                .connect(url)
+                .await?;
+            Pool::Postgres(pool)
+        } else {
+            let opts = if url.is_empty() {
+                SqliteConnectOptions::new().filename(data_dir.join("gail.sqlite"))
+            } else if url.starts_with("sqlite:") {
+                SqliteConnectOptions::from_str(url)?
+            } else {
+                return Err(ServiceError::Config(format!(
+                    "database.url {url:?}: expected empty, sqlite:… or postgres://…"
+                )));
+            };
+            let opts = opts
+                .create_if_missing(true)
+                .journal_mode(SqliteJournalMode::Wal)
+                .synchronous(SqliteSynchronous::Full)
+                .busy_timeout(Duration::from_secs(15));
+            let pool = SqlitePoolOptions::new()
+                .max_connections(settings.max_connections)
+                .acquire_timeout(Duration::from_secs(15))
+                .connect_with(opts)
+                .await?;
+            Pool::Sqlite(pool)
+        };
+        let db = Db { pool };
+        match &db.pool {
+            Pool::Sqlite(p) => sqlite_migrator().run(p).await?,
+            Pool::Postgres(p) => postgres_migrator().run(p).await?,
+        }
+        Ok(db)
+    }
+
+    pub fn backend(&self) -> &'static str {
+        match self.pool {
+            Pool::Sqlite(_) => "sqlite",
+            Pool::Postgres(_) => "postgres",
+        }
+    }
+
+    pub fn is_sqlite(&self) -> bool {
+        matches!(self.pool, Pool::Sqlite(_))
+    }
+
+    pub async fn close(&self) {
+        on_pool!(self, p => p.close().await)
+    }
+
+    pub async fn ping(&self) -> Result<(), sqlx::Error> {
+        on_pool!(self, p => sqlx::query("SELECT 1").execute(p).await.map(|_| ()))
+    }
+
+    /// Insert a job, or return the one with the same owner and idempotency key.
+    pub async fn insert_job(&self, j: &NewJob) -> Result<Inserted, sqlx::Error> {
+        if let Some(key) = &j.idempotency_key
+            && let Some(existing) = self.job_by_key(&j.owner, key).await?
+        {
+            return Ok(Inserted::Existing(existing));
+        }
+        let res = on_pool!(self, p => sqlx::query(
+            "INSERT INTO jobs (id, owner, state, location, focal_px, client_ref, callback_url, photo_sha256, \
+             media_type, width, height, idempotency_key, request_hash, created_at) \
+             VALUES ($1, $2, 'queued', $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13)",
+        )
+        .bind(&j.id)
+        .bind(&j.owner)
+        .bind(&j.location)
+        .bind(j.focal_px)
+        .bind(&j.client_ref)
+        .bind(&j.callback_url)
+        .bind(&j.photo_sha256)
+        .bind(&j.media_type)
+        .bind(j.width)
+        .bind(j.height)
+        .bind(&j.idempotency_key)
+        .bind(&j.request_hash)
+        .bind(j.created_at)
+        .execute(p)
+        .await
+        .map(|_| ()));
+        match res {
+            Ok(()) => {}
+            Err(e)
+                if e.as_database_error().is_some_and(|d| d.is_unique_violation())
+                    && j.idempotency_key.is_some() =>
+            {
+                let key = j.idempotency_key.as_deref().unwrap_or_default();
+                if let Some(existing) = self.job_by_key(&j.owner, key).await? {
+                    return Ok(Inserted::Existing(existing));
+                }
+                return Err(e);
+            }
+            Err(e) => return Err(e),
+        }
+        let job = self.job(&j.id).await?.ok_or(sqlx::Error::RowNotFound)?;
+        Ok(Inserted::New(job))
+    }
+
+    pub async fn job_by_key(&self, owner: &str, key: &str) -> Result<Option<JobRecord>, sqlx::Error> {
+        on_pool!(self, p => {
+            let row = sqlx::query("SELECT * FROM jobs WHERE owner = $1 AND idempotency_key = $2")
+                .bind(owner)
+                .bind(key)
+                .fetch_optional(p)
+                .await?;
+            match row {
+                Some(r) => Ok(Some(job_from_row!(r))),
+                None => Ok(None),
+            }
+        })
+    }
+
+    pub async fn job(&self, id: &str) -> Result<Option<JobRecord>, sqlx::Error> {
+        on_pool!(self, p => {
+            let row = sqlx::query("SELECT * FROM jobs WHERE id = $1").bind(id).fetch_optional(p).await?;
+            match row {
+                Some(r) => Ok(Some(job_from_row!(r))),
+                None => Ok(None),
+            }
+        })
+    }
+
+    pub async fn list_jobs(&self, f: &JobFilter) -> Result<Vec<JobRecord>, sqlx::Error> {
+        on_pool!(self, p => {
+            let rows = sqlx::query(
+                "SELECT * FROM jobs WHERE ($1 IS NULL OR owner = $1) AND ($2 IS NULL OR state = $2) \
+                 AND ($3 IS NULL OR location = $3) AND ($4 IS NULL OR outcome = $4) \
+                 AND ($5 IS NULL OR client_ref = $5) AND ($6 IS NULL OR id < $6) \
+                 ORDER BY id DESC LIMIT $7",
+            )
+            .bind(&f.owner)
+            .bind(&f.state)
+            .bind(&f.location)
+            .bind(&f.outcome)
+            .bind(&f.client_ref)
+            .bind(&f.before)
+            .bind(f.limit)
+            .fetch_all(p)
+            .await?;
+            let mut out = Vec::with_capacity(rows.len());
+            for r in rows {
+                out.push(job_from_row!(r));
+            }
+            Ok(out)
+        })
+    }
+
+    pub async fn count_queued(&self, owner: Option<&str>) -> Result<i64, sqlx::Error> {
+        on_pool!(self, p => sqlx::query(
+            "SELECT COUNT(*) AS n FROM jobs WHERE state = 'queued' AND ($1 IS NULL OR owner = $1)",
+        )
+        .bind(owner)
+        .fetch_one(p)
+        .await?
+        .try_get::<i64, _>("n"))
+    }
+
+    /// Jobs per state, for metrics.
+    pub async fn count_by_state(&self) -> Result<Vec<(String, i64)>, sqlx::Error> {
+        on_pool!(self, p => {
+            let rows = sqlx::query("SELECT state, COUNT(*) AS n FROM jobs GROUP BY state").fetch_all(p).await?;
+            let mut out = Vec::new();
+            for r in rows {
+                out.push((r.try_get::<String, _>("state")?, r.try_get::<i64, _>("n")?));
+            }
+            Ok(out)
+        })
+    }
+
+    /// Cancel a queued job; false if it is not queued (any more).
+    pub async fn cancel(&self, id: &str, now: i64) -> Result<bool, sqlx::Error> {
+        on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET state = 'cancelled', finished_at = $2 WHERE id = $1 AND state = 'queued'",
+        )
+        .bind(id)
+        .bind(now)
+        .execute(p)
+        .await
+        .map(|r| r.rows_affected() == 1))
+    }
+
+    /// Claim the oldest queued job for `worker_id` until `lease_until`.
+    pub async fn claim(
+        &self,
+        worker_id: &str,
+        instance_id: &str,
+        now: i64,
+        lease_until: i64,
+    ) -> Result<Option<JobRecord>, sqlx::Error> {
+        let row = match &self.pool {
+            Pool::Sqlite(p) => {
+                let r = sqlx::query(CLAIM_SQLITE)
+                    .bind(worker_id)
+                    .bind(instance_id)
+                    .bind(lease_until)
+                    .bind(now)
+                    .fetch_optional(p)
+                    .await?;
+                match r {
+                    Some(r) => Some(job_from_row!(r)),
+                    None => None,
+                }
+            }
+            Pool::Postgres(p) => {
+                let r = sqlx::query(CLAIM_POSTGRES)
+                    .bind(worker_id)
+                    .bind(instance_id)
+                    .bind(lease_until)
+                    .bind(now)
+                    .fetch_optional(p)
+                    .await?;
+                match r {
+                    Some(r) => Some(job_from_row!(r)),
+                    None => None,
+                }
+            }
+        };
+        Ok(row)
+    }
+
+    pub async fn set_stage(&self, id: &str, worker_id: &str, stage: &str) -> Result<(), sqlx::Error> {
+        on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET stage = $3 WHERE id = $1 AND worker_id = $2 AND state = 'running'",
+        )
+        .bind(id)
+        .bind(worker_id)
+        .bind(stage)
+        .execute(p)
+        .await
+        .map(|_| ()))
+    }
+
+    /// Write a running job's end; false if the claim was lost (nothing written).
+    pub async fn finish(
+        &self,
+        id: &str,
+        worker_id: &str,
+        attempts: i64,
+        now: i64,
+        f: &Finish,
+    ) -> Result<bool, sqlx::Error> {
+        let webhook_state: Option<&str> = f.webhook.then_some("pending");
+        let webhook_next: Option<i64> = f.webhook.then_some(now);
+        on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET state = $4, result = $5, outcome = $6, error = $7, stage = $8, finished_at = $9, \
+             lease_until = NULL, webhook_state = $10, webhook_next_at = $11 \
+             WHERE id = $1 AND worker_id = $2 AND attempts = $3 AND state = 'running'",
+        )
+        .bind(id)
+        .bind(worker_id)
+        .bind(attempts)
+        .bind(f.state.as_str())
+        .bind(&f.result)
+        .bind(&f.outcome)
+        .bind(&f.error)
+        .bind(&f.stage)
+        .bind(now)
+        .bind(webhook_state)
+        .bind(webhook_next)
+        .execute(p)
+        .await
+        .map(|r| r.rows_affected() == 1))
+    }
+
+    /// Put a running job back in the queue (interrupted by a shutdown): the attempt does not count.
+    pub async fn requeue(&self, id: &str, worker_id: &str, attempts: i64) -> Result<bool, sqlx::Error> {
+        on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET state = 'queued', worker_id = NULL, instance_id = NULL, lease_until = NULL, \
+             stage = NULL, attempts = attempts - 1 \
+             WHERE id = $1 AND worker_id = $2 AND attempts = $3 AND state = 'running'",
+        )
+        .bind(id)
+        .bind(worker_id)
+        .bind(attempts)
+        .execute(p)
+        .await
+        .map(|r| r.rows_affected() == 1))
+    }
+
+    /// Extend the leases of the jobs this server instance is running.
+    pub async fn renew_leases(&self, instance_id: &str, lease_until: i64) -> Result<u64, sqlx::Error> {
+        on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET lease_until = $2 WHERE instance_id = $1 AND state = 'running'",
+        )
+        .bind(instance_id)
+        .bind(lease_until)
+        .execute(p)
+        .await
+        .map(|r| r.rows_affected()))
+    }
+
+    /// Jobs left `running` by a dead server: those whose lease ended before `expired_before`
+    /// (every running job when `None`) go back to the queue, or fail once they have used up
+    /// `max_attempts`. Returns (re-queued, failed).
+    pub async fn recover_orphans(
+        &self,
+        expired_before: Option<i64>,
+        max_attempts: i64,
+        now: i64,
+    ) -> Result<(u64, u64), sqlx::Error> {
+        let cutoff = expired_before.unwrap_or(i64::MAX);
+        let failed = on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET state = 'failed', finished_at = $3, lease_until = NULL, \
+             error = 'abandoned: the job was interrupted (server crash) too many times', \
+             webhook_state = CASE WHEN callback_url IS NULL THEN NULL ELSE 'pending' END, \
+             webhook_next_at = CASE WHEN callback_url IS NULL THEN NULL ELSE $3 END \
+             WHERE state = 'running' AND lease_until < $1 AND attempts >= $2",
+        )
+        .bind(cutoff)
+        .bind(max_attempts)
+        .bind(now)
+        .execute(p)
+        .await?
+        .rows_affected());
+        let requeued = on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET state = 'queued', worker_id = NULL, instance_id = NULL, lease_until = NULL, \
+             stage = NULL WHERE state = 'running' AND lease_until < $1",
+        )
+        .bind(cutoff)
+        .execute(p)
+        .await?
+        .rows_affected());
+        Ok((requeued, failed))
+    }
+
+    /// Take one due callback delivery, hiding it from other claimers until `hold_until`.
+    pub async fn claim_webhook(&self, now: i64, hold_until: i64) -> Result<Option<JobRecord>, sqlx::Error> {
+        let row = match &self.pool {
+            Pool::Sqlite(p) => {
+                let r = sqlx::query(CLAIM_WEBHOOK_SQLITE)
+                    .bind(hold_until)
+                    .bind(now)
+                    .fetch_optional(p)
+                    .await?;
+                match r {
+                    Some(r) => Some(job_from_row!(r)),
+                    None => None,
+                }
+            }
+            Pool::Postgres(p) => {
+                let r = sqlx::query(CLAIM_WEBHOOK_POSTGRES)
+                    .bind(hold_until)
+                    .bind(now)
+                    .fetch_optional(p)
+                    .await?;
+                match r {
+                    Some(r) => Some(job_from_row!(r)),
+                    None => None,
+                }
+            }
+        };
+        Ok(row)
+    }
+
+    /// Record a delivery attempt: delivered, retry at `next_at`, or given up (`state = failed`).
+    pub async fn webhook_attempted(
+        &self,
+        id: &str,
+        state: &str,
+        next_at: Option<i64>,
+    ) -> Result<(), sqlx::Error> {
+        on_pool!(self, p => sqlx::query(
+            "UPDATE jobs SET webhook_state = $2, webhook_next_at = $3, webhook_attempts = webhook_attempts + 1 \
+             WHERE id = $1",
+        )
+        .bind(id)
+        .bind(state)
+        .bind(next_at)
+        .execute(p)
+        .await
+        .map(|_| ()))
+    }
+
+    pub async fn mark_promoted(&self, id: &str, now: i64) -> Result<(), sqlx::Error> {
+        on_pool!(self, p => sqlx::query("UPDATE jobs SET promoted_at = $2 WHERE id = $1")
+            .bind(id)
+            .bind(now)
+            .execute(p)
+            .await
+            .map(|_| ()))
+    }
+
+    /// Delete finished jobs older than `before` (no callback pending); returns the photo
+    /// hashes no remaining job uses.
+    pub async fn cleanup(&self, before: i64) -> Result<(u64, Vec<String>), sqlx::Error> {
+        let shas: Vec<String> = on_pool!(self, p => {
+            let rows = sqlx::query(
+                "DELETE FROM jobs WHERE state IN ('done', 'failed', 'cancelled') AND finished_at < $1 \
+                 AND (webhook_state IS NULL OR webhook_state <> 'pending') RETURNING photo_sha256",
+            )
+            .bind(before)
+            .fetch_all(p)
+            .await?;
+            let mut v = Vec::new();
+            for r in rows {
+                v.push(r.try_get::<String, _>("photo_sha256")?);
+            }
+            v
+        });
+        let deleted = shas.len() as u64;
+        let mut unique = shas;
+        unique.sort_unstable();
+        unique.dedup();
+        let mut orphans = Vec::new();
+        for sha in unique {
+            let n: i64 = on_pool!(self, p => sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE photo_sha256 = $1")
+                .bind(&sha)
+                .fetch_one(p)
+                .await?
+                .try_get("n")?);
+            if n == 0 {
+                orphans.push(sha);
+            }
+        }
+        Ok((deleted, orphans))
+    }
+
+    pub async fn save_location(&self, name: &str, dir: &str, now: i64) -> Result<(), sqlx::Error> {
+        on_pool!(self, p => sqlx::query(
+            "INSERT INTO locations (name, dir, registered_at) VALUES ($1, $2, $3) \
+             ON CONFLICT (name) DO UPDATE SET dir = excluded.dir, registered_at = excluded.registered_at",
+        )
+        .bind(name)
+        .bind(dir)
+        .bind(now)
+        .execute(p)
+        .await
+        .map(|_| ()))
+    }
+
+    pub async fn delete_location(&self, name: &str) -> Result<(), sqlx::Error> {
+        on_pool!(self, p => sqlx::query("DELETE FROM locations WHERE name = $1")
+            .bind(name)
+            .execute(p)
+            .await
+            .map(|_| ()))
+    }
+
+    pub async fn saved_locations(&self) -> Result<Vec<(String, String)>, sqlx::Error> {
+        on_pool!(self, p => {
+            let rows = sqlx::query("SELECT name, dir FROM locations ORDER BY name").fetch_all(p).await?;
+            let mut v = Vec::new();
+            for r in rows {
+                v.push((r.try_get::<String, _>("name")?, r.try_get::<String, _>("dir")?));
+            }
+            Ok(v)
+        })
+    }
+}

@@ -1,0 +1,311 @@
+//! The worker pool and the queue's housekeeping.
+//!
+//! Each of the configured workers is an async task that claims a job from the
+//! database, runs the CPU-bound [`Localizer`](super::localizer::Localizer) on
+//! tokio's blocking thread pool (`spawn_blocking`), and writes the end. A
+//! panicking pipeline only fails its job. Beside the workers: a heartbeat
+//! renewing this instance's leases, a reaper re-queueing jobs whose server
+//! died (lease expired), and the retention cleanup.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use tokio::task::JoinHandle;
+
+use crate::engine::deadline::Deadline;
+use crate::engine::result::Stage;
+
+use super::db::{Finish, JobRecord, JobState};
+use super::localizer::{LocalizeError, LocalizeRequest};
+use super::state::{AppState, now_ms};
+
+/// The pipeline's deadline for one job: its time limit, or the server's interrupt.
+struct JobDeadline {
+    until: Instant,
+    interrupt: Arc<AtomicBool>,
+}
+
+impl Deadline for JobDeadline {
+    fn expired(&self) -> bool {
+        self.interrupt.load(Ordering::Relaxed) || Instant::now() >= self.until
+    }
+}
+
+pub fn spawn_workers(state: &AppState) -> Vec<JoinHandle<()>> {
+    (0..state.settings.workers())
+        .map(|i| {
+            let st = state.clone();
+            tokio::spawn(async move { worker_loop(st, i).await })
+        })
+        .collect()
+}
+
+async fn worker_loop(state: AppState, index: usize) {
+    let worker_id = format!("{}/{index}", state.instance_id);
+    let poll = Duration::from_millis(state.settings.jobs.poll_interval_ms.max(10));
+    let lease = state.settings.jobs.lease_seconds as i64 * 1000;
+    while !state.is_stopping() {
+        let now = now_ms();
+        match state
+            .db
+            .claim(&worker_id, &state.instance_id, now, now + lease)
+            .await
+        {
+            Ok(Some(job)) => run_job(&state, &worker_id, job).await,
+            Ok(None) => {
+                tokio::select! {
+                    _ = state.work_queued.notified() => {}
+                    _ = tokio::time::sleep(poll) => {}
+                }
+            }
+            Err(e) => {
+                tracing::warn!(error = %e, worker = %worker_id, "claiming a job failed");
+                tokio::time::sleep(poll).await;
+            }
+        }
+    }
+    tracing::debug!(worker = %worker_id, "worker stopped");
+}
+
+fn panic_message(p: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "(no message)".into()
+    }
+}
+
+fn failed(error: String, webhook: bool) -> Finish {
+    Finish {
+        state: JobState::Failed,
+        result: None,
+        outcome: None,
+        error: Some(error),
+        stage: None,
+        webhook,
+    }
+}
+
+async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
+    let started = Instant::now();
+    let webhook = job.callback_url.is_some();
+    tracing::info!(job = %job.id, worker = %worker_id, attempt = job.attempts, "job started");
+    let photos = state.photos.clone();
+    let sha = job.photo_sha256.clone();
+    let photo = match tokio::task::spawn_blocking(move || photos.get(&sha)).await {
+        Ok(Ok(p)) => p,
+        Ok(Err(e)) => {
+            let f = failed(format!("the stored photo cannot be read: {e}"), webhook);
+            end_job(state, worker_id, &job, f, started).await;
+            return;
+        }
+        Err(e) => {
+            let f = failed(format!("internal error reading the photo: {e}"), webhook);
+            end_job(state, worker_id, &job, f, started).await;
+            return;
+        }
+    };
+    let request = LocalizeRequest {
+        job_id: job.id.clone(),
+        location: job.location.clone(),
+        focal_px: job.focal_px,
+        media_type: job.media_type.clone(),
+        width: job.width as u32,
+        height: job.height as u32,
+    };
+
+    // Progress: stages reported from the blocking thread, written here.
+    let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<Stage>();
+    let progress_task = {
+        let db = state.db.clone();
+        let (id, wid) = (job.id.clone(), worker_id.to_string());
+        tokio::spawn(async move {
+            while let Some(stage) = rx.recv().await {
+                if let Err(e) = db.set_stage(&id, &wid, stage.as_str()).await {
+                    tracing::warn!(job = %id, error = %e, "recording progress failed");
+                }
+            }
+        })
+    };
+
+    let localizer = state.localizer.clone();
+    let interrupt = state.interrupt.clone();
+    let until = Instant::now() + Duration::from_secs(state.settings.jobs.timeout_seconds);
+    let outcome = tokio::task::spawn_blocking(move || {
+        let deadline = JobDeadline { until, interrupt };
+        let progress = move |s: Stage| {
+            let _ = tx.send(s);
+        };
+        localizer.localize(&photo, &request, &progress, &deadline)
+    })
+    .await;
+    let _ = progress_task.await;
+
+    let finish = match outcome {
+        Ok(Ok(result)) => {
+            let json = serde_json::to_string(&result).expect("result serialises");
+            for st in Stage::ALL {
+                let ms = result.timings_ms.of(st);
+                if ms > 0 {
+                    metrics::histogram!("gail_stage_seconds", "stage" => st.as_str())
+                        .record(ms as f64 / 1000.0);
+                }
+            }
+            Finish {
+                state: JobState::Done,
+                outcome: Some(result.status.as_str().to_string()),
+                stage: result.stage.map(|s| s.as_str().to_string()),
+                result: Some(json),
+                error: None,
+                webhook,
+            }
+        }
+        Ok(Err(LocalizeError::Interrupted)) if state.interrupt.load(Ordering::SeqCst) => {
+            match state.db.requeue(&job.id, worker_id, job.attempts).await {
+                Ok(true) => tracing::info!(job = %job.id, "job interrupted by shutdown; re-queued"),
+                Ok(false) => tracing::warn!(job = %job.id, "job interrupted by shutdown; claim was lost"),
+                Err(e) => tracing::warn!(job = %job.id, error = %e, "re-queueing failed; the lease will"),
+            }
+            return;
+        }
+        Ok(Err(LocalizeError::Interrupted)) => failed(
+            format!("time limit of {} s exceeded", state.settings.jobs.timeout_seconds),
+            webhook,
+        ),
+        Ok(Err(e)) => failed(e.to_string(), webhook),
+        Err(e) if e.is_panic() => {
+            let msg = panic_message(e.into_panic());
+            tracing::error!(job = %job.id, panic = %msg, "the pipeline panicked");
+            failed(format!("internal error: the pipeline panicked: {msg}"), webhook)
+        }
+        Err(e) => failed(format!("internal error: {e}"), webhook),
+    };
+    end_job(state, worker_id, &job, finish, started).await;
+}
+
+async fn end_job(state: &AppState, worker_id: &str, job: &JobRecord, f: Finish, started: Instant) {
+    let outcome = f.outcome.clone().unwrap_or_else(|| f.state.as_str().to_string());
+    let stage = f.stage.clone().unwrap_or_else(|| "none".into());
+    // Retry the write for a while: the result must not be lost to a database hiccup.
+    let mut delay = Duration::from_millis(100);
+    for attempt in 0..8 {
+        match state
+            .db
+            .finish(&job.id, worker_id, job.attempts, now_ms(), &f)
+            .await
+        {
+            Ok(true) => {
+                metrics::counter!("gail_jobs_total", "outcome" => outcome.clone(), "stage" => stage.clone())
+                    .increment(1);
+                metrics::histogram!("gail_job_seconds").record(started.elapsed().as_secs_f64());
+                tracing::info!(job = %job.id, outcome = %outcome, stage = %stage,
+                    ms = started.elapsed().as_millis() as u64, "job ended");
+                break;
+            }
+            Ok(false) => {
+                tracing::warn!(job = %job.id, "job ended but its claim was lost (cancelled or re-queued)");
+                break;
+            }
+            Err(e) => {
+                tracing::warn!(job = %job.id, error = %e, attempt, "writing the job's end failed; retrying");
+                tokio::time::sleep(delay).await;
+                delay *= 2;
+            }
+        }
+    }
+    state.job_ended.notify_waiters();
+}
+
+/// Renew this instance's leases, re-queue jobs of dead servers, delete old jobs.
+pub fn spawn_housekeeping(state: &AppState) -> Vec<JoinHandle<()>> {
+    let lease = Duration::from_secs(state.settings.jobs.lease_seconds);
+    let mut tasks = Vec::new();
+    {
+        let st = state.clone();
+        tasks.push(tokio::spawn(async move {
+            let mut tick = tokio::time::interval(lease / 3);
+            loop {
+                tick.tick().await;
+                let until = now_ms() + lease.as_millis() as i64;
+                if let Err(e) = st.db.renew_leases(&st.instance_id, until).await {
+                    tracing::warn!(error = %e, "renewing leases failed");
+                }
+            }
+        }));
+    }
+    {
+        let st = state.clone();
+        tasks.push(tokio::spawn(async move {
+            let mut tick = tokio::time::interval(lease / 2);
+            tick.tick().await;
+            loop {
+                tick.tick().await;
+                recover(&st, false).await;
+            }
+        }));
+    }
+    {
+        let st = state.clone();
+        tasks.push(tokio::spawn(async move {
+            let every = Duration::from_secs(st.settings.jobs.cleanup_interval_seconds.max(1));
+            let mut tick = tokio::time::interval(every);
+            loop {
+                tick.tick().await;
+                cleanup(&st).await;
+            }
+        }));
+    }
+    tasks
+}
+
+/// Re-queue jobs left running by a dead server: every running job (`all`, used at start
+/// with SQLite, whose database belongs to one server) or those whose lease expired.
+pub async fn recover(state: &AppState, all: bool) {
+    let now = now_ms();
+    let cutoff = if all { None } else { Some(now) };
+    match state
+        .db
+        .recover_orphans(cutoff, state.settings.jobs.max_attempts as i64, now)
+        .await
+    {
+        Ok((0, 0)) => {}
+        Ok((requeued, failed)) => {
+            tracing::warn!(
+                requeued,
+                failed,
+                "recovered jobs left running by a stopped server"
+            );
+            if requeued > 0 {
+                for _ in 0..requeued.min(64) {
+                    state.work_queued.notify_one();
+                }
+            }
+        }
+        Err(e) => tracing::warn!(error = %e, "recovering orphaned jobs failed"),
+    }
+}
+
+/// Delete jobs finished before the retention period, and their photos when unused.
+pub async fn cleanup(state: &AppState) {
+    let before = now_ms() - state.settings.jobs.retention_hours as i64 * 3_600_000;
+    match state.db.cleanup(before).await {
+        Ok((0, _)) => {}
+        Ok((deleted, orphans)) => {
+            let photos = state.photos.clone();
+            let n = orphans.len();
+            let _ = tokio::task::spawn_blocking(move || {
+                for sha in orphans {
+                    if let Err(e) = photos.remove(&sha) {
+                        tracing::warn!(error = %e, "removing an old photo failed");
+                    }
+                }
+            })
+            .await;
+            tracing::info!(deleted, photos = n, "retention cleanup");
+        }
+        Err(e) => tracing::warn!(error = %e, "retention cleanup failed"),
+    }
+}

@@ -1,0 +1,102 @@
+//! The pipeline seam: what the service needs from the localization pipeline.
+//!
+//! The service never computes; it hands photos to a [`Localizer`] on worker
+//! threads and stores what comes back. The real implementation (the GAIL
+//! pipeline holding every location's support data and BVH-indexed mesh in
+//! memory) lands with issue 7. Until then `gail serve` runs with
+//! [`super::catalog::CatalogOnly`], which lists locations and refuses
+//! localizations honestly (`503 pipeline-unavailable`).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::engine::deadline::Deadline;
+use crate::engine::result::{LocalizationResult, Stage};
+use crate::io::IoError;
+
+/// What the client asked for, plus what the service learnt from the upload.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LocalizeRequest {
+    /// The job's id (for logs and for seeding randomness reproducibly).
+    pub job_id: String,
+    /// Restrict the search to this location (else every loaded location votes).
+    pub location: Option<String>,
+    /// A known focal length in pixels (else EXIF or estimation).
+    pub focal_px: Option<f64>,
+    /// `image/jpeg` or `image/png`.
+    pub media_type: String,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// A location as the service shows it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct LocationInfo {
+    pub name: String,
+    /// "m" for metric sites, "sfm" for arbitrary SfM units.
+    pub units: String,
+    /// Support photos with calibrations.
+    pub photos: usize,
+    /// Triangles of the mesh, when it is loaded.
+    pub triangles: Option<u64>,
+    /// Whether the location's mesh and support data are loaded and ready to localize on.
+    pub ready: bool,
+    /// Whether the frame is geo-referenced (results then carry a GeoPose).
+    pub geo_referenced: bool,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LocalizeError {
+    #[error("unknown location {0:?}")]
+    UnknownLocation(String),
+    /// The photo cannot be decoded or used at all (a result can't even be a rejection).
+    #[error("unusable photo: {0}")]
+    BadPhoto(String),
+    /// The deadline expired (job time limit or shutdown) before a result.
+    #[error("interrupted before a result (time limit or shutdown)")]
+    Interrupted,
+    /// This localizer cannot do that (no pipeline, no overlay renderer, …).
+    #[error("not available: {0}")]
+    Unavailable(String),
+    #[error("location data: {0}")]
+    Location(#[from] IoError),
+    #[error("{0}")]
+    Internal(String),
+}
+
+/// The localization pipeline, as the service drives it. Implementations are
+/// shared by every worker thread, so they take `&self` and synchronise inside.
+/// Every method may be slow (CPU-bound): the service calls them off the async
+/// runtime.
+pub trait Localizer: Send + Sync + 'static {
+    /// Whether [`Localizer::localize`] can work at all. When false, the service
+    /// answers submissions with `503 pipeline-unavailable` instead of queueing.
+    fn can_localize(&self) -> bool;
+
+    /// The loaded locations.
+    fn locations(&self) -> Vec<LocationInfo>;
+
+    /// Localize one photo (the encoded upload, with its EXIF). `progress` is
+    /// called as each stage begins; `deadline` is polled and, once expired,
+    /// the call returns soon (a rejection or [`LocalizeError::Interrupted`]).
+    fn localize(
+        &self,
+        photo: &[u8],
+        request: &LocalizeRequest,
+        progress: &dyn Fn(Stage),
+        deadline: &dyn Deadline,
+    ) -> Result<LocalizationResult, LocalizeError>;
+
+    /// A PNG of the photo superimposed on the mesh rendered from `result.camera`.
+    fn overlay(&self, photo: &[u8], result: &LocalizationResult) -> Result<Vec<u8>, LocalizeError>;
+
+    /// Load (or reload) the location stored in `dir`, replacing one of the same name.
+    fn load_location(&self, dir: &Path) -> Result<LocationInfo, LocalizeError>;
+
+    /// Forget a location.
+    fn remove_location(&self, name: &str) -> Result<(), LocalizeError>;
+
+    /// Add an accepted photo to its location's support set (the paper's self-training).
+    fn promote(&self, photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError>;
+}

@@ -1,0 +1,30 @@
+//! The HTTP service (`gail serve`): a thin shell around a [`Localizer`].
+//!
+//! - [`config`]: layered settings; [`startup`]: binding, start, graceful stop;
+//! - [`routes`]: the `/v1` API, health, metrics, OpenAPI; [`problem`]: RFC 9457 errors;
+//! - [`jobs`]: worker pool and queue housekeeping; [`db`]: SQLite / PostgreSQL job store;
+//! - [`photo`]: upload checks and the content-addressed photo store;
+//! - [`auth`]: API keys and roles; [`webhook`]: signed callbacks; [`telemetry`]: logs.
+//!
+//! The pipeline is behind the [`Localizer`] trait ([`localizer`]); until it exists
+//! (issue 7) `gail serve` runs [`catalog::CatalogOnly`], which serves locations only.
+
+pub mod api;
+pub mod auth;
+pub mod catalog;
+pub mod config;
+pub mod db;
+pub mod error;
+pub mod jobs;
+pub mod localizer;
+pub mod photo;
+pub mod problem;
+pub mod routes;
+pub mod startup;
+pub mod state;
+pub mod telemetry;
+pub mod webhook;
+
+pub use error::ServiceError;
+pub use localizer::{LocalizeError, LocalizeRequest, Localizer, LocationInfo};
+pub use startup::Application;

@@ -1,0 +1,672 @@
+//! `/v1/localizations`: submit, read, list, cancel, overlay, promote.
+
+use std::time::{Duration, Instant};
+
+use axum::Json;
+use axum::body::{Body, Bytes};
+use axum::extract::rejection::QueryRejection;
+use axum::extract::{FromRequest, Multipart, Path, Query, Request, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Deserialize;
+
+use crate::engine::result::LocalizationResult;
+use crate::service::api::{JobDoc, JobPage, LocationList};
+use crate::service::auth::Caller;
+use crate::service::db::{Inserted, JobFilter, JobRecord, JobState, NewJob};
+use crate::service::localizer::LocalizeError;
+use crate::service::photo::{PhotoError, probe, sha256_hex};
+use crate::service::problem::{Problem, ProblemDoc};
+use crate::service::state::{AppState, is_job_id, new_job_id, now_ms};
+use crate::service::webhook::check_callback_url;
+
+/// Query parameters of a submission. With a raw image body the job's fields
+/// come from here; with multipart they come from the form.
+#[derive(Debug, Default, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct SubmitQuery {
+    /// Answer `200` with the result if the job ends within this many seconds
+    /// (bounded by `api.max_wait_seconds`); else `202` as without it.
+    pub wait: Option<u64>,
+    pub location: Option<String>,
+    pub focal_px: Option<f64>,
+    pub client_ref: Option<String>,
+    pub callback_url: Option<String>,
+}
+
+#[derive(Debug, Default)]
+struct Fields {
+    image: Option<Bytes>,
+    declared_type: Option<String>,
+    location: Option<String>,
+    focal_px: Option<f64>,
+    client_ref: Option<String>,
+    callback_url: Option<String>,
+}
+
+const MAX_TEXT: usize = 2048;
+
+fn text_field(name: &str, bytes: &[u8]) -> Result<String, Problem> {
+    if bytes.len() > MAX_TEXT {
+        return Err(Problem::bad_request(
+            "invalid-field",
+            format!("field {name:?} is longer than {MAX_TEXT} bytes"),
+        ));
+    }
+    let s = std::str::from_utf8(bytes)
+        .map_err(|_| Problem::bad_request("invalid-field", format!("field {name:?} is not UTF-8")))?
+        .trim()
+        .to_string();
+    Ok(s)
+}
+
+fn parse_focal(s: &str) -> Result<f64, Problem> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|f| f.is_finite() && *f > 0.0)
+        .ok_or_else(|| Problem::bad_request("invalid-field", "focal_px must be a positive number of pixels"))
+}
+
+fn multipart_error(e: axum::extract::multipart::MultipartError, limit: usize) -> Problem {
+    if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+        Problem::body_too_large(limit)
+    } else {
+        Problem::bad_request(
+            "invalid-multipart",
+            format!("the multipart body cannot be read: {}", e.body_text()),
+        )
+    }
+}
+
+async fn read_multipart(state: &AppState, req: Request) -> Result<Fields, Problem> {
+    let limit = state.settings.server.max_body_bytes;
+    let mut mp = Multipart::from_request(req, state)
+        .await
+        .map_err(|e| Problem::bad_request("invalid-multipart", e.body_text()))?;
+    let mut f = Fields::default();
+    while let Some(field) = mp.next_field().await.map_err(|e| multipart_error(e, limit))? {
+        let name = field.name().unwrap_or_default().to_string();
+        let ctype = field.content_type().map(str::to_string);
+        let data = field.bytes().await.map_err(|e| multipart_error(e, limit))?;
+        match name.as_str() {
+            "image" => {
+                f.image = Some(data);
+                f.declared_type = ctype;
+            }
+            "location" => f.location = Some(text_field(&name, &data)?),
+            "focal_px" => f.focal_px = Some(parse_focal(&text_field(&name, &data)?)?),
+            "client_ref" => f.client_ref = Some(text_field(&name, &data)?),
+            "callback_url" => f.callback_url = Some(text_field(&name, &data)?),
+            other => {
+                return Err(Problem::bad_request(
+                    "unknown-field",
+                    format!(
+                        "unknown form field {other:?} (expected image, location, focal_px, client_ref, callback_url)"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(f)
+}
+
+fn media_type(headers: &HeaderMap) -> String {
+    headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.split(';').next())
+        .map(|v| v.trim().to_ascii_lowercase())
+        .unwrap_or_default()
+}
+
+/// Submit a photo to localize.
+#[utoipa::path(
+    post, path = "/v1/localizations", tag = "localizations",
+    params(SubmitQuery, ("Idempotency-Key" = Option<String>, Header, description = "Makes retries safe: the same key returns the same job")),
+    request_body(description = "multipart/form-data with field `image` (and optional `location`, `focal_px`, `client_ref`, `callback_url`), or a raw image/jpeg or image/png body", content_type = "multipart/form-data"),
+    responses(
+        (status = 202, description = "Accepted and queued", body = JobDoc, headers(("Location" = String, description = "URL of the job"))),
+        (status = 200, description = "Finished within ?wait=", body = JobDoc),
+        (status = 400, description = "Malformed request", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 401, description = "No or bad API key", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 415, description = "Not multipart nor image/jpeg nor image/png", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 422, description = "Not a usable image, unknown location, callback host not allowed", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 429, description = "This client has too many queued jobs", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 503, description = "Queue full or no pipeline", body = ProblemDoc, content_type = "application/problem+json"),
+    ),
+    security(("api_key" = []))
+)]
+pub async fn submit(
+    State(state): State<AppState>,
+    caller: Caller,
+    query: Result<Query<SubmitQuery>, QueryRejection>,
+    req: Request,
+) -> Result<Response, Problem> {
+    let Query(query) = query.map_err(|e| Problem::bad_request("invalid-parameter", e.body_text()))?;
+    if !state.localizer.can_localize() {
+        return Err(Problem::unavailable(
+            "pipeline-unavailable",
+            "this server has no localization pipeline (it serves locations only)",
+        ));
+    }
+    let headers = req.headers().clone();
+    let idempotency_key = match headers.get("idempotency-key") {
+        None => None,
+        Some(v) => {
+            let k = v.to_str().map(str::trim).unwrap_or_default();
+            if k.is_empty() || k.len() > 200 {
+                return Err(Problem::bad_request(
+                    "invalid-idempotency-key",
+                    "Idempotency-Key must be 1 to 200 visible ASCII characters",
+                ));
+            }
+            Some(k.to_string())
+        }
+    };
+    let limit = state.settings.server.max_body_bytes;
+    let mt = media_type(&headers);
+    let mut fields = match mt.as_str() {
+        "multipart/form-data" => read_multipart(&state, req).await?,
+        "image/jpeg" | "image/png" => {
+            let body = axum::body::to_bytes(req.into_body(), limit)
+                .await
+                .map_err(|_| Problem::body_too_large(limit))?;
+            Fields {
+                image: Some(body),
+                declared_type: Some(mt.clone()),
+                ..Fields::default()
+            }
+        }
+        "" => {
+            return Err(Problem::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "unsupported-media-type",
+                "Unsupported media type",
+                "no Content-Type: send multipart/form-data, image/jpeg or image/png",
+            ));
+        }
+        other => {
+            return Err(Problem::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "unsupported-media-type",
+                "Unsupported media type",
+                format!("Content-Type {other} is not multipart/form-data, image/jpeg nor image/png"),
+            ));
+        }
+    };
+    if mt != "multipart/form-data" {
+        fields.location = query.location.clone();
+        fields.focal_px = match query.focal_px {
+            Some(f) => Some(parse_focal(&f.to_string())?),
+            None => None,
+        };
+        fields.client_ref = query.client_ref.clone();
+        fields.callback_url = query.callback_url.clone();
+    } else if query.location.is_some()
+        || query.focal_px.is_some()
+        || query.client_ref.is_some()
+        || query.callback_url.is_some()
+    {
+        return Err(Problem::bad_request(
+            "invalid-parameter",
+            "with a multipart body, give location, focal_px, client_ref and callback_url as form fields",
+        ));
+    }
+
+    let Some(image) = fields.image.take() else {
+        return Err(Problem::bad_request(
+            "missing-field",
+            "the form has no field \"image\"",
+        ));
+    };
+    let info = probe(&image).map_err(|e| match e {
+        PhotoError::Empty => Problem::bad_request("empty-image", "the image is empty"),
+        PhotoError::NotAnImage => {
+            Problem::unprocessable("invalid-image", "the upload is not a JPEG or PNG image")
+        }
+        e @ PhotoError::Damaged(..) => Problem::unprocessable("invalid-image", e.to_string()),
+    })?;
+    if let Some(declared) = fields.declared_type.as_deref()
+        && (declared == "image/jpeg" || declared == "image/png")
+        && declared != info.format.media_type()
+    {
+        return Err(Problem::new(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "media-type-mismatch",
+            "Unsupported media type",
+            format!(
+                "declared {declared} but the content is {}",
+                info.format.media_type()
+            ),
+        ));
+    }
+    let pixels = info.width as u64 * info.height as u64;
+    if pixels > state.settings.api.max_image_pixels {
+        return Err(Problem::unprocessable(
+            "image-too-large",
+            format!(
+                "the image is {} × {} pixels; the limit is {} pixels",
+                info.width, info.height, state.settings.api.max_image_pixels
+            ),
+        ));
+    }
+    if let Some(loc) = &fields.location {
+        if loc.is_empty() {
+            fields.location = None;
+        } else if !state.localizer.locations().iter().any(|l| &l.name == loc) {
+            return Err(Problem::unprocessable(
+                "unknown-location",
+                format!("no location named {loc:?} is loaded"),
+            ));
+        }
+    }
+    if let Some(r) = &fields.client_ref
+        && r.len() > 200
+    {
+        return Err(Problem::bad_request(
+            "invalid-field",
+            "client_ref is longer than 200 bytes",
+        ));
+    }
+    if let Some(url) = &fields.callback_url {
+        check_callback_url(url, &state.settings.webhooks).map_err(|why| {
+            Problem::unprocessable("callback-not-allowed", format!("callback_url refused: {why}"))
+        })?;
+    }
+
+    let sha = sha256_hex(&image);
+    let request_hash = sha256_hex(
+        serde_json::json!([
+            sha,
+            fields.location,
+            fields.focal_px,
+            fields.client_ref,
+            fields.callback_url
+        ])
+        .to_string()
+        .as_bytes(),
+    );
+
+    // Replays are answered before the queue bound: they add nothing.
+    let now = now_ms();
+    let new = NewJob {
+        id: new_job_id(now),
+        owner: caller.name.clone(),
+        location: fields.location,
+        focal_px: fields.focal_px,
+        client_ref: fields.client_ref,
+        callback_url: fields.callback_url,
+        photo_sha256: sha.clone(),
+        media_type: info.format.media_type().into(),
+        width: info.width as i64,
+        height: info.height as i64,
+        idempotency_key,
+        request_hash: Some(request_hash),
+        created_at: now,
+    };
+    if new.idempotency_key.is_none() || !replay_exists(&state, &new).await? {
+        let retry = state.settings.jobs.retry_after_seconds;
+        if state.db.count_queued(None).await? >= state.settings.jobs.max_queued as i64 {
+            metrics::counter!("gail_submissions_refused_total", "why" => "queue-full").increment(1);
+            return Err(
+                Problem::unavailable("queue-full", "the localization queue is full; retry later")
+                    .retry_after(retry),
+            );
+        }
+        if state.db.count_queued(Some(&caller.name)).await?
+            >= state.settings.jobs.max_queued_per_client as i64
+        {
+            metrics::counter!("gail_submissions_refused_total", "why" => "too-many-jobs").increment(1);
+            return Err(Problem::new(
+                StatusCode::TOO_MANY_REQUESTS,
+                "too-many-jobs",
+                "Too many requests",
+                "you have too many queued jobs; retry when some have finished",
+            )
+            .retry_after(retry));
+        }
+    }
+
+    // Durable before the 202: the photo on disk, then the row.
+    let photos = state.photos.clone();
+    tokio::task::spawn_blocking(move || photos.put(&image))
+        .await
+        .map_err(Problem::internal)??;
+    let (job, replayed) = match state.db.insert_job(&new).await? {
+        Inserted::New(j) => (j, false),
+        Inserted::Existing(j) => {
+            if j.request_hash != new.request_hash {
+                return Err(Problem::unprocessable(
+                    "idempotency-key-reused",
+                    "this Idempotency-Key was used for a different request",
+                ));
+            }
+            (j, true)
+        }
+    };
+    if !replayed {
+        metrics::counter!("gail_submissions_total").increment(1);
+        state.work_queued.notify_one();
+        tracing::info!(job = %job.id, owner = %caller.name, width = info.width, height = info.height, "job queued");
+    }
+
+    let wait = query.wait.unwrap_or(0).min(state.settings.api.max_wait_seconds);
+    let job = if wait > 0 && !job.state.is_final() {
+        wait_for(&state, &job.id, Duration::from_secs(wait))
+            .await?
+            .unwrap_or(job)
+    } else {
+        job
+    };
+    let status = if job.state.is_final() {
+        StatusCode::OK
+    } else {
+        StatusCode::ACCEPTED
+    };
+    let mut res = (status, Json(JobDoc::from_record(&job))).into_response();
+    let loc = format!("/v1/localizations/{}", job.id);
+    res.headers_mut()
+        .insert(header::LOCATION, HeaderValue::from_str(&loc).expect("ascii id"));
+    if replayed {
+        res.headers_mut()
+            .insert("idempotent-replayed", HeaderValue::from_static("true"));
+    }
+    Ok(res)
+}
+
+async fn replay_exists(state: &AppState, new: &NewJob) -> Result<bool, Problem> {
+    let key = new.idempotency_key.as_deref().unwrap_or_default();
+    Ok(state.db.job_by_key(&new.owner, key).await?.is_some())
+}
+
+/// Poll the job until it is final or `timeout` passes; woken early when a job of this
+/// instance ends (jobs finished by other servers are seen at the next poll).
+async fn wait_for(state: &AppState, id: &str, timeout: Duration) -> Result<Option<JobRecord>, Problem> {
+    let until = Instant::now() + timeout;
+    loop {
+        let notified = state.job_ended.notified();
+        let job = state.db.job(id).await?;
+        match &job {
+            Some(j) if !j.state.is_final() => {}
+            _ => return Ok(job),
+        }
+        let left = until.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Ok(job);
+        }
+        let _ = tokio::time::timeout(left.min(Duration::from_millis(250)), notified).await;
+    }
+}
+
+async fn visible_job(state: &AppState, caller: &Caller, id: &str) -> Result<JobRecord, Problem> {
+    if !is_job_id(id) {
+        return Err(Problem::bad_request(
+            "invalid-id",
+            format!("{id:?} is not a job id (32 lowercase hex digits)"),
+        ));
+    }
+    match state.db.job(id).await? {
+        Some(j) if caller.may_see(&j.owner) => Ok(j),
+        _ => Err(Problem::not_found(format!("no job {id}"))),
+    }
+}
+
+/// A job: its state, progress stage and, once done, the result.
+#[utoipa::path(
+    get, path = "/v1/localizations/{id}", tag = "localizations",
+    params(("id" = String, Path, description = "Job id")),
+    responses(
+        (status = 200, body = JobDoc),
+        (status = 400, description = "Malformed id", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 404, description = "No such job (or not yours)", body = ProblemDoc, content_type = "application/problem+json"),
+    ),
+    security(("api_key" = []))
+)]
+pub async fn get_job(
+    State(state): State<AppState>,
+    caller: Caller,
+    Path(id): Path<String>,
+) -> Result<Json<JobDoc>, Problem> {
+    let j = visible_job(&state, &caller, &id).await?;
+    Ok(Json(JobDoc::from_record(&j)))
+}
+
+#[derive(Debug, Default, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct ListQuery {
+    /// queued | running | done | failed | cancelled
+    pub state: Option<String>,
+    pub location: Option<String>,
+    /// accepted | rejected
+    pub outcome: Option<String>,
+    pub client_ref: Option<String>,
+    /// Page size (default `api.default_page_size`, at most `api.max_page_size`).
+    pub limit: Option<u32>,
+    /// `next_cursor` of the previous page.
+    pub cursor: Option<String>,
+}
+
+/// Jobs, newest first; clients see their own, admins every job.
+#[utoipa::path(
+    get, path = "/v1/localizations", tag = "localizations",
+    params(ListQuery),
+    responses(
+        (status = 200, body = JobPage),
+        (status = 400, description = "Bad filter", body = ProblemDoc, content_type = "application/problem+json"),
+    ),
+    security(("api_key" = []))
+)]
+pub async fn list_jobs(
+    State(state): State<AppState>,
+    caller: Caller,
+    query: Result<Query<ListQuery>, QueryRejection>,
+) -> Result<Json<JobPage>, Problem> {
+    let Query(q) = query.map_err(|e| Problem::bad_request("invalid-parameter", e.body_text()))?;
+    if let Some(s) = &q.state
+        && JobState::parse(s).is_none()
+    {
+        return Err(Problem::bad_request(
+            "invalid-parameter",
+            "state must be queued, running, done, failed or cancelled",
+        ));
+    }
+    if let Some(o) = &q.outcome
+        && o != "accepted"
+        && o != "rejected"
+    {
+        return Err(Problem::bad_request(
+            "invalid-parameter",
+            "outcome must be accepted or rejected",
+        ));
+    }
+    if let Some(c) = &q.cursor
+        && !is_job_id(c)
+    {
+        return Err(Problem::bad_request(
+            "invalid-parameter",
+            "cursor is not a cursor from a previous page",
+        ));
+    }
+    let api = &state.settings.api;
+    let limit = q.limit.unwrap_or(api.default_page_size);
+    if limit == 0 || limit > api.max_page_size {
+        return Err(Problem::bad_request(
+            "invalid-parameter",
+            format!("limit must be between 1 and {}", api.max_page_size),
+        ));
+    }
+    let filter = JobFilter {
+        owner: (!caller.is_admin()).then(|| caller.name.clone()),
+        state: q.state,
+        location: q.location,
+        outcome: q.outcome,
+        client_ref: q.client_ref,
+        before: q.cursor,
+        limit: limit as i64 + 1,
+    };
+    let mut rows = state.db.list_jobs(&filter).await?;
+    let more = rows.len() > limit as usize;
+    rows.truncate(limit as usize);
+    let next_cursor = if more {
+        rows.last().map(|j| j.id.clone())
+    } else {
+        None
+    };
+    Ok(Json(JobPage {
+        items: rows.iter().map(JobDoc::from_record).collect(),
+        next_cursor,
+    }))
+}
+
+/// Cancel a queued job.
+#[utoipa::path(
+    delete, path = "/v1/localizations/{id}", tag = "localizations",
+    params(("id" = String, Path, description = "Job id")),
+    responses(
+        (status = 200, description = "Cancelled", body = JobDoc),
+        (status = 404, body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 409, description = "Running or finished: cannot be cancelled", body = ProblemDoc, content_type = "application/problem+json"),
+    ),
+    security(("api_key" = []))
+)]
+pub async fn cancel_job(
+    State(state): State<AppState>,
+    caller: Caller,
+    Path(id): Path<String>,
+) -> Result<Json<JobDoc>, Problem> {
+    let j = visible_job(&state, &caller, &id).await?;
+    if !state.db.cancel(&j.id, now_ms()).await? {
+        let now = state.db.job(&j.id).await?.unwrap_or(j);
+        return Err(Problem::conflict(
+            "not-cancellable",
+            format!(
+                "the job is {}; only queued jobs can be cancelled",
+                now.state.as_str()
+            ),
+        ));
+    }
+    let j = state
+        .db
+        .job(&id)
+        .await?
+        .ok_or_else(|| Problem::not_found("gone"))?;
+    state.job_ended.notify_waiters();
+    Ok(Json(JobDoc::from_record(&j)))
+}
+
+async fn accepted_job(
+    state: &AppState,
+    caller: &Caller,
+    id: &str,
+) -> Result<(JobRecord, LocalizationResult), Problem> {
+    let j = visible_job(state, caller, id).await?;
+    if j.state != JobState::Done {
+        return Err(Problem::conflict(
+            "not-ready",
+            format!("the job is {}, not done", j.state.as_str()),
+        ));
+    }
+    let result: LocalizationResult = j
+        .result
+        .as_deref()
+        .and_then(|s| serde_json::from_str(s).ok())
+        .ok_or_else(|| Problem::internal("a done job has no readable result"))?;
+    if !result.is_accepted() {
+        return Err(Problem::conflict(
+            "not-accepted",
+            "the photo was rejected: there is no camera",
+        ));
+    }
+    Ok((j, result))
+}
+
+fn localize_problem(e: LocalizeError) -> Problem {
+    match e {
+        LocalizeError::Unavailable(m) => Problem::new(
+            StatusCode::NOT_IMPLEMENTED,
+            "not-implemented",
+            "Not implemented",
+            m,
+        ),
+        LocalizeError::UnknownLocation(l) => {
+            Problem::unprocessable("unknown-location", format!("no location {l:?}"))
+        }
+        LocalizeError::Location(e) => Problem::unprocessable("invalid-location", e.to_string()),
+        LocalizeError::BadPhoto(m) => Problem::unprocessable("invalid-image", m),
+        e => Problem::internal(e),
+    }
+}
+
+/// The photo superimposed on the mesh rendered from the found camera.
+#[utoipa::path(
+    get, path = "/v1/localizations/{id}/overlay.png", tag = "localizations",
+    params(("id" = String, Path, description = "Job id")),
+    responses(
+        (status = 200, description = "PNG", content_type = "image/png"),
+        (status = 404, body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 409, description = "Not done, or rejected", body = ProblemDoc, content_type = "application/problem+json"),
+    ),
+    security(("api_key" = []))
+)]
+pub async fn overlay(
+    State(state): State<AppState>,
+    caller: Caller,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let (job, result) = accepted_job(&state, &caller, &id).await?;
+    let st = state.clone();
+    let png = tokio::task::spawn_blocking(move || -> Result<Vec<u8>, Problem> {
+        let photo = st.photos.get(&job.photo_sha256)?;
+        st.localizer.overlay(&photo, &result).map_err(localize_problem)
+    })
+    .await
+    .map_err(Problem::internal)??;
+    Ok((
+        [
+            (header::CONTENT_TYPE, "image/png"),
+            (header::CACHE_CONTROL, "private, max-age=3600"),
+        ],
+        Body::from(png),
+    )
+        .into_response())
+}
+
+/// Add an accepted photo to its location's support set (admin).
+#[utoipa::path(
+    post, path = "/v1/localizations/{id}/promote", tag = "admin",
+    params(("id" = String, Path, description = "Job id")),
+    responses(
+        (status = 200, description = "Promoted; the location now", body = LocationList),
+        (status = 403, body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 409, description = "Not accepted, or promoted already", body = ProblemDoc, content_type = "application/problem+json"),
+    ),
+    security(("api_key" = []))
+)]
+pub async fn promote(
+    State(state): State<AppState>,
+    caller: Caller,
+    Path(id): Path<String>,
+) -> Result<Json<LocationList>, Problem> {
+    caller.require_admin()?;
+    let (job, result) = accepted_job(&state, &caller, &id).await?;
+    if job.promoted_at.is_some() {
+        return Err(Problem::conflict(
+            "already-promoted",
+            "this photo was promoted already",
+        ));
+    }
+    let st = state.clone();
+    let sha = job.photo_sha256.clone();
+    let info = tokio::task::spawn_blocking(move || -> Result<_, Problem> {
+        let photo = st.photos.get(&sha)?;
+        st.localizer.promote(&photo, &result).map_err(localize_problem)
+    })
+    .await
+    .map_err(Problem::internal)??;
+    state.db.mark_promoted(&job.id, now_ms()).await?;
+    tracing::info!(job = %job.id, location = %info.name, "photo promoted to the support set");
+    Ok(Json(LocationList { items: vec![info] }))
+}

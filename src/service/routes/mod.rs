@@ -1,0 +1,256 @@
+//! The HTTP surface: routes, the OpenAPI document, operational endpoints and
+//! the per-request middleware (request id, body-size check, timeout, metrics,
+//! access log).
+
+pub mod localizations;
+pub mod locations;
+
+use std::time::{Duration, Instant};
+
+use axum::Json;
+use axum::Router;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use tower_http::cors::{AllowOrigin, Any, CorsLayer};
+use tracing::Instrument;
+use utoipa::OpenApi;
+use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+
+use super::api::{Health, Readiness};
+use super::problem::{Problem, REQUEST_ID};
+use super::state::AppState;
+
+#[derive(OpenApi)]
+#[openapi(
+    info(title = "GAIL localization service", description = "Localize photographs on 3D models of real places."),
+    paths(
+        localizations::submit,
+        localizations::list_jobs,
+        localizations::get_job,
+        localizations::cancel_job,
+        localizations::overlay,
+        localizations::promote,
+        locations::list,
+        locations::show,
+        locations::register,
+        locations::reload,
+        locations::remove,
+        healthz,
+        readyz,
+        metrics_text,
+    ),
+    components(schemas(super::problem::ProblemDoc)),
+    modifiers(&SecurityAddon)
+)]
+pub struct ApiDoc;
+
+struct SecurityAddon;
+
+impl utoipa::Modify for SecurityAddon {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        let components = openapi.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            "api_key",
+            SecurityScheme::Http(HttpBuilder::new().scheme(HttpAuthScheme::Bearer).build()),
+        );
+    }
+}
+
+pub fn router(state: AppState) -> Router {
+    let s = &state.settings;
+    let cors = cors_layer(&s.cors.allowed_origins, s.cors.max_age_seconds);
+    Router::new()
+        .route(
+            "/v1/localizations",
+            post(localizations::submit).get(localizations::list_jobs),
+        )
+        .route(
+            "/v1/localizations/{id}",
+            get(localizations::get_job).delete(localizations::cancel_job),
+        )
+        .route("/v1/localizations/{id}/overlay.png", get(localizations::overlay))
+        .route("/v1/localizations/{id}/promote", post(localizations::promote))
+        .route("/v1/locations", get(locations::list).post(locations::register))
+        .route(
+            "/v1/locations/{name}",
+            get(locations::show).delete(locations::remove),
+        )
+        .route("/v1/locations/{name}/reload", post(locations::reload))
+        .route("/healthz", get(healthz))
+        .route("/readyz", get(readyz))
+        .route("/metrics", get(metrics_text))
+        .route("/openapi.json", get(openapi_json))
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(DefaultBodyLimit::max(s.server.max_body_bytes))
+        .layer(cors)
+        .layer(middleware::from_fn_with_state(state.clone(), request_context))
+        .with_state(state)
+}
+
+fn cors_layer(origins: &[String], max_age: u64) -> CorsLayer {
+    let base = CorsLayer::new()
+        .allow_methods([Method::GET, Method::POST, Method::DELETE])
+        .allow_headers([
+            header::AUTHORIZATION,
+            header::CONTENT_TYPE,
+            header::HeaderName::from_static("idempotency-key"),
+            header::HeaderName::from_static("x-api-key"),
+            header::HeaderName::from_static("x-request-id"),
+        ])
+        .expose_headers([
+            header::LOCATION,
+            header::RETRY_AFTER,
+            header::HeaderName::from_static("x-request-id"),
+        ])
+        .max_age(Duration::from_secs(max_age));
+    if origins.iter().any(|o| o == "*") {
+        base.allow_origin(Any)
+    } else {
+        let list: Vec<HeaderValue> = origins.iter().filter_map(|o| o.parse().ok()).collect();
+        base.allow_origin(AllowOrigin::list(list))
+    }
+}
+
+fn valid_request_id(v: &HeaderValue) -> Option<String> {
+    let s = v.to_str().ok()?;
+    (!s.is_empty()
+        && s.len() <= 64
+        && s.bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b"-_.:".contains(&b)))
+    .then(|| s.to_string())
+}
+
+/// Request id (the client's `X-Request-Id` if sane, else a new one) in logs, problem
+/// documents and the response; the body-size check on `Content-Length`; the timeout;
+/// request metrics and the access log.
+async fn request_context(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let id = req
+        .headers()
+        .get("x-request-id")
+        .and_then(valid_request_id)
+        .unwrap_or_else(|| format!("{:016x}", rand::random::<u64>()));
+    let method = req.method().clone();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map(|m| m.as_str().to_string())
+        .unwrap_or_else(|| "unmatched".into());
+    let span = tracing::info_span!("request", request_id = %id, method = %method, path = %req.uri().path());
+    let start = Instant::now();
+    let limit = state.settings.server.max_body_bytes;
+    let timeout = Duration::from_secs(state.settings.server.request_timeout_seconds);
+    let too_large = req
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok())
+        .is_some_and(|n| n > limit as u64);
+    let mut res = REQUEST_ID
+        .scope(id.clone(), async move {
+            if too_large {
+                return Problem::body_too_large(limit).into_response();
+            }
+            match tokio::time::timeout(timeout, next.run(req)).await {
+                Ok(r) => r,
+                Err(_) => Problem::unavailable(
+                    "request-timeout",
+                    format!("the request was not answered within {} s", timeout.as_secs()),
+                )
+                .retry_after(1)
+                .into_response(),
+            }
+        })
+        .instrument(span.clone())
+        .await;
+    if let Ok(v) = HeaderValue::from_str(&id) {
+        res.headers_mut().insert("x-request-id", v);
+    }
+    let status = res.status().as_u16();
+    let secs = start.elapsed().as_secs_f64();
+    metrics::counter!("gail_http_requests_total", "method" => method.to_string(), "route" => route.clone(),
+        "status" => status.to_string())
+    .increment(1);
+    metrics::histogram!("gail_http_request_seconds", "route" => route).record(secs);
+    span.in_scope(|| tracing::info!(status, ms = (secs * 1000.0) as u64, "request"));
+    res
+}
+
+async fn not_found(req: Request) -> Problem {
+    Problem::not_found(format!("no route {}", req.uri().path()))
+}
+
+async fn method_not_allowed(req: Request) -> Problem {
+    Problem::new(
+        StatusCode::METHOD_NOT_ALLOWED,
+        "method-not-allowed",
+        "Method not allowed",
+        format!("{} is not allowed on {}", req.method(), req.uri().path()),
+    )
+}
+
+/// Liveness: the process answers.
+#[utoipa::path(get, path = "/healthz", tag = "operations", responses((status = 200, body = Health)))]
+pub async fn healthz() -> Json<Health> {
+    Json(Health { status: "ok".into() })
+}
+
+/// Readiness: database reachable, locations loaded, pipeline present.
+#[utoipa::path(get, path = "/readyz", tag = "operations",
+    responses((status = 200, body = Readiness), (status = 503, description = "Not ready", body = Readiness)))]
+pub async fn readyz(State(state): State<AppState>) -> Response {
+    let database = tokio::time::timeout(Duration::from_secs(3), state.db.ping())
+        .await
+        .is_ok_and(|r| r.is_ok());
+    let locations = state.localizer.locations().len();
+    let pipeline = state.localizer.can_localize();
+    let ready = database && locations > 0 && pipeline && !state.is_stopping();
+    let status = if ready {
+        StatusCode::OK
+    } else {
+        StatusCode::SERVICE_UNAVAILABLE
+    };
+    (
+        status,
+        Json(Readiness {
+            ready,
+            database,
+            locations,
+            pipeline,
+        }),
+    )
+        .into_response()
+}
+
+/// Prometheus metrics (text exposition format).
+#[utoipa::path(get, path = "/metrics", tag = "operations",
+    responses((status = 200, description = "Prometheus text format", content_type = "text/plain")))]
+pub async fn metrics_text(State(state): State<AppState>) -> Response {
+    if let Ok(counts) = state.db.count_by_state().await {
+        for st in ["queued", "running", "done", "failed", "cancelled"] {
+            let n = counts.iter().find(|(s, _)| s == st).map_or(0, |(_, n)| *n);
+            metrics::gauge!("gail_jobs", "state" => st).set(n as f64);
+        }
+        let queued = counts.iter().find(|(s, _)| s == "queued").map_or(0, |(_, n)| *n);
+        metrics::gauge!("gail_queue_depth").set(queued as f64);
+    }
+    metrics::gauge!("gail_locations_loaded").set(state.localizer.locations().len() as f64);
+    (
+        [(header::CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8")],
+        state.metrics.render(),
+    )
+        .into_response()
+}
+
+async fn openapi_json() -> Response {
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        ApiDoc::openapi()
+            .to_json()
+            .expect("the OpenAPI document serialises"),
+    )
+        .into_response()
+}

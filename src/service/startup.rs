@@ -1,0 +1,178 @@
+//! Building and running the server: bind, connect and migrate, recover jobs,
+//! load locations, serve until told to stop, then stop gracefully.
+
+use std::collections::BTreeMap;
+use std::future::Future;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use tokio::net::TcpListener;
+use tokio::sync::Notify;
+
+use super::auth::Auth;
+use super::config::Settings;
+use super::db::Db;
+use super::error::ServiceError;
+use super::localizer::Localizer;
+use super::photo::PhotoStore;
+use super::state::{AppState, Inner, prometheus};
+use super::{jobs, routes, webhook};
+
+pub struct Application {
+    listener: TcpListener,
+    state: AppState,
+}
+
+impl Application {
+    /// Bind the listener (port 0 picks a free one), open the data directory and database
+    /// (migrating it), re-queue jobs a crashed server left running, and load the
+    /// configured and registered locations.
+    pub async fn build(settings: Settings, localizer: Arc<dyn Localizer>) -> Result<Self, ServiceError> {
+        settings.validate()?;
+        let data_dir = settings.server.data_dir.clone();
+        std::fs::create_dir_all(&data_dir).map_err(|e| ServiceError::file(&data_dir, e))?;
+        let root = settings.locations_root();
+        std::fs::create_dir_all(&root).map_err(|e| ServiceError::file(&root, e))?;
+        let photos = PhotoStore::open(&data_dir.join("photos"))?;
+        let db = Db::connect(&settings.database, &data_dir).await?;
+        let listen = settings.server.listen;
+        let listener = TcpListener::bind(listen)
+            .await
+            .map_err(|source| ServiceError::Bind { addr: listen, source })?;
+        let http = reqwest::Client::builder()
+            .redirect(reqwest::redirect::Policy::none())
+            .build()
+            .map_err(|e| ServiceError::Config(format!("HTTP client: {e}")))?;
+        let state = AppState::new(Inner {
+            auth: Auth::new(&settings.auth.keys),
+            db,
+            photos,
+            localizer,
+            instance_id: format!("{:016x}", rand::random::<u64>()),
+            work_queued: Notify::new(),
+            job_ended: Notify::new(),
+            stopping: AtomicBool::new(false),
+            interrupt: Arc::new(AtomicBool::new(false)),
+            location_dirs: Mutex::new(BTreeMap::new()),
+            http,
+            metrics: prometheus(),
+            settings,
+        });
+
+        // SQLite belongs to one server: whatever is `running` was left by a crash.
+        // A shared PostgreSQL queue re-queues only jobs whose lease has expired.
+        jobs::recover(&state, state.db.is_sqlite()).await;
+
+        let mut dirs: Vec<(PathBuf, bool)> = state
+            .settings
+            .locations
+            .paths
+            .iter()
+            .map(|p| (p.clone(), true))
+            .collect();
+        for (_, dir) in state.db.saved_locations().await? {
+            dirs.push((PathBuf::from(dir), false));
+        }
+        for (dir, required) in dirs {
+            match routes::locations::load(&state, dir.clone()).await {
+                Ok(info) => tracing::info!(location = %info.name, dir = %dir.display(), "location loaded"),
+                Err(e) if required => return Err(ServiceError::Location(e)),
+                Err(e) => {
+                    tracing::warn!(dir = %dir.display(), error = %e, "a registered location failed to load")
+                }
+            }
+        }
+        Ok(Self { listener, state })
+    }
+
+    pub fn local_addr(&self) -> SocketAddr {
+        self.listener
+            .local_addr()
+            .expect("a bound listener has an address")
+    }
+
+    pub fn state(&self) -> &AppState {
+        &self.state
+    }
+
+    /// Serve until `shutdown` completes; then stop taking requests and jobs, give running
+    /// jobs `server.shutdown_grace_seconds` to finish, interrupt and re-queue the rest.
+    pub async fn run(self, shutdown: impl Future<Output = ()> + Send + 'static) -> Result<(), ServiceError> {
+        let Self { listener, state } = self;
+        let addr = listener.local_addr().ok();
+        if state.settings.anonymous() {
+            tracing::warn!("no API keys configured: serving anonymously (loopback only)");
+        }
+        if !state.localizer.can_localize() {
+            tracing::warn!("no localization pipeline in this build: serving locations only");
+        }
+        let workers = jobs::spawn_workers(&state);
+        let housekeeping = jobs::spawn_housekeeping(&state);
+        let dispatcher = webhook::spawn_dispatcher(&state);
+        tracing::info!(addr = ?addr, backend = state.db.backend(), workers = workers.len(), "serving");
+
+        let stop = Arc::new(Notify::new());
+        let stop_http = stop.clone();
+        let app = routes::router(state.clone());
+        let server = tokio::spawn(async move {
+            axum::serve(listener, app)
+                .with_graceful_shutdown(async move { stop_http.notified().await })
+                .await
+        });
+        shutdown.await;
+        tracing::info!("shutting down: no new requests or jobs");
+        state.stopping.store(true, Ordering::SeqCst);
+        stop.notify_waiters();
+        state.work_queued.notify_waiters();
+
+        let grace = Duration::from_secs(state.settings.server.shutdown_grace_seconds);
+        let mut pending = workers;
+        let deadline = tokio::time::Instant::now() + grace;
+        for w in pending.iter_mut() {
+            if tokio::time::timeout_at(deadline, &mut *w).await.is_err() {
+                break;
+            }
+        }
+        if pending.iter().any(|w| !w.is_finished()) {
+            tracing::warn!("grace period over: interrupting running jobs (they go back to the queue)");
+            state.interrupt.store(true, Ordering::SeqCst);
+            for w in pending {
+                let _ = tokio::time::timeout(Duration::from_secs(30), w).await;
+            }
+        }
+        let _ = tokio::time::timeout(Duration::from_secs(5), server).await;
+        dispatcher.abort();
+        for h in housekeeping {
+            h.abort();
+        }
+        state.db.close().await;
+        tracing::info!("stopped");
+        Ok(())
+    }
+}
+
+/// Completes on SIGINT or SIGTERM.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {}
+        _ = term => {}
+    }
+}

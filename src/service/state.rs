@@ -1,0 +1,139 @@
+//! What every handler and background task shares.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use metrics_exporter_prometheus::{PrometheusBuilder, PrometheusHandle};
+use tokio::sync::Notify;
+
+use super::auth::Auth;
+use super::config::Settings;
+use super::db::Db;
+use super::localizer::Localizer;
+use super::photo::PhotoStore;
+
+#[derive(Clone)]
+pub struct AppState(Arc<Inner>);
+
+pub struct Inner {
+    pub settings: Settings,
+    pub db: Db,
+    pub photos: PhotoStore,
+    pub localizer: Arc<dyn Localizer>,
+    pub auth: Auth,
+    /// Unique per server process start: marks the jobs this instance runs.
+    pub instance_id: String,
+    /// Signalled when a job is queued here (wakes one idle worker).
+    pub work_queued: Notify,
+    /// Signalled when any job of this instance ends (wakes `?wait=` requests, webhooks).
+    pub job_ended: Notify,
+    /// Set on shutdown: workers take no new jobs.
+    pub stopping: AtomicBool,
+    /// Set when the shutdown grace period is over: running jobs' deadlines expire.
+    pub interrupt: Arc<AtomicBool>,
+    /// Folder of each loaded location, for reloads.
+    pub location_dirs: Mutex<BTreeMap<String, PathBuf>>,
+    pub http: reqwest::Client,
+    pub metrics: PrometheusHandle,
+}
+
+impl std::ops::Deref for AppState {
+    type Target = Inner;
+    fn deref(&self) -> &Inner {
+        &self.0
+    }
+}
+
+impl AppState {
+    pub fn new(inner: Inner) -> Self {
+        Self(Arc::new(inner))
+    }
+
+    pub fn is_stopping(&self) -> bool {
+        self.stopping.load(Ordering::SeqCst)
+    }
+}
+
+/// Unix time in milliseconds.
+pub fn now_ms() -> i64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as i64)
+}
+
+/// A new job id: 12 hex digits of milliseconds then 20 random ones, so ids
+/// sort by submission time (the listing's cursor relies on it).
+pub fn new_job_id(now: i64) -> String {
+    let r: u128 = rand::random::<u128>() & ((1u128 << 80) - 1);
+    format!("{:012x}{:020x}", now.max(0) as u64 & 0xffff_ffff_ffff, r)
+}
+
+pub fn is_job_id(s: &str) -> bool {
+    s.len() == 32
+        && s.bytes()
+            .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
+}
+
+/// RFC 3339 UTC, millisecond precision, from Unix milliseconds.
+pub fn rfc3339(ms: i64) -> String {
+    let secs = ms.div_euclid(1000);
+    let millis = ms.rem_euclid(1000);
+    let days = secs.div_euclid(86_400);
+    let sod = secs.rem_euclid(86_400);
+    // Civil from days (H. Hinnant).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{millis:03}Z",
+        sod / 3600,
+        (sod / 60) % 60,
+        sod % 60
+    )
+}
+
+/// The process-wide Prometheus recorder (installed once; every server instance
+/// in the process shares it).
+pub fn prometheus() -> PrometheusHandle {
+    static HANDLE: OnceLock<PrometheusHandle> = OnceLock::new();
+    HANDLE
+        .get_or_init(|| {
+            let builder = PrometheusBuilder::new()
+                .set_buckets(&[
+                    0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0, 60.0, 120.0,
+                ])
+                .expect("non-empty buckets");
+            let recorder = builder.build_recorder();
+            let handle = recorder.handle();
+            if metrics::set_global_recorder(recorder).is_err() {
+                tracing::warn!("a metrics recorder was installed already; /metrics will be empty");
+            }
+            handle
+        })
+        .clone()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_and_times() {
+        let a = new_job_id(1_700_000_000_000);
+        let b = new_job_id(1_700_000_000_001);
+        assert!(is_job_id(&a) && a < b);
+        assert!(!is_job_id("xyz") && !is_job_id(&a.to_uppercase()));
+        assert_eq!(rfc3339(0), "1970-01-01T00:00:00.000Z");
+        assert_eq!(rfc3339(951_782_400_123), "2000-02-29T00:00:00.123Z");
+        assert_eq!(rfc3339(1_765_741_234_567), "2025-12-14T19:40:34.567Z");
+    }
+}

@@ -1,0 +1,3 @@
+//! The one integration test binary. Each area adds a module here.
+
+mod service;

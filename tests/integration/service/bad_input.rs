@@ -1,0 +1,226 @@
+//! Bad input over HTTP: the right 4xx problem document each time, and the
+//! server keeps serving.
+
+use serde_json::Value;
+
+use super::support::*;
+use crate::both_backends;
+
+both_backends! {
+    bad_uploads_get_problems => bad_uploads_get_problems;
+}
+
+/// A valid PNG header chunk claiming `w × h` pixels, then an IDAT and IEND (CRCs correct).
+fn huge_png(w: u32, h: u32) -> Vec<u8> {
+    fn chunk(out: &mut Vec<u8>, kind: &[u8], data: &[u8]) {
+        out.extend_from_slice(&(data.len() as u32).to_be_bytes());
+        let mut crc = crc32fast::Hasher::new();
+        crc.update(kind);
+        crc.update(data);
+        out.extend_from_slice(kind);
+        out.extend_from_slice(data);
+        out.extend_from_slice(&crc.finalize().to_be_bytes());
+    }
+    let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut ihdr = Vec::new();
+    ihdr.extend_from_slice(&w.to_be_bytes());
+    ihdr.extend_from_slice(&h.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    chunk(&mut out, b"IHDR", &ihdr);
+    chunk(
+        &mut out,
+        b"IDAT",
+        &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+    );
+    chunk(&mut out, b"IEND", &[]);
+    out
+}
+
+async fn raw(srv: &TestServer, ctype: Option<&str>, body: Vec<u8>) -> reqwest::Response {
+    let mut req = srv.client.post(srv.url("/v1/localizations")).body(body);
+    if let Some(c) = ctype {
+        req = req.header("content-type", c);
+    }
+    req.send().await.unwrap()
+}
+
+fn form_with(name: &str, bytes: Vec<u8>, mime: &str) -> reqwest::multipart::Form {
+    reqwest::multipart::Form::new().part(
+        name.to_string(),
+        reqwest::multipart::Part::bytes(bytes).mime_str(mime).unwrap(),
+    )
+}
+
+async fn bad_uploads_get_problems(b: Backend) {
+    let srv = TestServer::start(Opts::new(b).toml("[server]\nmax_body_bytes = 200000")).await;
+    let jpg = jpeg(20);
+
+    assert_problem(raw(&srv, Some("image/jpeg"), vec![]).await, 400, "empty-image").await;
+    assert_problem(
+        raw(&srv, Some("image/jpeg"), b"definitely not a photo".to_vec()).await,
+        422,
+        "invalid-image",
+    )
+    .await;
+    let v = assert_problem(
+        raw(&srv, Some("image/jpeg"), jpg[..jpg.len() / 2].to_vec()).await,
+        422,
+        "invalid-image",
+    )
+    .await;
+    assert!(v["detail"].as_str().unwrap().contains("truncated"), "{v}");
+    let v = assert_problem(
+        raw(&srv, Some("image/png"), huge_png(30_000, 30_000)).await,
+        422,
+        "image-too-large",
+    )
+    .await;
+    assert!(v["detail"].as_str().unwrap().contains("30000"), "{v}");
+    assert_problem(
+        raw(&srv, Some("image/png"), jpg.clone()).await,
+        415,
+        "media-type-mismatch",
+    )
+    .await;
+    assert_problem(
+        raw(&srv, Some("image/jpeg"), vec![0xFF; 300_000]).await,
+        413,
+        "body-too-large",
+    )
+    .await;
+    assert_problem(
+        raw(&srv, Some("text/plain"), jpg.clone()).await,
+        415,
+        "unsupported-media-type",
+    )
+    .await;
+    assert_problem(raw(&srv, None, jpg.clone()).await, 415, "unsupported-media-type").await;
+    assert_problem(
+        raw(&srv, Some("multipart/form-data"), jpg.clone()).await,
+        400,
+        "invalid-multipart",
+    )
+    .await;
+
+    // Multipart: missing image, unknown field, bad focal, unknown location, over the limit.
+    let send = |form: reqwest::multipart::Form| {
+        srv.client
+            .post(srv.url("/v1/localizations"))
+            .multipart(form)
+            .send()
+    };
+    let f = reqwest::multipart::Form::new().text("location", "square");
+    assert_problem(send(f).await.unwrap(), 400, "missing-field").await;
+    let f = form_with("image", jpg.clone(), "image/jpeg").text("colour", "blue");
+    assert_problem(send(f).await.unwrap(), 400, "unknown-field").await;
+    let f = form_with("image", jpg.clone(), "image/jpeg").text("focal_px", "-3");
+    assert_problem(send(f).await.unwrap(), 400, "invalid-field").await;
+    let f = form_with("image", jpg.clone(), "image/jpeg").text("location", "atlantis");
+    assert_problem(send(f).await.unwrap(), 422, "unknown-location").await;
+    let f = form_with("image", vec![0xFF; 300_000], "image/jpeg");
+    assert_problem(send(f).await.unwrap(), 413, "body-too-large").await;
+    let f = form_with("image", b"GIF89a....".to_vec(), "image/gif");
+    assert_problem(send(f).await.unwrap(), 422, "invalid-image").await;
+    let f = form_with("image", jpg.clone(), "image/jpeg").text("callback_url", "http://127.0.0.1:9/hook");
+    assert_problem(send(f).await.unwrap(), 422, "callback-not-allowed").await;
+
+    // Query and id errors.
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations?wait=soon"))
+        .header("content-type", "image/jpeg")
+        .body(jpg.clone())
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-parameter").await;
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations?bogus=1"))
+        .header("content-type", "image/jpeg")
+        .body(jpg.clone())
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-parameter").await;
+    let r = srv
+        .client
+        .get(srv.url("/v1/localizations/not-an-id"))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-id").await;
+    let r = srv
+        .client
+        .get(srv.url("/v1/localizations/0123456789abcdef0123456789abcdef"))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 404, "not-found").await;
+    let r = srv
+        .client
+        .delete(srv.url("/v1/localizations/0123456789abcdef0123456789abcdef"))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 404, "not-found").await;
+    let r = srv
+        .client
+        .get(srv.url("/v1/localizations?state=sleeping"))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-parameter").await;
+    let r = srv
+        .client
+        .get(srv.url("/v1/localizations?limit=100000"))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-parameter").await;
+    let r = srv
+        .client
+        .get(srv.url("/v1/localizations?cursor=zzz"))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-parameter").await;
+    let r = srv.client.get(srv.url("/v2/anything")).send().await.unwrap();
+    assert_problem(r, 404, "not-found").await;
+    let r = srv.client.put(srv.url("/v1/localizations")).send().await.unwrap();
+    assert_problem(r, 405, "method-not-allowed").await;
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations"))
+        .header("idempotency-key", "")
+        .header("content-type", "image/jpeg")
+        .body(jpg.clone())
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-idempotency-key").await;
+
+    // The client's request id is echoed back, in the header and the problem.
+    let r = srv
+        .client
+        .get(srv.url("/v1/localizations/nope"))
+        .header("x-request-id", "trace-abc-123")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.headers()["x-request-id"], "trace-abc-123");
+    assert_eq!(r.json::<Value>().await.unwrap()["request_id"], "trace-abc-123");
+
+    // Nothing was queued, and the server still works.
+    assert_eq!(srv.fake.total_calls(), 0);
+    let (_, v) = srv.get_json("/v1/localizations").await;
+    assert!(v["items"].as_array().unwrap().is_empty(), "{v}");
+    let r = srv.submit(21, &[("location", "square")]).await;
+    assert_eq!(r.status(), 202);
+    let id = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert_eq!(srv.wait_final(&id).await["state"], "done");
+    srv.stop().await;
+}

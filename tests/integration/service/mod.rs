@@ -1,0 +1,11 @@
+//! Integration tests of the HTTP service (issue 8): a real server on a free
+//! loopback port, a fresh data directory and SQLite database per test, and the
+//! same cases against PostgreSQL when GAIL_TEST_POSTGRES_URL is set.
+
+pub mod support;
+
+mod api;
+mod auth;
+mod bad_input;
+mod jobs;
+mod webhook;
