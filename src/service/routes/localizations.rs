@@ -170,9 +170,7 @@ pub async fn submit(
     let mut fields = match mt.as_str() {
         "multipart/form-data" => read_multipart(&state, req).await?,
         "image/jpeg" | "image/png" => {
-            let body = axum::body::to_bytes(req.into_body(), limit)
-                .await
-                .map_err(|_| Problem::body_too_large(limit))?;
+            let body = super::read_limited(req.into_body(), limit).await?;
             Fields {
                 image: Some(body),
                 declared_type: Some(mt.clone()),

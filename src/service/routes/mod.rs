@@ -152,6 +152,7 @@ async fn request_context(State(state): State<AppState>, req: Request, next: Next
     let mut res = REQUEST_ID
         .scope(id.clone(), async move {
             if too_large {
+                drain(req.into_body()).await;
                 return Problem::body_too_large(limit).into_response();
             }
             match tokio::time::timeout(timeout, next.run(req)).await {
@@ -177,6 +178,45 @@ async fn request_context(State(state): State<AppState>, req: Request, next: Next
     metrics::histogram!("gail_http_request_seconds", "route" => route).record(secs);
     span.in_scope(|| tracing::info!(status, ms = (secs * 1000.0) as u64, "request"));
     res
+}
+
+/// Most bytes of a refused body read (and discarded) before answering.
+const DRAIN_MAX: usize = 64 << 20;
+
+/// Read and discard what is left of a refused body (bounded in size and time), so that
+/// a client still sending reads the answer instead of a reset connection.
+pub async fn drain(mut body: axum::body::Body) {
+    use http_body_util::BodyExt;
+    let mut seen = 0usize;
+    let _ = tokio::time::timeout(Duration::from_secs(5), async {
+        while let Some(Ok(frame)) = body.frame().await {
+            if let Some(d) = frame.data_ref() {
+                seen += d.len();
+                if seen > DRAIN_MAX {
+                    break;
+                }
+            }
+        }
+    })
+    .await;
+}
+
+/// The whole body, or 413 past `limit` bytes.
+pub async fn read_limited(mut body: axum::body::Body, limit: usize) -> Result<axum::body::Bytes, Problem> {
+    use http_body_util::BodyExt;
+    let mut buf: Vec<u8> = Vec::new();
+    while let Some(frame) = body.frame().await {
+        let frame =
+            frame.map_err(|e| Problem::bad_request("invalid-body", format!("reading the body: {e}")))?;
+        if let Ok(data) = frame.into_data() {
+            if buf.len() + data.len() > limit {
+                drain(body).await;
+                return Err(Problem::body_too_large(limit));
+            }
+            buf.extend_from_slice(&data);
+        }
+    }
+    Ok(buf.into())
 }
 
 async fn not_found(req: Request) -> Problem {
