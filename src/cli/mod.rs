@@ -2,6 +2,7 @@
 //! engine, formats results. No computation lives here.
 
 pub mod import;
+pub mod serve;
 pub mod synth;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,8 @@ pub enum Command {
     Export(import::ExportArgs),
     /// Generate a synthetic location (site, photos, cameras, queries, negatives).
     Synth(synth::SynthArgs),
+    /// Run the HTTP localization service.
+    Serve(serve::ServeArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -34,5 +37,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Import(args) => import::run_import(args),
         Command::Export(args) => import::run_export(args),
         Command::Synth(args) => synth::run(args),
+        Command::Serve(args) => serve::run(args),
     }
 }

@@ -10,6 +10,7 @@ pub mod geometry;
 pub mod mesh;
 pub mod optim;
 pub mod ransac;
+pub mod result;
 pub mod solvers;
 pub mod synth;
 pub mod validate;

@@ -37,7 +37,10 @@ fn several(errors: &[IoError]) -> String {
 
 impl IoError {
     pub fn file(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self::File { path: path.into(), error: source }
+        Self::File {
+            path: path.into(),
+            error: source,
+        }
     }
 
     pub fn malformed(path: impl Into<PathBuf>, at: impl Into<String>, message: impl Into<String>) -> Self {

@@ -2,4 +2,5 @@
 //! one module per area.
 
 mod import;
+mod service;
 mod synth;
