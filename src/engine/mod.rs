@@ -4,5 +4,6 @@
 //! environment, an async runtime, HTTP or SQL. Deadlines and random number
 //! generators are passed in; every stage takes an explicit options struct.
 
+pub mod features;
 pub mod geometry;
 pub mod mesh;

@@ -1,0 +1,249 @@
+//! A single-channel floating-point image, the input of feature extraction.
+//!
+//! Pixel `(x, y)` covers the square `[x, x+1) × [y, y+1)` in the project's
+//! pixel convention (origin at the top-left corner of the top-left pixel), so
+//! its centre is at `(x + 0.5, y + 0.5)`.
+
+/// A grey image, row-major, values nominally in `[0, 1]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GrayImage {
+    width: usize,
+    height: usize,
+    data: Vec<f32>,
+}
+
+impl GrayImage {
+    /// A black image.
+    pub fn new(width: usize, height: usize) -> Self {
+        Self {
+            width,
+            height,
+            data: vec![0.0; width * height],
+        }
+    }
+
+    /// Wraps row-major pixels; `None` if `data.len() != width * height`.
+    pub fn from_vec(width: usize, height: usize, data: Vec<f32>) -> Option<Self> {
+        (data.len() == width.checked_mul(height)?).then_some(Self { width, height, data })
+    }
+
+    /// From 8-bit pixels, mapped to `[0, 1]`.
+    pub fn from_u8(width: usize, height: usize, data: &[u8]) -> Option<Self> {
+        if data.len() != width.checked_mul(height)? {
+            return None;
+        }
+        Some(Self {
+            width,
+            height,
+            data: data.iter().map(|&v| v as f32 * (1.0 / 255.0)).collect(),
+        })
+    }
+
+    /// A new image from a function of the pixel indices.
+    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> f32) -> Self {
+        let mut data = Vec::with_capacity(width * height);
+        for y in 0..height {
+            for x in 0..width {
+                data.push(f(x, y));
+            }
+        }
+        Self { width, height, data }
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+
+    pub fn data_mut(&mut self) -> &mut [f32] {
+        &mut self.data
+    }
+
+    pub fn into_vec(self) -> Vec<f32> {
+        self.data
+    }
+
+    pub fn get(&self, x: usize, y: usize) -> f32 {
+        self.data[y * self.width + x]
+    }
+
+    pub fn row(&self, y: usize) -> &[f32] {
+        &self.data[y * self.width..(y + 1) * self.width]
+    }
+
+    /// 8-bit pixels (clamped, rounded), e.g. to hand the same image to a peer.
+    pub fn to_u8(&self) -> Vec<u8> {
+        self.data
+            .iter()
+            .map(|&v| (v * 255.0).round().clamp(0.0, 255.0) as u8)
+            .collect()
+    }
+
+    /// Rotated by 90° clockwise: source `(x, y)` goes to `(h - 1 - y, x)`.
+    pub fn rotate90(&self) -> GrayImage {
+        let (w, h) = (self.width, self.height);
+        let mut out = vec![0.0f32; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                out[x * h + (h - 1 - y)] = self.data[y * w + x];
+            }
+        }
+        GrayImage {
+            width: h,
+            height: w,
+            data: out,
+        }
+    }
+
+    /// Rotated by 180°.
+    pub fn rotate180(&self) -> GrayImage {
+        let mut data = self.data.clone();
+        data.reverse();
+        GrayImage {
+            width: self.width,
+            height: self.height,
+            data,
+        }
+    }
+
+    /// Rotated by 270° clockwise (90° counter-clockwise).
+    pub fn rotate270(&self) -> GrayImage {
+        self.rotate90().rotate180()
+    }
+
+    /// Mirrored left–right.
+    pub fn flip_horizontal(&self) -> GrayImage {
+        let mut data = self.data.clone();
+        for row in data.chunks_exact_mut(self.width.max(1)) {
+            row.reverse();
+        }
+        GrayImage {
+            width: self.width,
+            height: self.height,
+            data,
+        }
+    }
+
+    /// Mirrored top–bottom.
+    pub fn flip_vertical(&self) -> GrayImage {
+        let mut data = Vec::with_capacity(self.data.len());
+        for y in (0..self.height).rev() {
+            data.extend_from_slice(self.row(y));
+        }
+        GrayImage {
+            width: self.width,
+            height: self.height,
+            data,
+        }
+    }
+
+    /// Size after scaling by `factor`: each side rounded, at least 1.
+    pub fn scaled_size(width: usize, height: usize, factor: f64) -> (usize, usize) {
+        (
+            ((width as f64 * factor).round() as usize).max(1),
+            ((height as f64 * factor).round() as usize).max(1),
+        )
+    }
+
+    /// Downscales by `factor` (≤ 1) with area averaging: output pixel `i`
+    /// covers source interval `[i / factor, (i + 1) / factor)` exactly, so a
+    /// point at `p` (pixel-corner coordinates) moves to `p * factor`, the
+    /// same map as [`Intrinsics::scaled`](crate::engine::geometry::Intrinsics::scaled).
+    /// Output sides are rounded ([`Self::scaled_size`]); a last row or column
+    /// that would reach past the source is averaged over the part inside.
+    /// A factor ≥ 1 returns a copy.
+    pub fn downscale(&self, factor: f64) -> GrayImage {
+        if !(factor < 1.0) || self.width == 0 || self.height == 0 {
+            return self.clone();
+        }
+        let (nw, nh) = Self::scaled_size(self.width, self.height, factor);
+        let wx = area_weights(self.width, nw, factor);
+        let wy = area_weights(self.height, nh, factor);
+        // Horizontal pass: every source row to nw columns.
+        let mut tmp = vec![0.0f32; nw * self.height];
+        for y in 0..self.height {
+            let src = self.row(y);
+            let dst = &mut tmp[y * nw..(y + 1) * nw];
+            for (d, (start, w)) in dst.iter_mut().zip(&wx) {
+                *d = w.iter().zip(&src[*start..]).map(|(a, b)| a * b).sum();
+            }
+        }
+        // Vertical pass: rows accumulated with weights (vectorises over x).
+        let mut out = vec![0.0f32; nw * nh];
+        for (oy, (start, w)) in wy.iter().enumerate() {
+            let dst = &mut out[oy * nw..(oy + 1) * nw];
+            for (k, &wk) in w.iter().enumerate() {
+                let src = &tmp[(start + k) * nw..(start + k + 1) * nw];
+                for (d, s) in dst.iter_mut().zip(src) {
+                    *d += wk * s;
+                }
+            }
+        }
+        GrayImage {
+            width: nw,
+            height: nh,
+            data: out,
+        }
+    }
+}
+
+/// For each output index: first source index and normalised overlap weights.
+fn area_weights(n_src: usize, n_dst: usize, factor: f64) -> Vec<(usize, Vec<f32>)> {
+    let inv = 1.0 / factor;
+    (0..n_dst)
+        .map(|i| {
+            let a = i as f64 * inv;
+            let b = ((i + 1) as f64 * inv).min(n_src as f64);
+            let a = a.min(b - 1e-9).max(0.0);
+            let first = a.floor() as usize;
+            let last = (b.ceil() as usize).clamp(first + 1, n_src);
+            let mut w: Vec<f64> = (first..last)
+                .map(|s| (b.min(s as f64 + 1.0) - a.max(s as f64)).max(0.0))
+                .collect();
+            let total: f64 = w.iter().sum();
+            if total <= 0.0 {
+                w = vec![1.0];
+            } else {
+                w.iter_mut().for_each(|v| *v /= total);
+            }
+            (first, w.into_iter().map(|v| v as f32).collect())
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn downscale_by_half_averages_blocks() {
+        let img = GrayImage::from_fn(4, 2, |x, y| (x + 4 * y) as f32);
+        let half = img.downscale(0.5);
+        assert_eq!((half.width(), half.height()), (2, 1));
+        assert!((half.get(0, 0) - (0.0 + 1.0 + 4.0 + 5.0) / 4.0).abs() < 1e-6);
+        assert!((half.get(1, 0) - (2.0 + 3.0 + 6.0 + 7.0) / 4.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn downscale_keeps_constant_and_maps_points_by_factor() {
+        let img = GrayImage::from_fn(283, 212, |_, _| 0.25);
+        let s = 160.0 / 283.0;
+        let d = img.downscale(s);
+        assert_eq!((d.width(), d.height()), (160, 120));
+        assert!(d.data().iter().all(|&v| (v - 0.25).abs() < 1e-5));
+        // A bright vertical edge at x = 100 (corner coordinates) lands at 100 * s.
+        let img = GrayImage::from_fn(283, 212, |x, _| if x >= 100 { 1.0 } else { 0.0 });
+        let d = img.downscale(s);
+        let row = d.row(50);
+        // Sum of the row = length of the bright part, in output pixels.
+        let bright: f32 = row.iter().sum();
+        assert!((bright as f64 - (283.0 - 100.0) * s).abs() < 1e-3, "{bright}");
+    }
+}
