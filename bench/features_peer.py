@@ -118,20 +118,26 @@ def main():
 
     # --- OpenCV SIFT, same pixels, same number of features, one thread.
     cv_times = {}
+    cv_cpu = {}
     cv_feats = {}
     for p in photos:
         img = cv2.imread(os.path.join(args.out, p["name"] + ".pgm"), cv2.IMREAD_GRAYSCALE)
         sift = cv2.SIFT_create(nfeatures=int(p["features"]))
         best = float("inf")
+        best_cpu = float("inf")
         for _ in range(args.repeat):
             t0 = time.perf_counter()
+            c0 = time.thread_time()
             kps, desc = sift.detectAndCompute(img, None)
+            best_cpu = min(best_cpu, (time.thread_time() - c0) * 1e3)
             best = min(best, (time.perf_counter() - t0) * 1e3)
         cv_times[p["name"]] = best
+        cv_cpu[p["name"]] = best_cpu
         pts = np.array([k.pt for k in kps], np.float64).reshape(-1, 2) + 0.5
         cv_feats[p["name"]] = (pts, desc if desc is not None else np.zeros((0, 128), np.float32))
-        print(f"{p['name']}: ours {p['features']} features {p['time_ms']:.1f} ms | "
-              f"OpenCV {len(kps)} features {best:.1f} ms | ratio {p['time_ms'] / best:.3f}", file=sys.stderr)
+        print(f"{p['name']}: ours {p['features']} features {p['time_ms']:.1f} ms wall {p['cpu_ms']:.1f} ms CPU | "
+              f"OpenCV {len(kps)} features {best:.1f} ms wall {best_cpu:.1f} ms CPU | "
+              f"ratio wall {p['time_ms'] / best:.3f} CPU {p['cpu_ms'] / best_cpu:.3f}", file=sys.stderr)
     if args.timing_only:
         json.dump(cv_times, open(os.path.join(args.out, "opencv_times.json"), "w"))
         return

@@ -56,6 +56,18 @@ fn parse() -> Result<Args> {
     Ok(a)
 }
 
+/// CPU time of the calling thread, ms: on a shared, loaded machine it is
+/// far steadier than wall time (both are reported).
+fn thread_cpu_ms() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid pointer to a timespec.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
+}
+
 fn write_pgm(path: &std::path::Path, img: &GrayImage) -> Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     write!(f, "P5\n{} {}\n255\n", img.width(), img.height())?;
@@ -94,15 +106,19 @@ fn main() -> Result<()> {
         let img =
             GrayImage::from_u8(photo.image.width(), photo.image.height(), &photo.image.to_u8()).unwrap();
         let mut times = Vec::new();
+        let mut cpu = Vec::new();
         let mut feats = None;
         for _ in 0..args.repeat.max(1) {
             let t = Instant::now();
+            let c = thread_cpu_ms();
             let f = extract_sift(&img, &opts);
+            cpu.push(thread_cpu_ms() - c);
             times.push(t.elapsed().as_secs_f64() * 1e3);
             feats = Some(f);
         }
         let f = feats.unwrap();
         let best = times.iter().cloned().fold(f64::INFINITY, f64::min);
+        let best_cpu = cpu.iter().cloned().fold(f64::INFINITY, f64::min);
         let mut kp = Vec::with_capacity(f.len() * 20);
         for k in &f.keypoints {
             for v in [k.x, k.y, k.scale, k.orientation, k.response] {
@@ -113,7 +129,7 @@ fn main() -> Result<()> {
         let desc: Vec<u8> = f.descriptors.iter().flatten().copied().collect();
         std::fs::write(args.out.join(format!("{stem}.{}.desc", args.tag)), &desc)?;
         eprintln!(
-            "{stem}: {}x{} (scale {:.4}), decode {decode_ms:.0} ms, {} features, SIFT {best:.1} ms (runs {:?})",
+            "{stem}: {}x{} (scale {:.4}), decode {decode_ms:.0} ms, {} features, SIFT {best:.1} ms wall, {best_cpu:.1} ms CPU (runs {:?})",
             img.width(),
             img.height(),
             photo.scale,
@@ -123,7 +139,7 @@ fn main() -> Result<()> {
         photos.push(serde_json::json!({
             "name": stem, "width": img.width(), "height": img.height(), "scale": photo.scale,
             "focal_prior_px": photo.focal_prior.map(|f| f.focal_px),
-            "features": f.len(), "time_ms": best, "decode_ms": decode_ms,
+            "features": f.len(), "time_ms": best, "cpu_ms": best_cpu, "decode_ms": decode_ms,
         }));
         all_desc.push(f.descriptors);
     }
@@ -144,15 +160,19 @@ fn main() -> Result<()> {
         t.truncate(8000);
         let mo = MatchOptions::default();
         let mut times = Vec::new();
+        let mut cpu = Vec::new();
         let mut n = 0;
-        for _ in 0..3 {
+        for _ in 0..5 {
             let s = Instant::now();
+            let c = thread_cpu_ms();
             n = match_descriptors(&q, &t, &mo).len();
+            cpu.push(thread_cpu_ms() - c);
             times.push(s.elapsed().as_secs_f64() * 1e3);
         }
         let best = times.iter().cloned().fold(f64::INFINITY, f64::min);
+        let best_cpu = cpu.iter().cloned().fold(f64::INFINITY, f64::min);
         eprintln!(
-            "match {}x{}: {n} ratio-test matches, {best:.1} ms (runs {times:?})",
+            "match {}x{}: {n} ratio-test matches, {best:.1} ms wall, {best_cpu:.1} ms CPU",
             q.len(),
             t.len()
         );
@@ -160,8 +180,7 @@ fn main() -> Result<()> {
         let td: Vec<u8> = t.iter().flatten().copied().collect();
         std::fs::write(args.out.join("match_query.desc"), qd)?;
         std::fs::write(args.out.join("match_train.desc"), td)?;
-        summary["match"] =
-            serde_json::json!({ "queries": q.len(), "trains": t.len(), "matches": n, "time_ms": best });
+        summary["match"] = serde_json::json!({ "queries": q.len(), "trains": t.len(), "matches": n, "time_ms": best, "cpu_ms": best_cpu });
     }
     std::fs::write(
         args.out.join(format!("{}.json", args.tag)),

@@ -373,6 +373,115 @@ fn focal_prior_px(exif: &exif::Exif, width: u32, height: u32) -> Option<FocalPri
 #[cfg(test)]
 mod tests {
     use super::*;
+    use image::{ImageEncoder, codecs::jpeg::JpegEncoder, codecs::png::PngEncoder};
+
+    fn png(w: u32, h: u32, color: image::ExtendedColorType, data: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        PngEncoder::new(&mut out).write_image(data, w, h, color).unwrap();
+        out
+    }
+
+    fn jpeg_rgb(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 3]) -> Vec<u8> {
+        let mut data = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                data.extend_from_slice(&f(x, y));
+            }
+        }
+        let mut out = Vec::new();
+        JpegEncoder::new_with_quality(&mut out, 95)
+            .write_image(&data, w, h, image::ExtendedColorType::Rgb8)
+            .unwrap();
+        out
+    }
+
+    /// A minimal little-endian TIFF/EXIF block: IFD0 with Orientation and
+    /// a pointer to an Exif IFD holding the given focal tags.
+    fn exif_block(
+        orientation: u16,
+        focal_mm: Option<(u32, u32)>,
+        plane_xres: Option<(u32, u32)>,
+        unit: u16,
+        f35: Option<u16>,
+    ) -> Vec<u8> {
+        // Entries: (tag, type, count, value-or-offset payload)
+        enum V {
+            Short(u16),
+            Long(u32),
+            Rational(u32, u32),
+        }
+        let ifd0 = vec![(0x0112u16, V::Short(orientation)), (0x8769, V::Long(0))];
+        let mut exif: Vec<(u16, V)> = Vec::new();
+        if let Some((n, d)) = focal_mm {
+            exif.push((0x920A, V::Rational(n, d)));
+        }
+        if let Some((n, d)) = plane_xres {
+            exif.push((0xA20E, V::Rational(n, d)));
+            exif.push((0xA210, V::Short(unit)));
+        }
+        if let Some(f) = f35 {
+            exif.push((0xA405, V::Short(f)));
+        }
+        let ifd_len = |n: usize| 2 + 12 * n + 4;
+        let ifd0_off = 8u32;
+        let exif_off = ifd0_off + ifd_len(ifd0.len()) as u32;
+        let data_off = exif_off + ifd_len(exif.len()) as u32;
+        let mut tiff = b"II*\0".to_vec();
+        tiff.extend_from_slice(&ifd0_off.to_le_bytes());
+        let mut extra: Vec<u8> = Vec::new();
+        let mut write_ifd = |tiff: &mut Vec<u8>, entries: &[(u16, V)], extra: &mut Vec<u8>| {
+            tiff.extend_from_slice(&(entries.len() as u16).to_le_bytes());
+            for (tag, v) in entries {
+                tiff.extend_from_slice(&tag.to_le_bytes());
+                match v {
+                    V::Short(x) => {
+                        tiff.extend_from_slice(&3u16.to_le_bytes());
+                        tiff.extend_from_slice(&1u32.to_le_bytes());
+                        tiff.extend_from_slice(&x.to_le_bytes());
+                        tiff.extend_from_slice(&[0, 0]);
+                    }
+                    V::Long(x) => {
+                        let x = if *tag == 0x8769 { exif_off } else { *x };
+                        tiff.extend_from_slice(&4u16.to_le_bytes());
+                        tiff.extend_from_slice(&1u32.to_le_bytes());
+                        tiff.extend_from_slice(&x.to_le_bytes());
+                    }
+                    V::Rational(n, d) => {
+                        tiff.extend_from_slice(&5u16.to_le_bytes());
+                        tiff.extend_from_slice(&1u32.to_le_bytes());
+                        let off = data_off + extra.len() as u32;
+                        tiff.extend_from_slice(&off.to_le_bytes());
+                        extra.extend_from_slice(&n.to_le_bytes());
+                        extra.extend_from_slice(&d.to_le_bytes());
+                    }
+                }
+            }
+            tiff.extend_from_slice(&0u32.to_le_bytes());
+        };
+        write_ifd(&mut tiff, &ifd0, &mut extra);
+        write_ifd(&mut tiff, &exif, &mut extra);
+        tiff.extend_from_slice(&extra);
+        tiff
+    }
+
+    /// Inserts an APP1 Exif segment right after the JPEG's SOI marker.
+    fn with_exif(jpeg: &[u8], tiff: &[u8]) -> Vec<u8> {
+        let mut seg = b"Exif\0\0".to_vec();
+        seg.extend_from_slice(tiff);
+        let mut out = jpeg[..2].to_vec();
+        out.extend_from_slice(&[0xFF, 0xE1]);
+        out.extend_from_slice(&((seg.len() + 2) as u16).to_be_bytes());
+        out.extend_from_slice(&seg);
+        out.extend_from_slice(&jpeg[2..]);
+        out
+    }
+
+    fn no_resize() -> PhotoOptions {
+        PhotoOptions {
+            max_working_side: None,
+            ..Default::default()
+        }
+    }
 
     #[test]
     fn jpeg_completeness_rule() {
@@ -400,5 +509,270 @@ mod tests {
         for (tag, img) in stored {
             assert_eq!(orient(img, tag), upright, "orientation {tag}");
         }
+    }
+
+    #[test]
+    fn png_depths_and_channels_decode_to_grey() {
+        use image::ExtendedColorType as C;
+        let cases: Vec<(C, Vec<u8>, f32)> = vec![
+            (C::L8, vec![51; 6], 0.2),
+            (C::La8, [51, 255].repeat(6), 0.2),
+            (C::Rgb8, [255, 0, 0].repeat(6), 0.299),
+            (C::Rgba8, [0, 255, 0, 10].repeat(6), 0.587),
+            (C::L16, 13107u16.to_be_bytes().repeat(6), 0.2),
+            (
+                C::Rgb16,
+                [0u16, 0, 65535]
+                    .iter()
+                    .flat_map(|v| v.to_be_bytes())
+                    .collect::<Vec<_>>()
+                    .repeat(6),
+                0.114,
+            ),
+            (
+                C::Rgba16,
+                [65535u16, 65535, 65535, 0]
+                    .iter()
+                    .flat_map(|v| v.to_be_bytes())
+                    .collect::<Vec<_>>()
+                    .repeat(6),
+                1.0,
+            ),
+        ];
+        for (color, data, grey) in cases {
+            // The encoder takes native-endian 16-bit samples.
+            let data = if matches!(color, C::L16 | C::Rgb16 | C::Rgba16) {
+                data.chunks_exact(2)
+                    .flat_map(|c| u16::from_be_bytes([c[0], c[1]]).to_ne_bytes())
+                    .collect()
+            } else {
+                data
+            };
+            let p = decode_photo(&png(3, 2, color, &data), &no_resize()).unwrap();
+            assert_eq!((p.width(), p.height()), (3, 2));
+            assert!(
+                p.image.data().iter().all(|&v| (v - grey).abs() < 1e-3),
+                "{color:?}: {:?}",
+                p.image.data()
+            );
+            assert_eq!(p.format, ImageFormat::Png);
+            assert!(p.focal_prior.is_none());
+        }
+        // 16-bit keeps precision beyond 8 bits.
+        let data: Vec<u8> = [1000u16, 1001].iter().flat_map(|v| v.to_ne_bytes()).collect();
+        let p = decode_photo(&png(2, 1, C::L16, &data), &no_resize()).unwrap();
+        assert!((p.image.get(1, 0) - p.image.get(0, 0) - 1.0 / 65535.0).abs() < 1e-7);
+    }
+
+    #[test]
+    fn cmyk_jpeg_decodes() {
+        let bytes = include_bytes!("testdata/cmyk-16x8.jpg");
+        let p = decode_photo(bytes, &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height()), (16, 8));
+        // Cyan = (0, 255, 255) in RGB, white, black.
+        assert!((p.image.get(2, 2) - 0.701).abs() < 0.03, "{}", p.image.get(2, 2));
+        assert!((p.image.get(13, 2) - 1.0).abs() < 0.03);
+        assert!(p.image.get(5, 7) < 0.05);
+    }
+
+    #[test]
+    fn exif_orientation_and_focal_prior() {
+        // 64×32 stored; the left 8 columns are bright.
+        let jpeg = jpeg_rgb(64, 32, |x, _| if x < 8 { [255; 3] } else { [0; 3] });
+        // FocalLength 6.3 mm, 1000 px per cm on the focal plane: 630 px.
+        let tiff = exif_block(6, Some((63, 10)), Some((1000, 1)), 3, None);
+        let bytes = with_exif(&jpeg, &tiff);
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert_eq!(p.exif_orientation, 6);
+        // Orientation 6: rotate 90° clockwise; the stored left edge is now the top.
+        assert_eq!((p.width(), p.height()), (32, 64));
+        assert!(p.image.get(16, 2) > 0.9 && p.image.get(16, 40) < 0.1);
+        let f = p.focal_prior.unwrap();
+        assert_eq!(f.source, FocalSource::FocalPlaneResolution);
+        assert!((f.focal_px - 630.0).abs() < 1e-9);
+        let k = p.intrinsics_prior().unwrap();
+        assert_eq!((k.width, k.height, k.cx, k.cy), (32, 64, 16.0, 32.0));
+        // Unit inch (2): 6.3 mm × 2540 px/inch / 25.4 = 630 px as well.
+        let bytes = with_exif(&jpeg, &exif_block(1, Some((63, 10)), Some((2540, 1)), 2, None));
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert!((p.focal_prior.unwrap().focal_px - 630.0).abs() < 1e-9);
+        assert_eq!((p.width(), p.height()), (64, 32));
+        // Downscaling halves the prior with the image.
+        let half = PhotoOptions {
+            max_working_side: Some(32),
+            ..Default::default()
+        };
+        let p = decode_photo(&bytes, &half).unwrap();
+        assert_eq!((p.width(), p.height(), p.scale), (32, 16, 0.5));
+        assert!((p.focal_prior.unwrap().focal_px - 315.0).abs() < 1e-9);
+        // 35 mm equivalent only: 43.27 mm diagonal ↔ image diagonal.
+        let bytes = with_exif(&jpeg, &exif_block(1, None, None, 2, Some(50)));
+        let f = decode_photo(&bytes, &no_resize()).unwrap().focal_prior.unwrap();
+        assert_eq!(f.source, FocalSource::Equivalent35mm);
+        assert!((f.focal_px - 50.0 * 64f64.hypot(32.0) / 36f64.hypot(24.0)).abs() < 1e-9);
+        // Absurd (a 6000 mm lens on this sensor), zero, or missing: no prior.
+        for tiff in [
+            exif_block(1, Some((6000, 1)), Some((1000, 1)), 3, None),
+            exif_block(1, Some((0, 1)), Some((1000, 1)), 3, None),
+            exif_block(1, Some((63, 0)), Some((1000, 1)), 3, None),
+            exif_block(1, None, None, 2, None),
+        ] {
+            let p = decode_photo(&with_exif(&jpeg, &tiff), &no_resize()).unwrap();
+            assert!(p.focal_prior.is_none());
+        }
+        // apply_orientation = false keeps the stored layout.
+        let bytes = with_exif(&jpeg, &exif_block(6, None, None, 2, None));
+        let keep = PhotoOptions {
+            apply_orientation: false,
+            ..no_resize()
+        };
+        assert_eq!(decode_photo(&bytes, &keep).unwrap().width(), 64);
+    }
+
+    #[test]
+    fn bad_inputs_are_errors_not_panics() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, bytes: &[u8]| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, bytes).unwrap();
+            p
+        };
+        let o = PhotoOptions::default();
+        // Zero bytes.
+        let p = write("empty.jpg", &[]);
+        assert!(matches!(load_photo(&p, &o), Err(IoError::EmptyImage)));
+        // Not an image.
+        let p = write("notes.jpg", b"this is not a photograph, just text\n");
+        assert!(matches!(load_photo(&p, &o), Err(IoError::NotAnImage)));
+        // Missing file.
+        assert!(matches!(
+            load_photo(&dir.path().join("missing.jpg"), &o),
+            Err(IoError::Read { .. })
+        ));
+        // Truncated JPEG and PNG, cut at several places.
+        let jpeg = jpeg_rgb(64, 48, |x, y| [(x * 4) as u8, (y * 5) as u8, 99]);
+        for cut in [jpeg.len() / 3, jpeg.len() / 2, jpeg.len() - 10, 4, 30] {
+            let p = write("cut.jpg", &jpeg[..cut]);
+            assert!(
+                matches!(load_photo(&p, &o), Err(IoError::CorruptImage { .. })),
+                "JPEG cut at {cut}: {:?}",
+                load_photo(&p, &o).map(|p| p.width())
+            );
+        }
+        let pngb = png(
+            64,
+            48,
+            image::ExtendedColorType::L8,
+            &(0..64 * 48).map(|i| (i * 7) as u8).collect::<Vec<_>>(),
+        );
+        for cut in [pngb.len() / 2, pngb.len() - 5, 20, 10] {
+            let p = write("cut.png", &pngb[..cut]);
+            assert!(
+                matches!(load_photo(&p, &o), Err(IoError::CorruptImage { .. })),
+                "PNG cut at {cut}"
+            );
+        }
+        // Unsupported formats (recognised, not decoded).
+        let p = write("a.gif", b"GIF89a\x10\x00\x10\x00\x00\x00\x00;");
+        assert!(matches!(
+            load_photo(&p, &o),
+            Err(IoError::UnsupportedImageFormat { .. })
+        ));
+        let p = write(
+            "a.bmp",
+            b"BM\x3e\x00\x00\x00\x00\x00\x00\x00\x3e\x00\x00\x00\x28\x00",
+        );
+        assert!(matches!(
+            load_photo(&p, &o),
+            Err(IoError::UnsupportedImageFormat { .. })
+        ));
+        // Valid files still decode.
+        assert!(load_photo(&write("ok.jpg", &jpeg), &o).is_ok());
+        assert!(load_photo(&write("ok.png", &pngb), &o).is_ok());
+    }
+
+    /// A PNG that is only a signature and an IHDR claiming `w × h`.
+    fn png_header_only(w: u32, h: u32) -> Vec<u8> {
+        let mut ihdr = b"IHDR".to_vec();
+        ihdr.extend_from_slice(&w.to_be_bytes());
+        ihdr.extend_from_slice(&h.to_be_bytes());
+        ihdr.extend_from_slice(&[8, 2, 0, 0, 0]); // 8-bit RGB
+        let crc = crc32(&ihdr);
+        let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+        out.extend_from_slice(&13u32.to_be_bytes());
+        out.extend_from_slice(&ihdr);
+        out.extend_from_slice(&crc.to_be_bytes());
+        out
+    }
+
+    fn crc32(data: &[u8]) -> u32 {
+        let mut c = 0xFFFF_FFFFu32;
+        for &b in data {
+            c ^= b as u32;
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+
+    /// Rewrites the dimensions in a JPEG's SOF0 segment.
+    fn jpeg_with_dims(jpeg: &[u8], w: u16, h: u16) -> Vec<u8> {
+        let mut out = jpeg.to_vec();
+        let i = out
+            .windows(2)
+            .position(|m| m == [0xFF, 0xC0])
+            .expect("baseline JPEG");
+        out[i + 5..i + 7].copy_from_slice(&h.to_be_bytes());
+        out[i + 7..i + 9].copy_from_slice(&w.to_be_bytes());
+        out
+    }
+
+    #[test]
+    fn decompression_bombs_are_refused_from_the_header() {
+        let o = PhotoOptions::default();
+        let started = std::time::Instant::now();
+        // 100,000 × 100,000 RGB would be 30 GB.
+        let bomb = png_header_only(100_000, 100_000);
+        assert!(matches!(
+            decode_photo(&bomb, &o),
+            Err(IoError::ImageTooLarge {
+                width: 100_000,
+                height: 100_000,
+                ..
+            })
+        ));
+        // Within the side limit but over the pixel limit: 20,000 × 20,000.
+        assert!(matches!(
+            decode_photo(&png_header_only(20_000, 20_000), &o),
+            Err(IoError::ImageTooLarge { .. })
+        ));
+        // A real JPEG whose header was edited to claim 60,000 × 60,000.
+        let jpeg = jpeg_rgb(16, 16, |_, _| [10, 20, 30]);
+        let bomb = jpeg_with_dims(&jpeg, 60_000, 60_000);
+        assert!(matches!(
+            decode_photo(&bomb, &o),
+            Err(IoError::ImageTooLarge { .. })
+        ));
+        // A configured limit applies too.
+        let small = PhotoOptions {
+            max_side: 8,
+            ..Default::default()
+        };
+        assert!(matches!(
+            decode_photo(&jpeg, &small),
+            Err(IoError::ImageTooLarge {
+                width: 16,
+                height: 16,
+                ..
+            })
+        ));
+        assert_eq!(probe_dimensions(&bomb).unwrap().0, 60_000);
+        // Refused at once: nothing was allocated or decoded.
+        assert!(started.elapsed().as_secs_f64() < 1.0);
     }
 }

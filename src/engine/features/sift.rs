@@ -131,33 +131,55 @@ pub(crate) fn extract_sift_at(lvl: Level, image: &GrayImage, options: &SiftOptio
     if image.width() < 2 * IMG_BORDER + 3 || image.height() < 2 * IMG_BORDER + 3 {
         return Features::default();
     }
-    let pyramid = Pyramid::build(lvl, image, options);
-    // Detection over all octaves, then the cap on extrema (each extremum
-    // yields one or more keypoints with its response, so the best N
-    // keypoints come from the best N extrema).
-    let mut candidates: Vec<Candidate> = Vec::new();
-    for (oi, oct) in pyramid.octaves.iter().enumerate() {
-        detect_octave(oct, oi, s, options, &mut candidates);
-    }
+    // Scale space and detection, octave by octave; each octave keeps only
+    // the levels that carry keypoints (1..=s).
+    let (octaves, mut candidates) = build_and_detect(lvl, image, options);
+    // The cap on extrema: each extremum yields one or more keypoints with
+    // its response, so the best N keypoints come from the best N extrema.
     sort_by_response(&mut candidates);
     if options.max_features > 0 {
         candidates.truncate(options.max_features);
     }
-    // Orientations and descriptors per extremum.
-    let describe = |c: &Candidate| describe_candidate(lvl, &pyramid, c, s, options);
-    let per_candidate: Vec<Vec<(Keypoint, [u8; DESCRIPTOR_LEN])>> = if options.parallel {
-        use rayon::prelude::*;
-        candidates.par_iter().map(describe).collect()
-    } else {
-        candidates.iter().map(describe).collect()
-    };
-    let mut all: Vec<(Keypoint, [u8; DESCRIPTOR_LEN])> = per_candidate.into_iter().flatten().collect();
-    // Stable: equal responses keep the extremum order.
-    all.sort_by(|a, b| b.0.response.total_cmp(&a.0.response));
+    // Orientations and descriptors, octave by octave, from gradient maps.
+    let mut all: Vec<(usize, Keypoint, [u8; DESCRIPTOR_LEN])> = Vec::new();
+    for (oi, oct) in octaves.iter().enumerate() {
+        let mut mine: Vec<(usize, &Candidate)> = candidates
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.octave == oi)
+            .collect();
+        // Spatial order, so that neighbouring patches share cached rows of
+        // the gradient maps (the output order is restored by rank below).
+        mine.sort_by_key(|(_, c)| (c.layer, c.r / 16, c.c));
+        if mine.is_empty() {
+            continue;
+        }
+        let maps: Vec<Option<GradMap>> = (0..=s)
+            .map(|layer| {
+                (layer >= 1 && mine.iter().any(|(_, c)| c.layer == layer))
+                    .then(|| GradMap::compute(lvl, &oct.levels[layer - 1], oct.w, oct.h, options.parallel))
+            })
+            .collect();
+        let describe = |&(rank, c): &(usize, &Candidate)| {
+            let map = maps[c.layer].as_ref().expect("map of a used layer");
+            describe_candidate(lvl, map, oct.index, c, options)
+                .into_iter()
+                .map(move |(k, d)| (rank, k, d))
+        };
+        if options.parallel {
+            use rayon::prelude::*;
+            let v: Vec<Vec<_>> = mine.par_iter().map(|m| describe(m).collect()).collect();
+            all.extend(v.into_iter().flatten());
+        } else {
+            all.extend(mine.iter().flat_map(describe));
+        }
+    }
+    // By extremum rank (= decreasing response), orientations in peak order.
+    all.sort_by_key(|a| a.0);
     if options.max_features > 0 {
         all.truncate(options.max_features);
     }
-    let (keypoints, descriptors) = all.into_iter().unzip();
+    let (keypoints, descriptors) = all.into_iter().map(|(_, k, d)| (k, d)).unzip();
     Features {
         keypoints,
         descriptors,
@@ -178,19 +200,21 @@ fn sort_by_response(c: &mut [Candidate]) {
 // ----------------------------------------------------------------------------
 // Scale space
 
+/// What is kept of an octave after detection.
 struct Octave {
     /// Octave index relative to the input: −1 up-sampled, 0 native, …
     index: i32,
     w: usize,
     h: usize,
-    /// Gaussian levels 0..s+3 (levels 0 and s+1, s+2 are dropped after
-    /// detection? no: kept, small next to level memory of octave −1).
-    gauss: Vec<Vec<f32>>,
-    dog: Vec<Vec<f32>>,
+    /// Gaussian levels `1..=s` (level `i` has σ·2^(i/s) in this octave's pixels).
+    levels: Vec<Vec<f32>>,
 }
 
-struct Pyramid {
-    octaves: Vec<Octave>,
+/// The difference-of-Gaussian stack of one octave, `dog[i] = g[i+1] − g[i]`.
+struct Dogs<'a> {
+    w: usize,
+    h: usize,
+    dog: &'a [Vec<f32>],
 }
 
 /// Half of a normalised Gaussian kernel (centre tap first), radius ⌈4σ⌉.
@@ -204,24 +228,45 @@ fn gaussian_half(sigma: f32) -> Vec<f32> {
     k
 }
 
-fn blur(lvl: Level, src: &[f32], w: usize, h: usize, sigma: f32, parallel: bool) -> Vec<f32> {
+/// Blurs `src`; with `with_dog`, also returns `blurred − src` (computed
+/// while the row is in cache).
+fn blur(
+    lvl: Level,
+    src: &[f32],
+    w: usize,
+    h: usize,
+    sigma: f32,
+    parallel: bool,
+    with_dog: bool,
+) -> (Vec<f32>, Vec<f32>) {
     let half = gaussian_half(sigma);
     let r = half.len() - 1;
     let mut dst = vec![0.0f32; w * h];
+    let mut dog = if with_dog { vec![0.0f32; w * h] } else { Vec::new() };
     if parallel && h >= 64 {
         use rayon::prelude::*;
         let band = 32usize;
-        dst.par_chunks_mut(band * w).enumerate().for_each(|(bi, out)| {
+        let run = |(bi, out): (usize, &mut [f32]), d: &mut [f32]| {
             let y0 = bi * band;
             let y1 = (y0 + band).min(h);
             let mut tmp = vec![0.0f32; w + 2 * r];
-            simd::blur_rows(lvl, src, w, h, &half, y0, y1, out, &mut tmp);
-        });
+            simd::blur_rows(lvl, src, w, h, &half, y0, y1, out, d, &mut tmp);
+        };
+        if with_dog {
+            dst.par_chunks_mut(band * w)
+                .enumerate()
+                .zip(dog.par_chunks_mut(band * w))
+                .for_each(|(a, d)| run(a, d));
+        } else {
+            dst.par_chunks_mut(band * w)
+                .enumerate()
+                .for_each(|a| run(a, &mut []));
+        }
     } else {
         let mut tmp = vec![0.0f32; w + 2 * r];
-        simd::blur_rows(lvl, src, w, h, &half, 0, h, &mut dst, &mut tmp);
+        simd::blur_rows(lvl, src, w, h, &half, 0, h, &mut dst, &mut dog, &mut tmp);
     }
-    dst
+    (dst, dog)
 }
 
 /// 2× up-sampling that keeps every input sample (output `2i` = input `i`) and
@@ -262,66 +307,62 @@ fn downsample2(src: &[f32], w: usize, h: usize) -> (Vec<f32>, usize, usize) {
     (out, nw, nh)
 }
 
-impl Pyramid {
-    fn build(lvl: Level, image: &GrayImage, o: &SiftOptions) -> Self {
-        let s = o.octave_layers.max(1);
-        let (mut base, mut w, mut h, first) = if o.upsample_first_octave {
-            let (b, w, h) = upsample2(image.data(), image.width(), image.height());
-            (b, w, h, -1)
-        } else {
-            (image.data().to_vec(), image.width(), image.height(), 0)
-        };
-        let input_blur = if o.upsample_first_octave {
-            2.0 * o.input_blur
-        } else {
-            o.input_blur
-        };
-        let d0 = (o.sigma * o.sigma - input_blur * input_blur).max(0.01).sqrt();
-        base = blur(lvl, &base, w, h, d0, o.parallel);
-        // Incremental blurs between consecutive levels.
-        let k = 2f32.powf(1.0 / s as f32);
-        let increments: Vec<f32> = (1..s + 3)
-            .map(|i| {
-                let prev = o.sigma * k.powi(i as i32 - 1);
-                let cur = prev * k;
-                (cur * cur - prev * prev).sqrt()
-            })
-            .collect();
-        let mut octaves = Vec::new();
-        let mut index = first;
-        loop {
-            let mut gauss = Vec::with_capacity(s + 3);
-            gauss.push(base);
-            for inc in &increments {
-                let next = blur(lvl, gauss.last().unwrap(), w, h, *inc, o.parallel);
-                gauss.push(next);
-            }
-            let dog: Vec<Vec<f32>> = gauss
-                .windows(2)
-                .map(|p| {
-                    let mut d = vec![0.0f32; w * h];
-                    simd::sub(lvl, &p[0], &p[1], &mut d);
-                    d
-                })
-                .collect();
-            let (nb, nw, nh) = downsample2(&gauss[s], w, h);
-            octaves.push(Octave {
-                index,
-                w,
-                h,
-                gauss,
-                dog,
-            });
-            if nw.min(nh) < o.min_octave_side.max(2 * IMG_BORDER + 3) {
-                break;
-            }
-            base = nb;
-            w = nw;
-            h = nh;
-            index += 1;
+fn build_and_detect(lvl: Level, image: &GrayImage, o: &SiftOptions) -> (Vec<Octave>, Vec<Candidate>) {
+    let s = o.octave_layers.max(1);
+    let (mut base, mut w, mut h, first) = if o.upsample_first_octave {
+        let (b, w, h) = upsample2(image.data(), image.width(), image.height());
+        (b, w, h, -1)
+    } else {
+        (image.data().to_vec(), image.width(), image.height(), 0)
+    };
+    let input_blur = if o.upsample_first_octave {
+        2.0 * o.input_blur
+    } else {
+        o.input_blur
+    };
+    let d0 = (o.sigma * o.sigma - input_blur * input_blur).max(0.01).sqrt();
+    base = blur(lvl, &base, w, h, d0, o.parallel, false).0;
+    // Incremental blurs between consecutive levels.
+    let k = 2f32.powf(1.0 / s as f32);
+    let increments: Vec<f32> = (1..s + 3)
+        .map(|i| {
+            let prev = o.sigma * k.powi(i as i32 - 1);
+            let cur = prev * k;
+            (cur * cur - prev * prev).sqrt()
+        })
+        .collect();
+    let mut octaves = Vec::new();
+    let mut candidates = Vec::new();
+    let mut index = first;
+    loop {
+        let mut gauss = Vec::with_capacity(s + 3);
+        let mut dog = Vec::with_capacity(s + 2);
+        gauss.push(base);
+        for inc in &increments {
+            let (next, d) = blur(lvl, gauss.last().unwrap(), w, h, *inc, o.parallel, true);
+            gauss.push(next);
+            dog.push(d);
         }
-        Pyramid { octaves }
+        let oi = octaves.len();
+        detect_octave(lvl, &Dogs { w, h, dog: &dog }, oi, s, o, &mut candidates);
+        drop(dog);
+        let (nb, nw, nh) = downsample2(&gauss[s], w, h);
+        octaves.push(Octave {
+            index,
+            w,
+            h,
+            levels: gauss.drain(1..=s).collect(),
+        });
+        drop(gauss);
+        if nw.min(nh) < o.min_octave_side.max(2 * IMG_BORDER + 3) {
+            break;
+        }
+        base = nb;
+        w = nw;
+        h = nh;
+        index += 1;
     }
+    (octaves, candidates)
 }
 
 // ----------------------------------------------------------------------------
@@ -341,26 +382,27 @@ struct Candidate {
     response: f32,
 }
 
-fn detect_octave(oct: &Octave, oi: usize, s: usize, o: &SiftOptions, out: &mut Vec<Candidate>) {
-    let (w, h) = (oct.w, oct.h);
+fn detect_octave(lvl: Level, d: &Dogs, oi: usize, s: usize, o: &SiftOptions, out: &mut Vec<Candidate>) {
+    let (w, h) = (d.w, d.h);
     if w <= 2 * IMG_BORDER || h <= 2 * IMG_BORDER {
         return;
     }
     let threshold = 0.5 * o.contrast_threshold / s as f32;
     let start = out.len();
+    let mut cols: Vec<u32> = Vec::new();
     for layer in 1..=s {
-        let (prev, cur, next) = (&oct.dog[layer - 1], &oct.dog[layer], &oct.dog[layer + 1]);
+        let (prev, cur, next) = (&d.dog[layer - 1], &d.dog[layer], &d.dog[layer + 1]);
         for r in IMG_BORDER..h - IMG_BORDER {
             let row = &cur[r * w..(r + 1) * w];
-            for c in IMG_BORDER..w - IMG_BORDER {
+            cols.clear();
+            simd::above_threshold(lvl, &row[..w - IMG_BORDER], IMG_BORDER, threshold, &mut cols);
+            for &c in &cols {
+                let c = c as usize;
                 let v = row[c];
-                if v.abs() <= threshold {
-                    continue;
-                }
                 if !is_extremum(prev, cur, next, w, r * w + c, v) {
                     continue;
                 }
-                if let Some(cand) = refine(oct, oi, s, layer, r, c, o) {
+                if let Some(cand) = refine(d, oi, s, layer, r, c, o) {
                     out.push(cand);
                 }
             }
@@ -399,21 +441,21 @@ fn is_extremum(prev: &[f32], cur: &[f32], next: &[f32], w: usize, i: usize, v: f
     ];
     if v > 0.0 {
         offs.iter().all(|&j| v >= cur[j])
-            && offs.iter().all(|&j| v >= prev[j] && v >= next[j])
             && v >= prev[i]
             && v >= next[i]
+            && offs.iter().all(|&j| v >= prev[j] && v >= next[j])
     } else {
         offs.iter().all(|&j| v <= cur[j])
-            && offs.iter().all(|&j| v <= prev[j] && v <= next[j])
             && v <= prev[i]
             && v <= next[i]
+            && offs.iter().all(|&j| v <= prev[j] && v <= next[j])
     }
 }
 
 /// Quadratic refinement of a DoG extremum (Brown & Lowe), contrast and edge
 /// tests.
 fn refine(
-    oct: &Octave,
+    d: &Dogs,
     oi: usize,
     s: usize,
     layer0: usize,
@@ -421,13 +463,13 @@ fn refine(
     c0: usize,
     o: &SiftOptions,
 ) -> Option<Candidate> {
-    let (w, h) = (oct.w, oct.h);
+    let (w, h) = (d.w, d.h);
     let (mut layer, mut r, mut c) = (layer0 as isize, r0 as isize, c0 as isize);
     let mut offset = [0.0f32; 3];
     let mut converged = false;
     let mut grad = [0.0f32; 3];
     for _ in 0..MAX_INTERP_STEPS {
-        let (g, hess) = derivatives(oct, layer as usize, r as usize, c as usize);
+        let (g, hess) = derivatives(d, layer as usize, r as usize, c as usize);
         grad = g;
         let x = solve3(&hess, &g)?;
         offset = [-x[0], -x[1], -x[2]]; // (dc, dr, dlayer)
@@ -467,17 +509,17 @@ fn refine(
         return None;
     }
     let (lu, ru, cu) = (layer as usize, r as usize, c as usize);
-    let d = &oct.dog[lu];
-    let v = d[ru * w + cu];
+    let dl = &d.dog[lu];
+    let v = dl[ru * w + cu];
     let contrast = v + 0.5 * (grad[0] * offset[0] + grad[1] * offset[1] + grad[2] * offset[2]);
     if contrast.abs() * (s as f32) < o.contrast_threshold {
         return None;
     }
     // Edge test on the 2×2 spatial Hessian.
     let i = ru * w + cu;
-    let dxx = d[i + 1] + d[i - 1] - 2.0 * v;
-    let dyy = d[i + w] + d[i - w] - 2.0 * v;
-    let dxy = (d[i + w + 1] - d[i + w - 1] - d[i - w + 1] + d[i - w - 1]) * 0.25;
+    let dxx = dl[i + 1] + dl[i - 1] - 2.0 * v;
+    let dyy = dl[i + w] + dl[i - w] - 2.0 * v;
+    let dxy = (dl[i + w + 1] - dl[i + w - 1] - dl[i - w + 1] + dl[i - w - 1]) * 0.25;
     let tr = dxx + dyy;
     let det = dxx * dyy - dxy * dxy;
     let e = o.edge_threshold;
@@ -498,9 +540,9 @@ fn refine(
 }
 
 /// Gradient and Hessian of the DoG at a sample, in (x, y, layer) order.
-fn derivatives(oct: &Octave, layer: usize, r: usize, c: usize) -> ([f32; 3], [[f32; 3]; 3]) {
-    let w = oct.w;
-    let (p, d, n) = (&oct.dog[layer - 1], &oct.dog[layer], &oct.dog[layer + 1]);
+fn derivatives(dg: &Dogs, layer: usize, r: usize, c: usize) -> ([f32; 3], [[f32; 3]; 3]) {
+    let w = dg.w;
+    let (p, d, n) = (&dg.dog[layer - 1], &dg.dog[layer], &dg.dog[layer + 1]);
     let i = r * w + c;
     let v2 = 2.0 * d[i];
     let dx = 0.5 * (d[i + 1] - d[i - 1]);
@@ -541,139 +583,121 @@ fn solve3(a: &[[f32; 3]; 3], b: &[f32; 3]) -> Option<[f32; 3]> {
 // ----------------------------------------------------------------------------
 // Orientation and descriptor
 
-/// Gradients (magnitude, angle) of a rectangle of a level, clipped to the
-/// pixels with both neighbours inside the image. Returns the rectangle
-/// actually covered: columns `x0..x1`, rows `y0..y1`.
-struct Patch {
-    x0: isize,
-    y0: isize,
-    x1: isize,
-    y1: isize,
+/// Gradient magnitude and angle of a whole level; zero magnitude on the
+/// one-pixel border (where a central difference does not exist).
+struct GradMap {
+    w: usize,
+    h: usize,
     mag: Vec<f32>,
     ang: Vec<f32>,
 }
 
-impl Patch {
-    fn compute(lvl: Level, img: &[f32], w: usize, h: usize, cx: isize, cy: isize, radius: isize) -> Self {
-        let x0 = (cx - radius).max(1);
-        let x1 = (cx + radius + 1).min(w as isize - 1);
-        let y0 = (cy - radius).max(1);
-        let y1 = (cy + radius + 1).min(h as isize - 1);
-        let pw = (x1 - x0).max(0) as usize;
-        let ph = (y1 - y0).max(0) as usize;
-        let mut mag = vec![0.0f32; pw * ph];
-        let mut ang = vec![0.0f32; pw * ph];
-        if pw > 0 {
-            for (j, y) in (y0..y1).enumerate() {
-                let y = y as usize;
-                let xs = x0 as usize;
-                let up = &img[(y - 1) * w + xs..(y - 1) * w + xs + pw];
-                let mid = &img[y * w + xs - 1..y * w + xs + pw + 1];
-                let down = &img[(y + 1) * w + xs..(y + 1) * w + xs + pw];
-                simd::gradient_row(
-                    lvl,
-                    up,
-                    mid,
-                    down,
-                    &mut mag[j * pw..(j + 1) * pw],
-                    &mut ang[j * pw..(j + 1) * pw],
-                );
+impl GradMap {
+    fn compute(lvl: Level, img: &[f32], w: usize, h: usize, parallel: bool) -> Self {
+        let mut mag = vec![0.0f32; w * h];
+        let mut ang = vec![0.0f32; w * h];
+        let row = |y: usize, m: &mut [f32], a: &mut [f32]| {
+            if y == 0 || y + 1 >= h || w < 3 {
+                return;
+            }
+            let up = &img[(y - 1) * w + 1..y * w - 1];
+            let mid = &img[y * w..(y + 1) * w];
+            let down = &img[(y + 1) * w + 1..(y + 2) * w - 1];
+            simd::gradient_row(lvl, up, mid, down, &mut m[1..w - 1], &mut a[1..w - 1]);
+        };
+        if parallel {
+            use rayon::prelude::*;
+            mag.par_chunks_mut(w)
+                .zip(ang.par_chunks_mut(w))
+                .enumerate()
+                .for_each(|(y, (m, a))| row(y, m, a));
+        } else {
+            for (y, (m, a)) in mag.chunks_mut(w).zip(ang.chunks_mut(w)).enumerate() {
+                row(y, m, a);
             }
         }
-        Patch {
-            x0,
-            y0,
-            x1,
-            y1,
-            mag,
-            ang,
-        }
-    }
-
-    fn width(&self) -> usize {
-        (self.x1 - self.x0).max(0) as usize
+        GradMap { w, h, mag, ang }
     }
 }
 
-fn describe_candidate(
-    lvl: Level,
-    pyr: &Pyramid,
+/// The square `c ± radius` clipped to the pixels with a gradient.
+fn window(map: &GradMap, cx: isize, cy: isize, radius: isize) -> (isize, isize, isize, isize) {
+    (
+        (cx - radius).max(1),
+        (cx + radius + 1).min(map.w as isize - 1),
+        (cy - radius).max(1),
+        (cy + radius + 1).min(map.h as isize - 1),
+    )
+}
+
+simd::multiversion!(fn describe_candidate(map: &GradMap, octave_index: i32, c: &Candidate, o: &SiftOptions) -> Vec<(Keypoint, [u8; DESCRIPTOR_LEN])> => describe_impl);
+
+#[inline(always)]
+fn describe_impl(
+    map: &GradMap,
+    octave_index: i32,
     c: &Candidate,
-    s: usize,
     o: &SiftOptions,
 ) -> Vec<(Keypoint, [u8; DESCRIPTOR_LEN])> {
-    let oct = &pyr.octaves[c.octave];
-    let img = &oct.gauss[c.layer];
-    let orientations = dominant_orientations(lvl, img, oct.w, oct.h, c, o);
-    let f = 2f32.powi(oct.index);
-    let _ = s;
-    orientations
-        .into_iter()
-        .map(|theta| {
-            let kp = Keypoint {
-                x: c.xo * f + 0.5,
-                y: c.yo * f + 0.5,
-                scale: c.sigma_o * f,
-                orientation: theta,
-                response: c.response,
-                octave: oct.index,
-            };
-            let d = descriptor(lvl, img, oct.w, oct.h, c, theta, o.root_sift);
-            (kp, d)
-        })
-        .collect()
+    let f = 2f32.powi(octave_index);
+    let mut out = Vec::new();
+    for theta in dominant_orientations(map, c, o) {
+        let kp = Keypoint {
+            x: c.xo * f + 0.5,
+            y: c.yo * f + 0.5,
+            scale: c.sigma_o * f,
+            orientation: theta,
+            response: c.response,
+            octave: octave_index,
+        };
+        out.push((kp, descriptor(map, c, theta, o.root_sift)));
+    }
+    out
 }
 
-fn dominant_orientations(
-    lvl: Level,
-    img: &[f32],
-    w: usize,
-    h: usize,
-    c: &Candidate,
-    o: &SiftOptions,
-) -> Vec<f32> {
+#[inline(always)]
+fn dominant_orientations(map: &GradMap, c: &Candidate, o: &SiftOptions) -> Vec<f32> {
     let sigma = ORI_SIG_FCTR * c.sigma_o;
     let radius = (ORI_RADIUS * c.sigma_o).round() as isize;
     let (cx, cy) = (c.c as isize, c.r as isize);
-    let patch = Patch::compute(lvl, img, w, h, cx, cy, radius);
-    let pw = patch.width();
+    let (x0, x1, y0, y1) = window(map, cx, cy, radius);
+    if x1 <= x0 || y1 <= y0 {
+        return Vec::new();
+    }
     let k = -1.0 / (2.0 * sigma * sigma);
     // Separable Gaussian weights about the refined position.
-    let wx: Vec<f32> = (patch.x0..patch.x1)
+    let wx: Vec<f32> = (x0..x1)
         .map(|x| {
             let d = x as f32 - c.xo;
             (d * d * k).exp()
         })
         .collect();
-    let mut hist = [0.0f32; ORI_BINS];
+    let mut hist = [0.0f32; ORI_BINS + 1];
     let scale = ORI_BINS as f32 / std::f32::consts::TAU;
-    for (j, y) in (patch.y0..patch.y1).enumerate() {
+    let w = map.w;
+    for y in y0..y1 {
         let dy = y - cy;
-        if dy.abs() > radius {
-            continue;
-        }
         let dyf = y as f32 - c.yo;
         let wy = (dyf * dyf * k).exp();
-        let mags = &patch.mag[j * pw..(j + 1) * pw];
-        let angs = &patch.ang[j * pw..(j + 1) * pw];
-        for i in 0..pw {
-            let dx = patch.x0 + i as isize - cx;
+        let row = y as usize * w;
+        let mags = &map.mag[row + x0 as usize..row + x1 as usize];
+        let angs = &map.ang[row + x0 as usize..row + x1 as usize];
+        for i in 0..mags.len() {
+            let dx = x0 + i as isize - cx;
             if dx * dx + dy * dy > radius * radius {
                 continue;
             }
             let wgt = wx[i] * wy * mags[i];
             let mut b = angs[i] * scale;
-            if b < 0.0 {
-                b += ORI_BINS as f32;
-            }
+            b = if b < 0.0 { b + ORI_BINS as f32 } else { b };
             let b0 = b.floor();
-            let f = b - b0;
-            let i0 = (b0 as usize) % ORI_BINS;
-            let i1 = (i0 + 1) % ORI_BINS;
-            hist[i0] += wgt * (1.0 - f);
-            hist[i1] += wgt * f;
+            let fr = b - b0;
+            let i0 = (b0 as usize).min(ORI_BINS - 1);
+            hist[i0] += wgt * (1.0 - fr);
+            hist[i0 + 1] += wgt * fr;
         }
     }
+    hist[0] += hist[ORI_BINS];
     // Smooth (circular [1 4 6 4 1] / 16) and find peaks.
     let n = ORI_BINS;
     let mut sm = [0.0f32; ORI_BINS];
@@ -695,11 +719,12 @@ fn dominant_orientations(
         if v > l && v > r && v >= thr {
             let denom = l - 2.0 * v + r;
             let off = if denom != 0.0 { 0.5 * (l - r) / denom } else { 0.0 };
-            let bin = i as f32 + off;
-            // Bin b covers angles around b·(2π/n) (linear interpolation above).
-            let mut a = bin / scale;
+            // Bin b holds angles around b·(2π/n) (linear interpolation above).
+            let mut a = (i as f32 + off) / scale;
             if a > std::f32::consts::PI {
                 a -= std::f32::consts::TAU;
+            } else if a <= -std::f32::consts::PI {
+                a += std::f32::consts::TAU;
             }
             peaks.push((v, a));
         }
@@ -709,28 +734,22 @@ fn dominant_orientations(
     peaks.into_iter().map(|p| p.1).collect()
 }
 
-fn descriptor(
-    lvl: Level,
-    img: &[f32],
-    w: usize,
-    h: usize,
-    c: &Candidate,
-    theta: f32,
-    root_sift: bool,
-) -> [u8; DESCRIPTOR_LEN] {
+#[inline(always)]
+fn descriptor(map: &GradMap, c: &Candidate, theta: f32, root_sift: bool) -> [u8; DESCRIPTOR_LEN] {
     const D: usize = DESCR_WIDTH;
     const N: usize = DESCR_BINS;
+    let (w, h) = (map.w, map.h);
     let hist_width = DESCR_SCL_FCTR * c.sigma_o;
     let radius_f = hist_width * std::f32::consts::SQRT_2 * (D as f32 + 1.0) * 0.5;
     let radius = (radius_f.round() as isize).min(((w * w + h * h) as f32).sqrt() as isize);
     let (cx, cy) = (c.xo.round() as isize, c.yo.round() as isize);
-    let patch = Patch::compute(lvl, img, w, h, cx, cy, radius);
-    let pw = patch.width();
+    let (x0, x1, y0, y1) = window(map, cx, cy, radius);
+    let pw = (x1 - x0).max(0) as usize;
     let (sin_t, cos_t) = theta.sin_cos();
     let (cos_h, sin_h) = (cos_t / hist_width, sin_t / hist_width);
     // Gaussian weight σ = D/2 histogram widths, separable in image axes.
     let k = -1.0 / (0.5 * (D * D) as f32 * hist_width * hist_width);
-    let wx: Vec<f32> = (patch.x0..patch.x1)
+    let wx: Vec<f32> = (x0..x1)
         .map(|x| {
             let d = x as f32 - c.xo;
             (d * d * k).exp()
@@ -739,43 +758,72 @@ fn descriptor(
     let bins_per_rad = N as f32 / std::f32::consts::TAU;
     const HD: usize = D + 2;
     const HN: usize = N + 2;
-    let mut hist = [0.0f32; HD * HD * HN];
+    const HL: usize = HD * HD * HN;
+    // Two histograms for alternate samples: neighbouring samples hit the
+    // same bins, and one histogram would chain their updates in memory.
+    let mut hist2 = [0.0f32; 2 * HL];
     let half = D as f32 / 2.0 - 0.5;
+    // A sample counts when both rotated coordinates lie within ±L.
+    let lim = (D as f32 / 2.0 + 0.5) * hist_width;
     let mut rb = vec![0.0f32; pw];
     let mut cb = vec![0.0f32; pw];
     let mut ob = vec![0.0f32; pw];
     let mut wt = vec![0.0f32; pw];
-    for (j, y) in (patch.y0..patch.y1).enumerate() {
+    let mut parity = 0usize;
+    for y in y0..y1 {
         let dyf = y as f32 - c.yo;
+        // Columns where |dx cos + dy sin| < L and |−dx sin + dy cos| < L.
+        let (mut lo, mut hi) = (x0 as f32 - c.xo, (x1 - 1) as f32 - c.xo);
+        for (a, b) in [(cos_t, dyf * sin_t), (-sin_t, dyf * cos_t)] {
+            if a.abs() < 1e-6 {
+                if b.abs() >= lim {
+                    hi = lo - 1.0;
+                }
+            } else {
+                let (p, q) = ((-lim - b) / a, (lim - b) / a);
+                lo = lo.max(p.min(q));
+                hi = hi.min(p.max(q));
+            }
+        }
+        if hi < lo {
+            continue;
+        }
+        let xa = ((lo + c.xo).ceil() as isize).max(x0);
+        let xb = ((hi + c.xo).floor() as isize).min(x1 - 1);
+        if xb < xa {
+            continue;
+        }
+        let n = (xb - xa + 1) as usize;
         let wy = (dyf * dyf * k).exp();
-        let mags = &patch.mag[j * pw..(j + 1) * pw];
-        let angs = &patch.ang[j * pw..(j + 1) * pw];
+        let row = y as usize * w;
+        let mags = &map.mag[row + xa as usize..row + xb as usize + 1];
+        let angs = &map.ang[row + xa as usize..row + xb as usize + 1];
+        let wxs = &wx[(xa - x0) as usize..(xb - x0) as usize + 1];
         // Vectorisable preparation of the row's samples.
-        for i in 0..pw {
-            let dxf = (patch.x0 + i as isize) as f32 - c.xo;
-            let c_rot = dxf * cos_h + dyf * sin_h;
-            let r_rot = -dxf * sin_h + dyf * cos_h;
-            rb[i] = r_rot + half;
-            cb[i] = c_rot + half;
+        let r_base = dyf * cos_h + half;
+        let c_base = dyf * sin_h + half;
+        let dx0 = xa as f32 - c.xo;
+        let (rb, cb, ob, wt) = (&mut rb[..n], &mut cb[..n], &mut ob[..n], &mut wt[..n]);
+        for i in 0..n {
+            let dxf = dx0 + i as f32;
+            // Clamped: rounding at the interval ends must not leave the grid.
+            cb[i] = (dxf * cos_h + c_base).clamp(-0.999, D as f32 - 0.001);
+            rb[i] = (-dxf * sin_h + r_base).clamp(-0.999, D as f32 - 0.001);
             let mut a = (angs[i] - theta) * bins_per_rad;
             a = if a < 0.0 { a + N as f32 } else { a };
             a = if a < 0.0 { a + N as f32 } else { a };
             a = if a >= N as f32 { a - N as f32 } else { a };
             ob[i] = a;
-            wt[i] = mags[i] * wx[i] * wy;
+            wt[i] = mags[i] * wxs[i] * wy;
         }
-        for i in 0..pw {
-            let (rbin, cbin) = (rb[i], cb[i]);
-            if !(rbin > -1.0 && rbin < D as f32 && cbin > -1.0 && cbin < D as f32) {
-                continue;
-            }
-            let obin = ob[i];
+        for i in 0..n {
+            let (rbin, cbin, obin) = (rb[i], cb[i], ob[i]);
             let (r0, c0, o0) = (rbin.floor(), cbin.floor(), obin.floor());
             let (fr, fc, fo) = (rbin - r0, cbin - c0, obin - o0);
             let (r0, c0, o0) = (
                 (r0 as isize + 1) as usize,
                 (c0 as isize + 1) as usize,
-                o0 as usize,
+                (o0 as usize).min(N - 1),
             );
             let v = wt[i];
             let v_r1 = v * fr;
@@ -784,17 +832,23 @@ fn descriptor(
             let v_rc10 = v_r1 - v_rc11;
             let v_rc01 = v_r0 * fc;
             let v_rc00 = v_r0 - v_rc01;
-            let idx = (r0 * HD + c0) * HN + o0;
-            let put = |hist: &mut [f32; HD * HD * HN], idx: usize, v: f32| {
-                let v1 = v * fo;
-                hist[idx] += v - v1;
-                hist[idx + 1] += v1;
-            };
-            put(&mut hist, idx, v_rc00);
-            put(&mut hist, idx + HN, v_rc01);
-            put(&mut hist, idx + HD * HN, v_rc10);
-            put(&mut hist, idx + HD * HN + HN, v_rc11);
+            let idx = parity * HL + (r0 * HD + c0) * HN + o0;
+            parity ^= 1;
+            let hist = &mut hist2[idx..idx + HD * HN + HN + 2];
+            let (v00b, v01b, v10b, v11b) = (v_rc00 * fo, v_rc01 * fo, v_rc10 * fo, v_rc11 * fo);
+            hist[0] += v_rc00 - v00b;
+            hist[1] += v00b;
+            hist[HN] += v_rc01 - v01b;
+            hist[HN + 1] += v01b;
+            hist[HD * HN] += v_rc10 - v10b;
+            hist[HD * HN + 1] += v10b;
+            hist[HD * HN + HN] += v_rc11 - v11b;
+            hist[HD * HN + HN + 1] += v11b;
         }
+    }
+    let mut hist = [0.0f32; HL];
+    for (i, h) in hist.iter_mut().enumerate() {
+        *h = hist2[i] + hist2[HL + i];
     }
     // Fold the orientation wrap-around and drop the spatial margins.
     let mut out = [0.0f32; DESCRIPTOR_LEN];

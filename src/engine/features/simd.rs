@@ -69,6 +69,7 @@ macro_rules! multiversion {
         }
     };
 }
+pub(crate) use multiversion;
 
 // ----------------------------------------------------------------------------
 // Kernels
@@ -95,7 +96,9 @@ pub fn reflect101(i: isize, n: usize) -> usize {
 /// Separable Gaussian blur of rows `y0..y1` of `src` (`w × h`) into `dst`
 /// (which holds exactly those rows). `half` is the kernel from the centre
 /// tap outwards. `tmp` must hold `w + 2 r` floats, where `r = half.len() - 1`.
+/// Unless `dog` is empty, it receives `dst − src` for the same rows.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn blur_rows_impl(
     src: &[f32],
     w: usize,
@@ -104,6 +107,7 @@ fn blur_rows_impl(
     y0: usize,
     y1: usize,
     dst: &mut [f32],
+    dog: &mut [f32],
     tmp: &mut [f32],
 ) {
     let r = half.len() - 1;
@@ -145,19 +149,43 @@ fn blur_rows_impl(
                 *o += wk * (p + q);
             }
         }
+        if !dog.is_empty() {
+            let d = &mut dog[(y - y0) * w..(y - y0 + 1) * w];
+            let c = &src[y * w..(y + 1) * w];
+            for ((d, o), s) in d.iter_mut().zip(out.iter()).zip(c) {
+                *d = o - s;
+            }
+        }
     }
 }
 
-multiversion!(pub fn blur_rows(src: &[f32], w: usize, h: usize, half: &[f32], y0: usize, y1: usize, dst: &mut [f32], tmp: &mut [f32]) => blur_rows_impl);
+multiversion!(pub fn blur_rows(src: &[f32], w: usize, h: usize, half: &[f32], y0: usize, y1: usize, dst: &mut [f32], dog: &mut [f32], tmp: &mut [f32]) => blur_rows_impl);
 
+/// Pushes the indices `i ≥ start` of `row` with `|row[i]| > thr`
+/// (blocks of 16 are tested at once; most fail).
 #[inline(always)]
-fn sub_impl(a: &[f32], b: &[f32], out: &mut [f32]) {
-    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
-        *o = y - x;
+fn above_threshold_impl(row: &[f32], start: usize, thr: f32, out: &mut Vec<u32>) {
+    let mut i = start;
+    while i + 16 <= row.len() {
+        let block = &row[i..i + 16];
+        let m = block.iter().fold(0.0f32, |m, &v| m.max(v.abs()));
+        if m > thr {
+            for (k, &v) in block.iter().enumerate() {
+                if v.abs() > thr {
+                    out.push((i + k) as u32);
+                }
+            }
+        }
+        i += 16;
+    }
+    for (k, &v) in row[i..].iter().enumerate() {
+        if v.abs() > thr {
+            out.push((i + k) as u32);
+        }
     }
 }
 
-multiversion!(pub fn sub(a: &[f32], b: &[f32], out: &mut [f32]) => sub_impl);
+multiversion!(pub fn above_threshold(row: &[f32], start: usize, thr: f32, out: &mut Vec<u32>) => above_threshold_impl);
 
 /// `atan2(y, x)` in `(-π, π]`, absolute error below 2e-4 rad (branch free,
 /// so that loops over it vectorise).
@@ -227,10 +255,25 @@ mod tests {
         let half = [0.4f32, 0.2, 0.08, 0.02];
         let mut tmp = vec![0.0; w + 8];
         let mut reference = vec![0.0; w * h];
-        blur_rows(Level::Scalar, &src, w, h, &half, 0, h, &mut reference, &mut tmp);
+        blur_rows(
+            Level::Scalar,
+            &src,
+            w,
+            h,
+            &half,
+            0,
+            h,
+            &mut reference,
+            &mut [],
+            &mut tmp,
+        );
         for l in [Level::Avx2, Level::Avx512] {
             let mut out = vec![0.0; w * h];
-            blur_rows(l, &src, w, h, &half, 0, h, &mut out, &mut tmp);
+            let mut dog = vec![0.0; w * h];
+            blur_rows(l, &src, w, h, &half, 0, h, &mut out, &mut dog, &mut tmp);
+            for ((d, o), s) in dog.iter().zip(&out).zip(&src) {
+                assert!((d - (o - s)).abs() < 1e-6);
+            }
             for (a, b) in out.iter().zip(&reference) {
                 assert!((a - b).abs() < 1e-5);
             }
