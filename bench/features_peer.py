@@ -185,7 +185,7 @@ def main():
         t0 = time.perf_counter()
         n_cv = len(ratio_matches(matcher, q, t))
         best = min(best, (time.perf_counter() - t0) * 1e3)
-    m_ours = ours[main_tag]["match"]
+    m_ours = ours[main_tag].get("match", {"time_ms": float("nan"), "cpu_ms": float("nan"), "matches": 0})
     print(f"match {len(q)}x{len(t)}: ours {m_ours['time_ms']:.1f} ms ({m_ours['matches']} matches), "
           f"OpenCV BFMatcher {best:.1f} ms ({n_cv} matches)", file=sys.stderr)
 

@@ -10,7 +10,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use gail::engine::features::{GrayImage, MatchOptions, SiftOptions, extract_sift, match_descriptors};
+use gail::engine::features::{
+    GrayImage, MatchOptions, SiftOptions, SiftScratch, extract_sift_with, match_descriptors,
+};
 use gail::io::image::{PhotoOptions, load_photo};
 
 struct Args {
@@ -94,6 +96,8 @@ fn main() -> Result<()> {
         ..Default::default()
     };
     let mut photos = Vec::new();
+    // One scratch for all photos, as a service worker would keep.
+    let mut scratch = SiftScratch::new();
     let mut all_desc = Vec::new();
     for path in &names {
         let stem = path.file_stem().unwrap().to_string_lossy().to_string();
@@ -111,7 +115,7 @@ fn main() -> Result<()> {
         for _ in 0..args.repeat.max(1) {
             let t = Instant::now();
             let c = thread_cpu_ms();
-            let f = extract_sift(&img, &opts);
+            let f = extract_sift_with(&mut scratch, &img, &opts);
             cpu.push(thread_cpu_ms() - c);
             times.push(t.elapsed().as_secs_f64() * 1e3);
             feats = Some(f);

@@ -15,4 +15,4 @@ mod simd;
 
 pub use image::GrayImage;
 pub use matching::{Match, MatchOptions, match_descriptors};
-pub use sift::{Features, Keypoint, SiftOptions, extract_sift};
+pub use sift::{Features, Keypoint, SiftOptions, SiftScratch, extract_sift, extract_sift_with};

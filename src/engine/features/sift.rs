@@ -122,18 +122,74 @@ const DESCR_QUANT: f32 = 512.0;
 
 /// Detects and describes SIFT features of `image` (values in `[0, 1]`).
 pub fn extract_sift(image: &GrayImage, options: &SiftOptions) -> Features {
-    extract_sift_at(simd::level(), image, options)
+    extract_sift_at(simd::level(), image, options, &mut SiftScratch::new())
+}
+
+/// [`extract_sift`] reusing the buffers of `scratch` (the result is the
+/// same). Keep one per worker thread when extracting from many photos: a
+/// 1600-pixel photo with the up-sampled octave needs about 0.35 GB of
+/// buffers, and faulting in fresh pages for every photo costs time.
+pub fn extract_sift_with(scratch: &mut SiftScratch, image: &GrayImage, options: &SiftOptions) -> Features {
+    extract_sift_at(simd::level(), image, options, scratch)
+}
+
+/// Reusable buffers for [`extract_sift_with`].
+#[derive(Debug, Default)]
+pub struct SiftScratch {
+    pool: Vec<Vec<f32>>,
+}
+
+impl SiftScratch {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Bytes held for reuse.
+    pub fn bytes(&self) -> usize {
+        self.pool.iter().map(|v| v.capacity() * 4).sum()
+    }
+
+    /// A buffer of length `n` with arbitrary (initialised) contents: every
+    /// user overwrites all of it.
+    fn take(&mut self, n: usize) -> Vec<f32> {
+        let best = (0..self.pool.len())
+            .filter(|&i| self.pool[i].capacity() >= n)
+            .min_by_key(|&i| self.pool[i].capacity());
+        match best {
+            Some(i) => {
+                let mut v = self.pool.swap_remove(i);
+                if v.len() >= n {
+                    v.truncate(n);
+                } else {
+                    v.resize(n, 0.0);
+                }
+                v
+            }
+            None => vec![0.0; n],
+        }
+    }
+
+    fn give(&mut self, v: Vec<f32>) {
+        if v.capacity() > 0 {
+            self.pool.push(v);
+        }
+    }
 }
 
 /// [`extract_sift`] with an explicit SIMD level (tests compare them).
-pub(crate) fn extract_sift_at(lvl: Level, image: &GrayImage, options: &SiftOptions) -> Features {
+pub(crate) fn extract_sift_at(
+    lvl: Level,
+    image: &GrayImage,
+    options: &SiftOptions,
+    scratch: &mut SiftScratch,
+) -> Features {
     let s = options.octave_layers.max(1);
     if image.width() < 2 * IMG_BORDER + 3 || image.height() < 2 * IMG_BORDER + 3 {
         return Features::default();
     }
     // Scale space and detection, octave by octave; each octave keeps only
     // the levels that carry keypoints (1..=s).
-    let (octaves, mut candidates) = build_and_detect(lvl, image, options);
+    let (octaves, mut candidates) = build_and_detect(lvl, image, options, scratch);
     // The cap on extrema: each extremum yields one or more keypoints with
     // its response, so the best N keypoints come from the best N extrema.
     sort_by_response(&mut candidates);
@@ -156,8 +212,16 @@ pub(crate) fn extract_sift_at(lvl: Level, image: &GrayImage, options: &SiftOptio
         }
         let maps: Vec<Option<GradMap>> = (0..=s)
             .map(|layer| {
-                (layer >= 1 && mine.iter().any(|(_, c)| c.layer == layer))
-                    .then(|| GradMap::compute(lvl, &oct.levels[layer - 1], oct.w, oct.h, options.parallel))
+                (layer >= 1 && mine.iter().any(|(_, c)| c.layer == layer)).then(|| {
+                    GradMap::compute(
+                        lvl,
+                        &oct.levels[layer - 1],
+                        oct.w,
+                        oct.h,
+                        options.parallel,
+                        scratch,
+                    )
+                })
             })
             .collect();
         let describe = |&(rank, c): &(usize, &Candidate)| {
@@ -173,6 +237,13 @@ pub(crate) fn extract_sift_at(lvl: Level, image: &GrayImage, options: &SiftOptio
         } else {
             all.extend(mine.iter().flat_map(describe));
         }
+        for m in maps.into_iter().flatten() {
+            scratch.give(m.mag);
+            scratch.give(m.ang);
+        }
+    }
+    for oct in octaves {
+        oct.levels.into_iter().for_each(|l| scratch.give(l));
     }
     // By extremum rank (= decreasing response), orientations in peak order.
     all.sort_by_key(|a| a.0);
@@ -230,6 +301,7 @@ fn gaussian_half(sigma: f32) -> Vec<f32> {
 
 /// Blurs `src`; with `with_dog`, also returns `blurred − src` (computed
 /// while the row is in cache).
+#[allow(clippy::too_many_arguments)]
 fn blur(
     lvl: Level,
     src: &[f32],
@@ -238,14 +310,15 @@ fn blur(
     sigma: f32,
     parallel: bool,
     with_dog: bool,
+    scratch: &mut SiftScratch,
 ) -> (Vec<f32>, Vec<f32>) {
     let half = gaussian_half(sigma);
     let r = half.len() - 1;
-    let mut dst = vec![0.0f32; w * h];
-    let mut dog = if with_dog { vec![0.0f32; w * h] } else { Vec::new() };
-    if parallel && h >= 64 {
+    let mut dst = scratch.take(w * h);
+    let mut dog = if with_dog { scratch.take(w * h) } else { Vec::new() };
+    if parallel && h >= 256 {
         use rayon::prelude::*;
-        let band = 32usize;
+        let band = 128usize;
         let run = |(bi, out): (usize, &mut [f32]), d: &mut [f32]| {
             let y0 = bi * band;
             let y1 = (y0 + band).min(h);
@@ -271,9 +344,9 @@ fn blur(
 
 /// 2× up-sampling that keeps every input sample (output `2i` = input `i`) and
 /// interpolates linearly half-way between; the last column/row repeats.
-fn upsample2(src: &[f32], w: usize, h: usize) -> (Vec<f32>, usize, usize) {
+fn upsample2(src: &[f32], w: usize, h: usize, scratch: &mut SiftScratch) -> (Vec<f32>, usize, usize) {
     let (nw, nh) = (2 * w, 2 * h);
-    let mut rows = vec![0.0f32; nw * h];
+    let mut rows = scratch.take(nw * h);
     for y in 0..h {
         let s = &src[y * w..(y + 1) * w];
         let d = &mut rows[y * nw..(y + 1) * nw];
@@ -284,7 +357,7 @@ fn upsample2(src: &[f32], w: usize, h: usize) -> (Vec<f32>, usize, usize) {
             d[2 * x + 1] = 0.5 * (a + b);
         }
     }
-    let mut out = vec![0.0f32; nw * nh];
+    let mut out = scratch.take(nw * nh);
     for y in 0..h {
         let a = &rows[y * nw..(y + 1) * nw];
         let b = &rows[(y + 1).min(h - 1) * nw..((y + 1).min(h - 1) + 1) * nw];
@@ -293,6 +366,7 @@ fn upsample2(src: &[f32], w: usize, h: usize) -> (Vec<f32>, usize, usize) {
             *o = 0.5 * (p + q);
         }
     }
+    scratch.give(rows);
     (out, nw, nh)
 }
 
@@ -307,10 +381,15 @@ fn downsample2(src: &[f32], w: usize, h: usize) -> (Vec<f32>, usize, usize) {
     (out, nw, nh)
 }
 
-fn build_and_detect(lvl: Level, image: &GrayImage, o: &SiftOptions) -> (Vec<Octave>, Vec<Candidate>) {
+fn build_and_detect(
+    lvl: Level,
+    image: &GrayImage,
+    o: &SiftOptions,
+    scratch: &mut SiftScratch,
+) -> (Vec<Octave>, Vec<Candidate>) {
     let s = o.octave_layers.max(1);
     let (mut base, mut w, mut h, first) = if o.upsample_first_octave {
-        let (b, w, h) = upsample2(image.data(), image.width(), image.height());
+        let (b, w, h) = upsample2(image.data(), image.width(), image.height(), scratch);
         (b, w, h, -1)
     } else {
         (image.data().to_vec(), image.width(), image.height(), 0)
@@ -321,7 +400,8 @@ fn build_and_detect(lvl: Level, image: &GrayImage, o: &SiftOptions) -> (Vec<Octa
         o.input_blur
     };
     let d0 = (o.sigma * o.sigma - input_blur * input_blur).max(0.01).sqrt();
-    base = blur(lvl, &base, w, h, d0, o.parallel, false).0;
+    let blurred = blur(lvl, &base, w, h, d0, o.parallel, false, scratch).0;
+    scratch.give(std::mem::replace(&mut base, blurred));
     // Incremental blurs between consecutive levels.
     let k = 2f32.powf(1.0 / s as f32);
     let increments: Vec<f32> = (1..s + 3)
@@ -339,13 +419,13 @@ fn build_and_detect(lvl: Level, image: &GrayImage, o: &SiftOptions) -> (Vec<Octa
         let mut dog = Vec::with_capacity(s + 2);
         gauss.push(base);
         for inc in &increments {
-            let (next, d) = blur(lvl, gauss.last().unwrap(), w, h, *inc, o.parallel, true);
+            let (next, d) = blur(lvl, gauss.last().unwrap(), w, h, *inc, o.parallel, true, scratch);
             gauss.push(next);
             dog.push(d);
         }
         let oi = octaves.len();
         detect_octave(lvl, &Dogs { w, h, dog: &dog }, oi, s, o, &mut candidates);
-        drop(dog);
+        dog.into_iter().for_each(|d| scratch.give(d));
         let (nb, nw, nh) = downsample2(&gauss[s], w, h);
         octaves.push(Octave {
             index,
@@ -353,7 +433,7 @@ fn build_and_detect(lvl: Level, image: &GrayImage, o: &SiftOptions) -> (Vec<Octa
             h,
             levels: gauss.drain(1..=s).collect(),
         });
-        drop(gauss);
+        gauss.into_iter().for_each(|g| scratch.give(g));
         if nw.min(nh) < o.min_octave_side.max(2 * IMG_BORDER + 3) {
             break;
         }
@@ -593,13 +673,26 @@ struct GradMap {
 }
 
 impl GradMap {
-    fn compute(lvl: Level, img: &[f32], w: usize, h: usize, parallel: bool) -> Self {
-        let mut mag = vec![0.0f32; w * h];
-        let mut ang = vec![0.0f32; w * h];
+    fn compute(
+        lvl: Level,
+        img: &[f32],
+        w: usize,
+        h: usize,
+        parallel: bool,
+        scratch: &mut SiftScratch,
+    ) -> Self {
+        let mut mag = scratch.take(w * h);
+        let mut ang = scratch.take(w * h);
         let row = |y: usize, m: &mut [f32], a: &mut [f32]| {
             if y == 0 || y + 1 >= h || w < 3 {
+                m.fill(0.0);
+                a.fill(0.0);
                 return;
             }
+            m[0] = 0.0;
+            a[0] = 0.0;
+            m[w - 1] = 0.0;
+            a[w - 1] = 0.0;
             let up = &img[(y - 1) * w + 1..y * w - 1];
             let mid = &img[y * w..(y + 1) * w];
             let down = &img[(y + 1) * w + 1..(y + 2) * w - 1];
@@ -957,7 +1050,7 @@ mod tests {
     fn scalar_and_simd_agree() {
         let img = blobs(160, 120, 120, 7);
         let o = SiftOptions::default();
-        let a = extract_sift_at(Level::Scalar, &img, &o);
+        let a = extract_sift_at(Level::Scalar, &img, &o, &mut SiftScratch::new());
         let b = extract_sift(&img, &o);
         assert!(a.len() > 20, "{}", a.len());
         // FMA and vector sums round differently: compare matched keypoints.
@@ -990,6 +1083,13 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(extract_sift(&img, &o), extract_sift(&img, &p));
+        // Reused scratch buffers give the same result.
+        let mut scratch = SiftScratch::new();
+        let first = extract_sift_with(&mut scratch, &img, &o);
+        assert!(scratch.bytes() > 0);
+        let other = blobs(120, 90, 50, 9);
+        let _ = extract_sift_with(&mut scratch, &other, &o);
+        assert_eq!(extract_sift_with(&mut scratch, &img, &o), first);
     }
 
     #[test]

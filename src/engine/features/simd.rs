@@ -278,6 +278,21 @@ mod tests {
                 assert!((a - b).abs() < 1e-5);
             }
         }
+        // Bands give the same rows.
+        let mut band = vec![0.0; w * 5];
+        blur_rows(
+            Level::Scalar,
+            &src,
+            w,
+            h,
+            &half,
+            7,
+            12,
+            &mut band,
+            &mut [],
+            &mut tmp,
+        );
+        assert_eq!(&band[..], &reference[7 * w..12 * w]);
         // Direct 2-D evaluation at a corner pixel (reflect-101 borders).
         let (x, y) = (0usize, 1usize);
         let mut direct = 0.0f32;
