@@ -5,7 +5,8 @@
 //! Repeatability required (keypoints of the original, mapped by the known
 //! transform, that have a keypoint of the transformed image within 1.5 px
 //! (of the transformed image) and within 25 % in scale, over the original
-//! keypoints whose image lies well inside the transformed one):
+//! keypoints whose image lies well inside the transformed one at a scale
+//! of at least 1 px, i.e. that can be detected there):
 //! - 90° rotation (exact resampling): ≥ 80 %;
 //! - 30° rotation (bilinear resampling): ≥ 60 %;
 //! - scaling by 0.7 (area averaging): ≥ 60 %.
@@ -88,11 +89,14 @@ fn repeatability(a: &GrayImage, b: &GrayImage, t: &Sim, options: &SiftOptions) -
     let mut repeated = 0;
     for ka in &fa.keypoints {
         let (x, y) = t.apply(ka.x as f64, ka.y as f64);
-        if !inside(x, y) {
+        let s = ka.scale as f64 * t.s;
+        // Only keypoints that can exist in the transformed image: inside it
+        // and not below the finest detectable scale (σ 0.8 px with the
+        // up-sampled octave; 1.0 leaves a margin for the ±25 % test).
+        if !inside(x, y) || s < 1.0 {
             continue;
         }
         considered += 1;
-        let s = ka.scale as f64 * t.s;
         if fb.keypoints.iter().any(|kb| {
             let d = ((kb.x as f64 - x).powi(2) + (kb.y as f64 - y).powi(2)).sqrt();
             d < 1.5 && (kb.scale as f64 / s - 1.0).abs() < 0.25

@@ -118,6 +118,18 @@ pub fn probe_dimensions(bytes: &[u8]) -> Result<(u32, u32, ImageFormat), IoError
 /// Decodes a photo held in memory (an upload, a file's bytes).
 pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
     let format = detect_format(bytes)?;
+    // Our own reading of the header first: nothing of the decoder runs on
+    // a file that claims too many pixels.
+    if let Some((w, h)) = header_dimensions(bytes, format) {
+        if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
+            return Err(IoError::ImageTooLarge {
+                width: w,
+                height: h,
+                max_side: options.max_side,
+                max_pixels: options.max_pixels,
+            });
+        }
+    }
     let mut decoder = make_decoder(bytes, format)?;
     let (w, h) = decoder.dimensions();
     if w == 0 || h == 0 {
@@ -191,6 +203,39 @@ pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoErr
         }),
         format,
     })
+}
+
+/// Width and height from a PNG's IHDR or a JPEG's start-of-frame segment,
+/// read directly from the bytes; `None` if not found.
+fn header_dimensions(bytes: &[u8], format: ImageFormat) -> Option<(u32, u32)> {
+    let be16 =
+        |i: usize| -> Option<u32> { Some(u16::from_be_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as u32) };
+    let be32 = |i: usize| -> Option<u32> { Some(u32::from_be_bytes(bytes.get(i..i + 4)?.try_into().ok()?)) };
+    match format {
+        ImageFormat::Png => (bytes.get(12..16)? == b"IHDR").then_some((be32(16)?, be32(20)?)),
+        ImageFormat::Jpeg => {
+            let mut i = 2;
+            loop {
+                if *bytes.get(i)? != 0xFF {
+                    return None;
+                }
+                while *bytes.get(i)? == 0xFF {
+                    i += 1;
+                }
+                let m = *bytes.get(i)?;
+                i += 1;
+                match m {
+                    0xD8 | 0x01 | 0xD0..=0xD7 => continue,
+                    0xDA | 0xD9 => return None,
+                    0xC0..=0xCF if m != 0xC4 && m != 0xC8 && m != 0xCC => {
+                        return Some((be16(i + 5)?, be16(i + 3)?));
+                    }
+                    _ => i += be16(i)? as usize,
+                }
+            }
+        }
+        _ => None,
+    }
 }
 
 fn detect_format(bytes: &[u8]) -> Result<ImageFormat, IoError> {
@@ -429,7 +474,7 @@ mod tests {
         let mut tiff = b"II*\0".to_vec();
         tiff.extend_from_slice(&ifd0_off.to_le_bytes());
         let mut extra: Vec<u8> = Vec::new();
-        let mut write_ifd = |tiff: &mut Vec<u8>, entries: &[(u16, V)], extra: &mut Vec<u8>| {
+        let write_ifd = |tiff: &mut Vec<u8>, entries: &[(u16, V)], extra: &mut Vec<u8>| {
             tiff.extend_from_slice(&(entries.len() as u16).to_le_bytes());
             for (tag, v) in entries {
                 tiff.extend_from_slice(&tag.to_le_bytes());
@@ -771,7 +816,12 @@ mod tests {
                 ..
             })
         ));
-        assert_eq!(probe_dimensions(&bomb).unwrap().0, 60_000);
+        assert_eq!(
+            header_dimensions(&bomb, ImageFormat::Jpeg),
+            Some((60_000, 60_000))
+        );
+        assert_eq!(header_dimensions(&jpeg, ImageFormat::Jpeg), Some((16, 16)));
+        assert_eq!(probe_dimensions(&jpeg).unwrap().0, 16);
         // Refused at once: nothing was allocated or decoded.
         assert!(started.elapsed().as_secs_f64() < 1.0);
     }
