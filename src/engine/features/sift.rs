@@ -288,9 +288,11 @@ struct Dogs<'a> {
     dog: &'a [Vec<f32>],
 }
 
-/// Half of a normalised Gaussian kernel (centre tap first), radius ⌈4σ⌉.
+/// Half of a normalised Gaussian kernel (centre tap first), radius ⌈3σ⌉
+/// (the tail beyond holds 0.27 % of the mass; OpenCV and VLFeat use 4σ,
+/// which costs a third more taps for no measurable gain in matches).
 fn gaussian_half(sigma: f32) -> Vec<f32> {
-    let r = ((4.0 * sigma).ceil() as usize).max(1);
+    let r = ((3.0 * sigma).ceil() as usize).max(1);
     let mut k: Vec<f32> = (0..=r)
         .map(|i| (-((i * i) as f32) / (2.0 * sigma * sigma)).exp())
         .collect();
