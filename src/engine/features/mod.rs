@@ -3,7 +3,8 @@
 //! - [`GrayImage`]: the input, one channel, values in `[0, 1]`.
 //! - [`sift`]: detection and description ([`extract_sift`], [`SiftOptions`]).
 //! - [`matching`]: exact nearest neighbours on quantised descriptors with the
-//!   ratio test, mutual check and epipolar guidance ([`match_descriptors`]).
+//!   ratio test, mutual check ([`match_descriptors`]) and epipolar guidance
+//!   ([`match_guided`]).
 //!
 //! Keypoint coordinates follow the project convention: pixel-corner origin,
 //! so the centre of the top-left pixel is `(0.5, 0.5)`.
@@ -14,5 +15,10 @@ pub mod sift;
 mod simd;
 
 pub use image::GrayImage;
-pub use matching::{Match, MatchOptions, match_descriptors};
-pub use sift::{Features, Keypoint, SiftOptions, SiftScratch, extract_sift, extract_sift_with};
+pub use matching::{
+    Descriptor, GuidedOptions, Match, MatchOptions, NearestTwo, match_descriptors, match_guided, nearest_two,
+    sampson_distance,
+};
+pub use sift::{
+    DESCRIPTOR_LEN, Features, Keypoint, SiftOptions, SiftScratch, extract_sift, extract_sift_with,
+};
