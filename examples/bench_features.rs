@@ -34,8 +34,8 @@ fn parse() -> Result<Args> {
         max_side: 1600,
         features: 8000,
         repeat: 3,
-        upsample: true,
-        contrast: 0.04,
+        upsample: SiftOptions::default().upsample_first_octave,
+        contrast: SiftOptions::default().contrast_threshold,
         tag: "ours".into(),
         skip_match: false,
     };
@@ -51,6 +51,7 @@ fn parse() -> Result<Args> {
             "--contrast" => a.contrast = v()?.parse()?,
             "--tag" => a.tag = v()?,
             "--no-upsample" => a.upsample = false,
+            "--upsample" => a.upsample = true,
             "--skip-match" => a.skip_match = true,
             other => bail!("unknown argument {other}"),
         }

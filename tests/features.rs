@@ -6,7 +6,9 @@
 //! transform, that have a keypoint of the transformed image within 1.5 px
 //! (of the transformed image) and within 25 % in scale, over the original
 //! keypoints whose image lies well inside the transformed one at a scale
-//! of at least 1 px, i.e. that can be detected there):
+//! at least 1.25 times the finest detectable one, i.e. that can be
+//! detected there), with the default options and with the up-sampled
+//! first octave:
 //! - 90° rotation (exact resampling): ≥ 80 %;
 //! - 30° rotation (bilinear resampling): ≥ 60 %;
 //! - scaling by 0.7 (area averaging): ≥ 60 %.
@@ -91,9 +93,10 @@ fn repeatability(a: &GrayImage, b: &GrayImage, t: &Sim, options: &SiftOptions) -
         let (x, y) = t.apply(ka.x as f64, ka.y as f64);
         let s = ka.scale as f64 * t.s;
         // Only keypoints that can exist in the transformed image: inside it
-        // and not below the finest detectable scale (σ 0.8 px with the
-        // up-sampled octave; 1.0 leaves a margin for the ±25 % test).
-        if !inside(x, y) || s < 1.0 {
+        // and not below the finest detectable scale (σ = 1.6 px, or 0.8 px
+        // with the up-sampled octave), with a 25 % margin.
+        let finest = options.sigma as f64 * if options.upsample_first_octave { 0.5 } else { 1.0 };
+        if !inside(x, y) || s < 1.25 * finest {
             continue;
         }
         considered += 1;
@@ -173,11 +176,18 @@ fn sift_is_repeatable_on_a_real_photo() {
     )
     .unwrap();
     assert_eq!((photo.width(), photo.height()), (480, 361));
-    let options = SiftOptions {
-        max_features: 1500,
-        ..Default::default()
-    };
-    check_transforms(&photo.image, &options, "sceaux 00000 at 480 px");
+    for upsample in [false, true] {
+        let options = SiftOptions {
+            max_features: 1500,
+            upsample_first_octave: upsample,
+            ..Default::default()
+        };
+        check_transforms(
+            &photo.image,
+            &options,
+            &format!("sceaux 00000 at 480 px, up-sampled {upsample}"),
+        );
+    }
 }
 
 #[test]

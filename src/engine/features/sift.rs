@@ -30,13 +30,19 @@ pub struct SiftOptions {
     /// Blur assumed already present in the input. Default 0.5.
     pub input_blur: f32,
     /// Minimum |DoG| at the refined extremum, times `octave_layers`, for
-    /// images in `[0, 1]` (OpenCV's convention). Default 0.04.
+    /// images in `[0, 1]` (OpenCV's convention; Lowe's and OpenCV's value is
+    /// 0.04). Default 0.02: without the up-sampled octave it keeps enough
+    /// features, and on the sceaux photos at 1600 px it gives as many
+    /// epipolar-verified matches as 0.04 with up-sampling, at 0.4× the time
+    /// (`bench/features`).
     pub contrast_threshold: f32,
     /// Maximum ratio of principal curvatures (edge rejection). Default 10.
     pub edge_threshold: f32,
     /// Start with an octave up-sampled 2× (more, smaller features; about
-    /// 4× the work of the first octave). Default true, as Lowe, OpenCV,
-    /// VLFeat and COLMAP do.
+    /// 4× the work of the first octave), as Lowe, OpenCV, VLFeat and COLMAP
+    /// do. Default false: measured on the sceaux photos at 1600 px, the
+    /// native first octave with `contrast_threshold` 0.02 matched as well
+    /// at 0.4× the time (see `bench/features`).
     pub upsample_first_octave: bool,
     /// Stop adding octaves when the shorter side would fall below this. Default 16.
     pub min_octave_side: usize,
@@ -61,9 +67,9 @@ impl Default for SiftOptions {
             octave_layers: 3,
             sigma: 1.6,
             input_blur: 0.5,
-            contrast_threshold: 0.04,
+            contrast_threshold: 0.02,
             edge_threshold: 10.0,
-            upsample_first_octave: true,
+            upsample_first_octave: false,
             min_octave_side: 16,
             orientation_peak_ratio: 0.8,
             max_orientations: 4,
