@@ -6,6 +6,7 @@
 
 pub mod deadline;
 pub mod estimators;
+pub mod features;
 pub mod geometry;
 pub mod mesh;
 pub mod optim;

@@ -3,6 +3,7 @@
 pub mod bundler;
 pub mod colmap;
 pub mod error;
+pub mod image;
 pub mod import;
 pub mod location;
 pub mod mesh;

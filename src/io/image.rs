@@ -1,0 +1,825 @@
+//! Photo intake: decode a JPEG or PNG (a file or bytes in memory) into the
+//! grey image the engine works on, upright (EXIF orientation applied), scaled
+//! to a working size, with a focal-length prior from EXIF when there is one.
+//!
+//! Grey is Rec. 601 luma (`0.299 R + 0.587 G + 0.114 B`), what JPEG's Y
+//! channel and OpenCV use; alpha is ignored; 16-bit samples keep their
+//! precision in the f32 result. CMYK (and YCCK) JPEGs are converted to RGB by
+//! the decoder first.
+//!
+//! Every bad input is an [`IoError`], never a panic. The header is read first
+//! and its dimensions checked against [`PhotoOptions::max_side`] and
+//! [`PhotoOptions::max_pixels`] before any pixel buffer exists, so a
+//! "decompression bomb" costs nothing.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use image::{DynamicImage, ImageDecoder, ImageError, ImageFormat, ImageReader, Limits};
+
+use super::error::IoError;
+use crate::engine::features::GrayImage;
+use crate::engine::geometry::Intrinsics;
+
+/// Options of [`load_photo`] / [`decode_photo`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhotoOptions {
+    /// Downscale so that the longer side is at most this many pixels
+    /// (never upscales); `None` keeps the decoded size. Default 1600.
+    pub max_working_side: Option<u32>,
+    /// Refuse images whose header claims a side longer than this. Default 30,000.
+    pub max_side: u32,
+    /// Refuse images whose header claims more pixels than this. Default 100 M.
+    pub max_pixels: u64,
+    /// Apply the EXIF orientation tag. Default true.
+    pub apply_orientation: bool,
+}
+
+impl Default for PhotoOptions {
+    fn default() -> Self {
+        Self {
+            max_working_side: Some(1600),
+            max_side: 30_000,
+            max_pixels: 100_000_000,
+            apply_orientation: true,
+        }
+    }
+}
+
+/// Where a focal-length prior came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FocalSource {
+    /// EXIF FocalLength with FocalPlaneXResolution and its unit.
+    FocalPlaneResolution,
+    /// EXIF FocalLengthIn35mmFilm (by the 43.27 mm diagonal of 35 mm film).
+    Equivalent35mm,
+}
+
+/// A focal length in pixels of the returned (working-size, upright) image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FocalPrior {
+    pub focal_px: f64,
+    pub source: FocalSource,
+}
+
+/// A decoded photo, ready for feature extraction.
+#[derive(Clone, Debug)]
+pub struct Photo {
+    /// Upright grey image at working size, values in `[0, 1]`.
+    pub image: GrayImage,
+    /// Upright size before downscaling (after the EXIF orientation).
+    pub original_width: u32,
+    pub original_height: u32,
+    /// `working = original * scale` for pixel-corner coordinates (≤ 1); a
+    /// camera of the original image becomes `camera.scaled(scale)`.
+    pub scale: f64,
+    /// The EXIF orientation tag that was found (1 when absent), 1–8.
+    pub exif_orientation: u8,
+    /// Focal length prior, in pixels of `image`; `None` when EXIF lacks it or
+    /// it is absurd (outside 0.3–20 times the longer side).
+    pub focal_prior: Option<FocalPrior>,
+    pub format: ImageFormat,
+}
+
+impl Photo {
+    pub fn width(&self) -> u32 {
+        self.image.width() as u32
+    }
+
+    pub fn height(&self) -> u32 {
+        self.image.height() as u32
+    }
+
+    /// The paper's camera model for this photo (principal point at the
+    /// centre) with the EXIF focal prior, if there is one.
+    pub fn intrinsics_prior(&self) -> Option<Intrinsics> {
+        self.focal_prior
+            .map(|f| Intrinsics::centred(self.width(), self.height(), f.focal_px))
+    }
+}
+
+/// Reads and decodes a photo file. See [`decode_photo`].
+pub fn load_photo(path: &Path, options: &PhotoOptions) -> Result<Photo, IoError> {
+    let bytes = std::fs::read(path).map_err(|e| IoError::file(path, e))?;
+    decode_photo(&bytes, options)
+}
+
+/// Size of an image from its header alone (no pixel is decoded).
+pub fn probe_dimensions(bytes: &[u8]) -> Result<(u32, u32, ImageFormat), IoError> {
+    let format = detect_format(bytes)?;
+    let decoder = make_decoder(bytes, format)?;
+    let (w, h) = decoder.dimensions();
+    Ok((w, h, format))
+}
+
+/// Decodes a photo held in memory (an upload, a file's bytes).
+pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
+    let format = detect_format(bytes)?;
+    // Our own reading of the header first: nothing of the decoder runs on
+    // a file that claims too many pixels.
+    if let Some((w, h)) = header_dimensions(bytes, format) {
+        if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
+            return Err(IoError::ImageTooLarge {
+                width: w,
+                height: h,
+                max_side: options.max_side,
+                max_pixels: options.max_pixels,
+            });
+        }
+    }
+    let mut decoder = make_decoder(bytes, format)?;
+    let (w, h) = decoder.dimensions();
+    if w == 0 || h == 0 {
+        return Err(IoError::CorruptImage {
+            reason: format!("header claims {w}×{h} pixels"),
+        });
+    }
+    let too_large = || IoError::ImageTooLarge {
+        width: w,
+        height: h,
+        max_side: options.max_side,
+        max_pixels: options.max_pixels,
+    };
+    if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
+        return Err(too_large());
+    }
+    // Belt and braces: the decoder itself refuses to allocate past this.
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(options.max_side);
+    limits.max_image_height = Some(options.max_side);
+    limits.max_alloc = Some(options.max_pixels.saturating_mul(16).max(1 << 20));
+    decoder
+        .set_limits(limits)
+        .map_err(|e| map_image_error(e, format, too_large))?;
+    if format == ImageFormat::Jpeg {
+        check_jpeg_complete(bytes)?;
+    }
+    let decoded = DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))?;
+
+    let exif = exif::Reader::new()
+        .read_from_container(&mut Cursor::new(bytes))
+        .ok();
+    let exif_orientation = exif
+        .as_ref()
+        .and_then(|e| field_uint(e, exif::Tag::Orientation))
+        .filter(|o| (1..=8).contains(o))
+        .unwrap_or(1) as u8;
+
+    let stored = to_gray(&decoded);
+    drop(decoded);
+    let (stored_w, stored_h) = (stored.width(), stored.height());
+    let upright = if options.apply_orientation {
+        orient(stored, exif_orientation)
+    } else {
+        stored
+    };
+    let (ow, oh) = (upright.width() as u32, upright.height() as u32);
+    let focal_original = exif
+        .as_ref()
+        .and_then(|e| focal_prior_px(e, stored_w as u32, stored_h as u32));
+
+    let longest = ow.max(oh);
+    let scale = match options.max_working_side {
+        Some(m) if m > 0 && longest > m => m as f64 / longest as f64,
+        _ => 1.0,
+    };
+    let image = if scale < 1.0 {
+        upright.downscale(scale)
+    } else {
+        upright
+    };
+    Ok(Photo {
+        image,
+        original_width: ow,
+        original_height: oh,
+        scale,
+        exif_orientation,
+        focal_prior: focal_original.map(|f| FocalPrior {
+            focal_px: f.focal_px * scale,
+            source: f.source,
+        }),
+        format,
+    })
+}
+
+/// Width and height from a PNG's IHDR or a JPEG's start-of-frame segment,
+/// read directly from the bytes; `None` if not found.
+fn header_dimensions(bytes: &[u8], format: ImageFormat) -> Option<(u32, u32)> {
+    let be16 =
+        |i: usize| -> Option<u32> { Some(u16::from_be_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as u32) };
+    let be32 = |i: usize| -> Option<u32> { Some(u32::from_be_bytes(bytes.get(i..i + 4)?.try_into().ok()?)) };
+    match format {
+        ImageFormat::Png => (bytes.get(12..16)? == b"IHDR").then_some((be32(16)?, be32(20)?)),
+        ImageFormat::Jpeg => {
+            let mut i = 2;
+            loop {
+                if *bytes.get(i)? != 0xFF {
+                    return None;
+                }
+                while *bytes.get(i)? == 0xFF {
+                    i += 1;
+                }
+                let m = *bytes.get(i)?;
+                i += 1;
+                match m {
+                    0xD8 | 0x01 | 0xD0..=0xD7 => continue,
+                    0xDA | 0xD9 => return None,
+                    0xC0..=0xCF if m != 0xC4 && m != 0xC8 && m != 0xCC => {
+                        return Some((be16(i + 5)?, be16(i + 3)?));
+                    }
+                    _ => i += be16(i)? as usize,
+                }
+            }
+        }
+        _ => None,
+    }
+}
+
+fn detect_format(bytes: &[u8]) -> Result<ImageFormat, IoError> {
+    if bytes.is_empty() {
+        return Err(IoError::EmptyImage);
+    }
+    let format = image::guess_format(bytes).map_err(|_| IoError::NotAnImage)?;
+    match format {
+        ImageFormat::Jpeg | ImageFormat::Png => Ok(format),
+        other => Err(IoError::UnsupportedImageFormat {
+            format: format!("{other:?}"),
+        }),
+    }
+}
+
+fn make_decoder(bytes: &[u8], format: ImageFormat) -> Result<impl ImageDecoder + '_, IoError> {
+    let mut reader = ImageReader::with_format(Cursor::new(bytes), format);
+    // Header parsing only; the size check comes before any pixel buffer.
+    let mut limits = Limits::default();
+    limits.max_alloc = Some(64 << 20);
+    reader.limits(limits);
+    reader.into_decoder().map_err(|e| match e {
+        ImageError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => IoError::CorruptImage {
+            reason: "truncated header".into(),
+        },
+        other => IoError::CorruptImage {
+            reason: other.to_string(),
+        },
+    })
+}
+
+fn map_image_error(e: ImageError, format: ImageFormat, too_large: impl Fn() -> IoError) -> IoError {
+    match e {
+        ImageError::Limits(_) => too_large(),
+        ImageError::Unsupported(u) => IoError::UnsupportedImageFormat {
+            format: format!("{format:?}: {u}"),
+        },
+        ImageError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => IoError::CorruptImage {
+            reason: "truncated file".into(),
+        },
+        other => IoError::CorruptImage {
+            reason: other.to_string(),
+        },
+    }
+}
+
+/// The JPEG decoder conceals missing entropy data as grey; a file cut short
+/// must be refused instead. The last start-of-scan marker (FF DA) must be
+/// followed by an end-of-image marker (FF D9): inside entropy-coded data an
+/// FF byte is only ever followed by 00 or a restart marker (D0–D7).
+fn check_jpeg_complete(bytes: &[u8]) -> Result<(), IoError> {
+    let last_sos = bytes.windows(2).rposition(|w| w == [0xFF, 0xDA]);
+    let last_eoi = bytes.windows(2).rposition(|w| w == [0xFF, 0xD9]);
+    match (last_sos, last_eoi) {
+        (Some(s), Some(e)) if e > s => Ok(()),
+        (None, _) => Err(IoError::CorruptImage {
+            reason: "JPEG without image data (no start of scan)".into(),
+        }),
+        _ => Err(IoError::CorruptImage {
+            reason: "truncated JPEG (no end-of-image marker after the last scan)".into(),
+        }),
+    }
+}
+
+fn to_gray(img: &DynamicImage) -> GrayImage {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    const R: f32 = 0.299;
+    const G: f32 = 0.587;
+    const B: f32 = 0.114;
+    let data: Vec<f32> = match img {
+        DynamicImage::ImageLuma8(b) => b.as_raw().iter().map(|&v| v as f32 / 255.0).collect(),
+        DynamicImage::ImageLumaA8(b) => b.as_raw().chunks_exact(2).map(|p| p[0] as f32 / 255.0).collect(),
+        DynamicImage::ImageRgb8(b) => b
+            .as_raw()
+            .chunks_exact(3)
+            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 255.0)
+            .collect(),
+        DynamicImage::ImageRgba8(b) => b
+            .as_raw()
+            .chunks_exact(4)
+            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 255.0)
+            .collect(),
+        DynamicImage::ImageLuma16(b) => b.as_raw().iter().map(|&v| v as f32 / 65535.0).collect(),
+        DynamicImage::ImageLumaA16(b) => b
+            .as_raw()
+            .chunks_exact(2)
+            .map(|p| p[0] as f32 / 65535.0)
+            .collect(),
+        DynamicImage::ImageRgb16(b) => b
+            .as_raw()
+            .chunks_exact(3)
+            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 65535.0)
+            .collect(),
+        DynamicImage::ImageRgba16(b) => b
+            .as_raw()
+            .chunks_exact(4)
+            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 65535.0)
+            .collect(),
+        other => other
+            .to_rgb32f()
+            .as_raw()
+            .chunks_exact(3)
+            .map(|p| R * p[0] + G * p[1] + B * p[2])
+            .collect(),
+    };
+    GrayImage::from_vec(w, h, data).expect("decoder returned a consistent buffer")
+}
+
+/// Applies an EXIF orientation (1–8) so that the image is upright.
+fn orient(img: GrayImage, exif_orientation: u8) -> GrayImage {
+    match exif_orientation {
+        2 => img.flip_horizontal(),
+        3 => img.rotate180(),
+        4 => img.flip_vertical(),
+        5 => img.rotate90().flip_horizontal(),
+        6 => img.rotate90(),
+        7 => img.rotate270().flip_horizontal(),
+        8 => img.rotate270(),
+        _ => img,
+    }
+}
+
+fn field_uint(exif: &exif::Exif, tag: exif::Tag) -> Option<u32> {
+    exif.get_field(tag, exif::In::PRIMARY)?.value.get_uint(0)
+}
+
+fn field_f64(exif: &exif::Exif, tag: exif::Tag) -> Option<f64> {
+    let v = &exif.get_field(tag, exif::In::PRIMARY)?.value;
+    let x = match v {
+        exif::Value::Rational(r) => r.first().filter(|r| r.denom != 0)?.to_f64(),
+        exif::Value::SRational(r) => r.first().filter(|r| r.denom != 0)?.to_f64(),
+        exif::Value::Float(f) => *f.first()? as f64,
+        exif::Value::Double(f) => *f.first()?,
+        other => other.get_uint(0)? as f64,
+    };
+    x.is_finite().then_some(x)
+}
+
+/// The focal length in pixels of the image as stored (before orientation),
+/// from EXIF; `None` when missing or absurd.
+fn focal_prior_px(exif: &exif::Exif, width: u32, height: u32) -> Option<FocalPrior> {
+    let longest = width.max(height) as f64;
+    let plausible = |f: f64| f.is_finite() && f >= 0.3 * longest && f <= 20.0 * longest;
+    let focal_mm = field_f64(exif, exif::Tag::FocalLength).filter(|&f| f > 0.0);
+    if let (Some(f_mm), Some(xres)) = (focal_mm, field_f64(exif, exif::Tag::FocalPlaneXResolution)) {
+        let unit_mm = match field_uint(exif, exif::Tag::FocalPlaneResolutionUnit).unwrap_or(2) {
+            1 | 2 => Some(25.4), // 1 = "no unit" is taken as inch, as writers mean it
+            3 => Some(10.0),
+            4 => Some(1.0),
+            5 => Some(1e-3),
+            _ => None,
+        };
+        if let Some(unit_mm) = unit_mm.filter(|_| xres > 0.0) {
+            let mut f = f_mm * xres / unit_mm;
+            // The resolution refers to the image as the camera wrote it; a
+            // resized copy that kept its EXIF says so in PixelXDimension.
+            if let Some(px) = field_uint(exif, exif::Tag::PixelXDimension).filter(|&p| p > 0) {
+                let (a, b) = (px as f64, width as f64);
+                if (a - b).abs() > 1.0 && (a - height as f64).abs() > 1.0 {
+                    f *= b / a;
+                }
+            }
+            if plausible(f) {
+                return Some(FocalPrior {
+                    focal_px: f,
+                    source: FocalSource::FocalPlaneResolution,
+                });
+            }
+        }
+    }
+    let f35 = field_f64(exif, exif::Tag::FocalLengthIn35mmFilm).filter(|&f| f > 0.0)?;
+    let diagonal_px = (width as f64).hypot(height as f64);
+    let f = f35 * diagonal_px / 36f64.hypot(24.0);
+    plausible(f).then_some(FocalPrior {
+        focal_px: f,
+        source: FocalSource::Equivalent35mm,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::{ImageEncoder, codecs::jpeg::JpegEncoder, codecs::png::PngEncoder};
+
+    fn png(w: u32, h: u32, color: image::ExtendedColorType, data: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        PngEncoder::new(&mut out).write_image(data, w, h, color).unwrap();
+        out
+    }
+
+    fn jpeg_rgb(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 3]) -> Vec<u8> {
+        let mut data = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                data.extend_from_slice(&f(x, y));
+            }
+        }
+        let mut out = Vec::new();
+        JpegEncoder::new_with_quality(&mut out, 95)
+            .write_image(&data, w, h, image::ExtendedColorType::Rgb8)
+            .unwrap();
+        out
+    }
+
+    /// A minimal little-endian TIFF/EXIF block: IFD0 with Orientation and
+    /// a pointer to an Exif IFD holding the given focal tags.
+    fn exif_block(
+        orientation: u16,
+        focal_mm: Option<(u32, u32)>,
+        plane_xres: Option<(u32, u32)>,
+        unit: u16,
+        f35: Option<u16>,
+    ) -> Vec<u8> {
+        // Entries: (tag, type, count, value-or-offset payload)
+        enum V {
+            Short(u16),
+            Long(u32),
+            Rational(u32, u32),
+        }
+        let ifd0 = vec![(0x0112u16, V::Short(orientation)), (0x8769, V::Long(0))];
+        let mut exif: Vec<(u16, V)> = Vec::new();
+        if let Some((n, d)) = focal_mm {
+            exif.push((0x920A, V::Rational(n, d)));
+        }
+        if let Some((n, d)) = plane_xres {
+            exif.push((0xA20E, V::Rational(n, d)));
+            exif.push((0xA210, V::Short(unit)));
+        }
+        if let Some(f) = f35 {
+            exif.push((0xA405, V::Short(f)));
+        }
+        let ifd_len = |n: usize| 2 + 12 * n + 4;
+        let ifd0_off = 8u32;
+        let exif_off = ifd0_off + ifd_len(ifd0.len()) as u32;
+        let data_off = exif_off + ifd_len(exif.len()) as u32;
+        let mut tiff = b"II*\0".to_vec();
+        tiff.extend_from_slice(&ifd0_off.to_le_bytes());
+        let mut extra: Vec<u8> = Vec::new();
+        let write_ifd = |tiff: &mut Vec<u8>, entries: &[(u16, V)], extra: &mut Vec<u8>| {
+            tiff.extend_from_slice(&(entries.len() as u16).to_le_bytes());
+            for (tag, v) in entries {
+                tiff.extend_from_slice(&tag.to_le_bytes());
+                match v {
+                    V::Short(x) => {
+                        tiff.extend_from_slice(&3u16.to_le_bytes());
+                        tiff.extend_from_slice(&1u32.to_le_bytes());
+                        tiff.extend_from_slice(&x.to_le_bytes());
+                        tiff.extend_from_slice(&[0, 0]);
+                    }
+                    V::Long(x) => {
+                        let x = if *tag == 0x8769 { exif_off } else { *x };
+                        tiff.extend_from_slice(&4u16.to_le_bytes());
+                        tiff.extend_from_slice(&1u32.to_le_bytes());
+                        tiff.extend_from_slice(&x.to_le_bytes());
+                    }
+                    V::Rational(n, d) => {
+                        tiff.extend_from_slice(&5u16.to_le_bytes());
+                        tiff.extend_from_slice(&1u32.to_le_bytes());
+                        let off = data_off + extra.len() as u32;
+                        tiff.extend_from_slice(&off.to_le_bytes());
+                        extra.extend_from_slice(&n.to_le_bytes());
+                        extra.extend_from_slice(&d.to_le_bytes());
+                    }
+                }
+            }
+            tiff.extend_from_slice(&0u32.to_le_bytes());
+        };
+        write_ifd(&mut tiff, &ifd0, &mut extra);
+        write_ifd(&mut tiff, &exif, &mut extra);
+        tiff.extend_from_slice(&extra);
+        tiff
+    }
+
+    /// Inserts an APP1 Exif segment right after the JPEG's SOI marker.
+    fn with_exif(jpeg: &[u8], tiff: &[u8]) -> Vec<u8> {
+        let mut seg = b"Exif\0\0".to_vec();
+        seg.extend_from_slice(tiff);
+        let mut out = jpeg[..2].to_vec();
+        out.extend_from_slice(&[0xFF, 0xE1]);
+        out.extend_from_slice(&((seg.len() + 2) as u16).to_be_bytes());
+        out.extend_from_slice(&seg);
+        out.extend_from_slice(&jpeg[2..]);
+        out
+    }
+
+    fn no_resize() -> PhotoOptions {
+        PhotoOptions {
+            max_working_side: None,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn jpeg_completeness_rule() {
+        assert!(check_jpeg_complete(&[0xFF, 0xD8, 0xFF, 0xDA, 1, 2, 0xFF, 0xD9]).is_ok());
+        assert!(check_jpeg_complete(&[0xFF, 0xD8, 0xFF, 0xDA, 1, 2, 3]).is_err());
+        // A thumbnail's end marker before the main scan does not count.
+        assert!(check_jpeg_complete(&[0xFF, 0xD8, 0xFF, 0xD9, 0xFF, 0xDA, 1]).is_err());
+    }
+
+    #[test]
+    fn orientations_make_the_image_upright() {
+        // A 3×2 image with a distinct value per pixel, "upright" form.
+        let upright = GrayImage::from_fn(3, 2, |x, y| (x + 3 * y) as f32);
+        // What a camera stores for each tag, so that applying the tag undoes it.
+        let stored = [
+            (1, upright.clone()),
+            (2, upright.flip_horizontal()),
+            (3, upright.rotate180()),
+            (4, upright.flip_vertical()),
+            (5, upright.flip_horizontal().rotate270()),
+            (6, upright.rotate270()),
+            (7, upright.flip_horizontal().rotate90()),
+            (8, upright.rotate90()),
+        ];
+        for (tag, img) in stored {
+            assert_eq!(orient(img, tag), upright, "orientation {tag}");
+        }
+    }
+
+    #[test]
+    fn png_depths_and_channels_decode_to_grey() {
+        use image::ExtendedColorType as C;
+        let cases: Vec<(C, Vec<u8>, f32)> = vec![
+            (C::L8, vec![51; 6], 0.2),
+            (C::La8, [51, 255].repeat(6), 0.2),
+            (C::Rgb8, [255, 0, 0].repeat(6), 0.299),
+            (C::Rgba8, [0, 255, 0, 10].repeat(6), 0.587),
+            (C::L16, 13107u16.to_be_bytes().repeat(6), 0.2),
+            (
+                C::Rgb16,
+                [0u16, 0, 65535]
+                    .iter()
+                    .flat_map(|v| v.to_be_bytes())
+                    .collect::<Vec<_>>()
+                    .repeat(6),
+                0.114,
+            ),
+            (
+                C::Rgba16,
+                [65535u16, 65535, 65535, 0]
+                    .iter()
+                    .flat_map(|v| v.to_be_bytes())
+                    .collect::<Vec<_>>()
+                    .repeat(6),
+                1.0,
+            ),
+        ];
+        for (color, data, grey) in cases {
+            // The encoder takes native-endian 16-bit samples.
+            let data = if matches!(color, C::L16 | C::Rgb16 | C::Rgba16) {
+                data.chunks_exact(2)
+                    .flat_map(|c| u16::from_be_bytes([c[0], c[1]]).to_ne_bytes())
+                    .collect()
+            } else {
+                data
+            };
+            let p = decode_photo(&png(3, 2, color, &data), &no_resize()).unwrap();
+            assert_eq!((p.width(), p.height()), (3, 2));
+            assert!(
+                p.image.data().iter().all(|&v| (v - grey).abs() < 1e-3),
+                "{color:?}: {:?}",
+                p.image.data()
+            );
+            assert_eq!(p.format, ImageFormat::Png);
+            assert!(p.focal_prior.is_none());
+        }
+        // 16-bit keeps precision beyond 8 bits.
+        let data: Vec<u8> = [1000u16, 1001].iter().flat_map(|v| v.to_ne_bytes()).collect();
+        let p = decode_photo(&png(2, 1, C::L16, &data), &no_resize()).unwrap();
+        assert!((p.image.get(1, 0) - p.image.get(0, 0) - 1.0 / 65535.0).abs() < 1e-7);
+    }
+
+    #[test]
+    fn cmyk_jpeg_decodes() {
+        let bytes = include_bytes!("testdata/cmyk-16x8.jpg");
+        let p = decode_photo(bytes, &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height()), (16, 8));
+        // Cyan = (0, 255, 255) in RGB, white, black.
+        assert!((p.image.get(2, 2) - 0.701).abs() < 0.03, "{}", p.image.get(2, 2));
+        assert!((p.image.get(13, 2) - 1.0).abs() < 0.03);
+        assert!(p.image.get(5, 7) < 0.05);
+    }
+
+    #[test]
+    fn exif_orientation_and_focal_prior() {
+        // 64×32 stored; the left 8 columns are bright.
+        let jpeg = jpeg_rgb(64, 32, |x, _| if x < 8 { [255; 3] } else { [0; 3] });
+        // FocalLength 6.3 mm, 1000 px per cm on the focal plane: 630 px.
+        let tiff = exif_block(6, Some((63, 10)), Some((1000, 1)), 3, None);
+        let bytes = with_exif(&jpeg, &tiff);
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert_eq!(p.exif_orientation, 6);
+        // Orientation 6: rotate 90° clockwise; the stored left edge is now the top.
+        assert_eq!((p.width(), p.height()), (32, 64));
+        assert!(p.image.get(16, 2) > 0.9 && p.image.get(16, 40) < 0.1);
+        let f = p.focal_prior.unwrap();
+        assert_eq!(f.source, FocalSource::FocalPlaneResolution);
+        assert!((f.focal_px - 630.0).abs() < 1e-9);
+        let k = p.intrinsics_prior().unwrap();
+        assert_eq!((k.width, k.height, k.cx, k.cy), (32, 64, 16.0, 32.0));
+        // Unit inch (2): 6.3 mm × 2540 px/inch / 25.4 = 630 px as well.
+        let bytes = with_exif(&jpeg, &exif_block(1, Some((63, 10)), Some((2540, 1)), 2, None));
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert!((p.focal_prior.unwrap().focal_px - 630.0).abs() < 1e-9);
+        assert_eq!((p.width(), p.height()), (64, 32));
+        // Downscaling halves the prior with the image.
+        let half = PhotoOptions {
+            max_working_side: Some(32),
+            ..Default::default()
+        };
+        let p = decode_photo(&bytes, &half).unwrap();
+        assert_eq!((p.width(), p.height(), p.scale), (32, 16, 0.5));
+        assert!((p.focal_prior.unwrap().focal_px - 315.0).abs() < 1e-9);
+        // 35 mm equivalent only: 43.27 mm diagonal ↔ image diagonal.
+        let bytes = with_exif(&jpeg, &exif_block(1, None, None, 2, Some(50)));
+        let f = decode_photo(&bytes, &no_resize()).unwrap().focal_prior.unwrap();
+        assert_eq!(f.source, FocalSource::Equivalent35mm);
+        assert!((f.focal_px - 50.0 * 64f64.hypot(32.0) / 36f64.hypot(24.0)).abs() < 1e-9);
+        // Absurd (a 6000 mm lens on this sensor), zero, or missing: no prior.
+        for tiff in [
+            exif_block(1, Some((6000, 1)), Some((1000, 1)), 3, None),
+            exif_block(1, Some((0, 1)), Some((1000, 1)), 3, None),
+            exif_block(1, Some((63, 0)), Some((1000, 1)), 3, None),
+            exif_block(1, None, None, 2, None),
+        ] {
+            let p = decode_photo(&with_exif(&jpeg, &tiff), &no_resize()).unwrap();
+            assert!(p.focal_prior.is_none());
+        }
+        // apply_orientation = false keeps the stored layout.
+        let bytes = with_exif(&jpeg, &exif_block(6, None, None, 2, None));
+        let keep = PhotoOptions {
+            apply_orientation: false,
+            ..no_resize()
+        };
+        assert_eq!(decode_photo(&bytes, &keep).unwrap().width(), 64);
+    }
+
+    #[test]
+    fn bad_inputs_are_errors_not_panics() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, bytes: &[u8]| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, bytes).unwrap();
+            p
+        };
+        let o = PhotoOptions::default();
+        // Zero bytes.
+        let p = write("empty.jpg", &[]);
+        assert!(matches!(load_photo(&p, &o), Err(IoError::EmptyImage)));
+        // Not an image.
+        let p = write("notes.jpg", b"this is not a photograph, just text\n");
+        assert!(matches!(load_photo(&p, &o), Err(IoError::NotAnImage)));
+        // Missing file.
+        assert!(matches!(
+            load_photo(&dir.path().join("missing.jpg"), &o),
+            Err(IoError::File { .. })
+        ));
+        // Truncated JPEG and PNG, cut at several places.
+        let jpeg = jpeg_rgb(64, 48, |x, y| [(x * 4) as u8, (y * 5) as u8, 99]);
+        for cut in [jpeg.len() / 3, jpeg.len() / 2, jpeg.len() - 10, 4, 30] {
+            let p = write("cut.jpg", &jpeg[..cut]);
+            assert!(
+                matches!(load_photo(&p, &o), Err(IoError::CorruptImage { .. })),
+                "JPEG cut at {cut}: {:?}",
+                load_photo(&p, &o).map(|p| p.width())
+            );
+        }
+        let pngb = png(
+            64,
+            48,
+            image::ExtendedColorType::L8,
+            &(0..64 * 48).map(|i| (i * 7) as u8).collect::<Vec<_>>(),
+        );
+        for cut in [pngb.len() / 2, pngb.len() - 5, 20, 10] {
+            let p = write("cut.png", &pngb[..cut]);
+            assert!(
+                matches!(load_photo(&p, &o), Err(IoError::CorruptImage { .. })),
+                "PNG cut at {cut}"
+            );
+        }
+        // Unsupported formats (recognised, not decoded).
+        let p = write("a.gif", b"GIF89a\x10\x00\x10\x00\x00\x00\x00;");
+        assert!(matches!(
+            load_photo(&p, &o),
+            Err(IoError::UnsupportedImageFormat { .. })
+        ));
+        let p = write(
+            "a.bmp",
+            b"BM\x3e\x00\x00\x00\x00\x00\x00\x00\x3e\x00\x00\x00\x28\x00",
+        );
+        assert!(matches!(
+            load_photo(&p, &o),
+            Err(IoError::UnsupportedImageFormat { .. })
+        ));
+        // Valid files still decode.
+        assert!(load_photo(&write("ok.jpg", &jpeg), &o).is_ok());
+        assert!(load_photo(&write("ok.png", &pngb), &o).is_ok());
+    }
+
+    /// A PNG that is only a signature and an IHDR claiming `w × h`.
+    fn png_header_only(w: u32, h: u32) -> Vec<u8> {
+        let mut ihdr = b"IHDR".to_vec();
+        ihdr.extend_from_slice(&w.to_be_bytes());
+        ihdr.extend_from_slice(&h.to_be_bytes());
+        ihdr.extend_from_slice(&[8, 2, 0, 0, 0]); // 8-bit RGB
+        let crc = crc32(&ihdr);
+        let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+        out.extend_from_slice(&13u32.to_be_bytes());
+        out.extend_from_slice(&ihdr);
+        out.extend_from_slice(&crc.to_be_bytes());
+        out
+    }
+
+    fn crc32(data: &[u8]) -> u32 {
+        let mut c = 0xFFFF_FFFFu32;
+        for &b in data {
+            c ^= b as u32;
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+
+    /// Rewrites the dimensions in a JPEG's SOF0 segment.
+    fn jpeg_with_dims(jpeg: &[u8], w: u16, h: u16) -> Vec<u8> {
+        let mut out = jpeg.to_vec();
+        let i = out
+            .windows(2)
+            .position(|m| m == [0xFF, 0xC0])
+            .expect("baseline JPEG");
+        out[i + 5..i + 7].copy_from_slice(&h.to_be_bytes());
+        out[i + 7..i + 9].copy_from_slice(&w.to_be_bytes());
+        out
+    }
+
+    #[test]
+    fn decompression_bombs_are_refused_from_the_header() {
+        let o = PhotoOptions::default();
+        let started = std::time::Instant::now();
+        // 100,000 × 100,000 RGB would be 30 GB.
+        let bomb = png_header_only(100_000, 100_000);
+        assert!(matches!(
+            decode_photo(&bomb, &o),
+            Err(IoError::ImageTooLarge {
+                width: 100_000,
+                height: 100_000,
+                ..
+            })
+        ));
+        // Within the side limit but over the pixel limit: 20,000 × 20,000.
+        assert!(matches!(
+            decode_photo(&png_header_only(20_000, 20_000), &o),
+            Err(IoError::ImageTooLarge { .. })
+        ));
+        // A real JPEG whose header was edited to claim 60,000 × 60,000.
+        let jpeg = jpeg_rgb(16, 16, |_, _| [10, 20, 30]);
+        let bomb = jpeg_with_dims(&jpeg, 60_000, 60_000);
+        assert!(matches!(
+            decode_photo(&bomb, &o),
+            Err(IoError::ImageTooLarge { .. })
+        ));
+        // A configured limit applies too.
+        let small = PhotoOptions {
+            max_side: 8,
+            ..Default::default()
+        };
+        assert!(matches!(
+            decode_photo(&jpeg, &small),
+            Err(IoError::ImageTooLarge {
+                width: 16,
+                height: 16,
+                ..
+            })
+        ));
+        assert_eq!(
+            header_dimensions(&bomb, ImageFormat::Jpeg),
+            Some((60_000, 60_000))
+        );
+        assert_eq!(header_dimensions(&jpeg, ImageFormat::Jpeg), Some((16, 16)));
+        assert_eq!(probe_dimensions(&jpeg).unwrap().0, 16);
+        // Refused at once: nothing was allocated or decoded.
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+    }
+}
