@@ -8,3 +8,4 @@ pub mod deadline;
 pub mod geometry;
 pub mod mesh;
 pub mod ransac;
+pub mod retrieval;

@@ -3,5 +3,6 @@
 pub mod error;
 pub mod location;
 pub mod ply;
+pub mod retrieval_cache;
 
 pub use error::IoError;
