@@ -95,6 +95,13 @@ fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
 }
 
+/// CPU time of this thread, ns (Linux: /proc/thread-self/schedstat), so that
+/// other processes on a shared machine do not inflate the figure.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
@@ -283,6 +290,7 @@ fn main() -> anyhow::Result<()> {
     let mut rerank_ms = Vec::new();
     let mut exhaustive_ms = Vec::new();
     let mut right_location = 0;
+    let mut truths: Vec<Vec<(PhotoId, usize)>> = Vec::new();
     for (s, q) in &queries {
         let qset = RatioTestSet::new(q);
         let own: Vec<(PhotoId, &RatioTestSet)> = (s * PHOTOS_PER_SITE..(s + 1) * PHOTOS_PER_SITE)
@@ -300,6 +308,7 @@ fn main() -> anyhow::Result<()> {
         let selected: Vec<PhotoId> = sel.neighbours.iter().map(|c| c.photo).collect();
         let bow15: Vec<PhotoId> = index.query(q, K, &[]).into_iter().map(|(p, _)| p).collect();
         recall.add(&truth, &selected, &bow15);
+        truths.push(truth);
         right_location += (sel.selected().map(|x| x.location) == Some(locs[*s])) as usize;
     }
     recall.print("synthetic, 1k index");
@@ -358,23 +367,27 @@ fn main() -> anyhow::Result<()> {
         let mut quant = Vec::new();
         let mut total_q = Vec::new();
         let mut bow_recall = Recall::default();
+        let (mut cpu_quant, mut cpu_total, mut runs) = (0u64, 0u64, 0u64);
         for _ in 0..3 {
             for (_, q) in &queries {
+                let c0 = thread_cpu_ns();
                 let t = Instant::now();
                 let w = index.words(q);
                 quant.push(ms(t));
+                let c1 = thread_cpu_ns();
                 let top = index.query_words(&w, SHORTLIST, &[]);
                 total_q.push(ms(t));
+                let c2 = thread_cpu_ns();
                 std::hint::black_box(&top);
+                if let (Some(c0), Some(c1), Some(c2)) = (c0, c1, c2) {
+                    cpu_quant += c1 - c0;
+                    cpu_total += c2 - c0;
+                    runs += 1;
+                }
             }
         }
         // tf-idf recall at this size (truth from the 1k run's exhaustive ranking).
-        for (s, q) in &queries {
-            let qset = RatioTestSet::new(q);
-            let own: Vec<(PhotoId, &RatioTestSet)> = (s * PHOTOS_PER_SITE..(s + 1) * PHOTOS_PER_SITE)
-                .map(|i| (PhotoId(i as u32), &prepared[i]))
-                .collect();
-            let truth = exhaustive(&qset, &own);
+        for ((_, q), truth) in queries.iter().zip(&truths) {
             let bow15: Vec<PhotoId> = index.query(q, K, &[]).into_iter().map(|(p, _)| p).collect();
             let bow50: Vec<PhotoId> = index
                 .query(q, SHORTLIST, &[])
@@ -383,13 +396,23 @@ fn main() -> anyhow::Result<()> {
                 .collect();
             // The re-ranked selection holds the top 5 iff they are in the shortlist of 50
             // (re-ranking uses the same matcher as the exhaustive ranking).
-            bow_recall.add(&truth, &bow50, &bow15);
+            bow_recall.add(truth, &bow50, &bow15);
         }
-        let q = median(&mut total_q);
-        let qt = median(&mut quant);
+        let wall_q = median(&mut total_q);
+        let wall_qt = median(&mut quant);
+        // One-core figure: mean thread CPU time (wall-clock medians if unavailable).
+        let (q, qt) = if runs > 0 {
+            (
+                cpu_total as f64 / runs as f64 / 1e6,
+                cpu_quant as f64 / runs as f64 / 1e6,
+            )
+        } else {
+            (wall_q, wall_qt)
+        };
         let mem = index.memory_bytes() as f64 / index.num_photos() as f64;
         println!(
-            "query {size:>6} photos: median {q:.2} ms (quantise {qt:.2} ms, score + top {SHORTLIST} {:.2} ms); \
+            "query {size:>6} photos: CPU {q:.2} ms per query (quantise {qt:.2} ms, score + top {SHORTLIST} {:.2} ms; \
+             wall-clock median {wall_q:.2} ms on this shared machine); \
              index {:.1} MB, {:.0} bytes/photo, {:.1} postings/photo",
             q - qt,
             index.memory_bytes() as f64 / 1e6,

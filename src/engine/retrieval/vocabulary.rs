@@ -67,7 +67,7 @@ pub struct Vocabulary {
 }
 
 /// Squared L2 distance between two descriptors (exact, integer).
-#[inline]
+#[inline(always)]
 pub fn distance_sq(a: &Descriptor, b: &Descriptor) -> u32 {
     // Written so that LLVM turns it into widening multiply-adds.
     let mut acc = [0i32; 16];
@@ -246,6 +246,7 @@ impl Vocabulary {
     }
 
     /// The word of one descriptor: greedy descent from the root.
+    #[inline(always)]
     pub fn quantize(&self, d: &Descriptor) -> WordId {
         let mut node = 0usize;
         loop {
@@ -267,8 +268,21 @@ impl Vocabulary {
         }
     }
 
-    /// The words of many descriptors, in order.
+    /// The words of many descriptors, in order (AVX2 code when the CPU has it).
     pub fn quantize_all(&self, descriptors: &[Descriptor]) -> Vec<WordId> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.quantize_all_avx2(descriptors) };
+        }
+        descriptors.iter().map(|d| self.quantize(d)).collect()
+    }
+
+    /// The same code as [`Self::quantize_all`], compiled for AVX2 (the
+    /// distance loop then runs on 256-bit registers).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn quantize_all_avx2(&self, descriptors: &[Descriptor]) -> Vec<WordId> {
         descriptors.iter().map(|d| self.quantize(d)).collect()
     }
 }
