@@ -12,6 +12,7 @@ pub mod mesh;
 pub mod optim;
 pub mod ransac;
 pub mod result;
+pub mod retrieval;
 pub mod solvers;
 pub mod synth;
 pub mod validate;

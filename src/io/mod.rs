@@ -10,6 +10,7 @@ pub mod mesh;
 pub mod obj;
 pub mod open3d;
 pub mod ply;
+pub mod retrieval_cache;
 pub mod synth;
 mod text;
 
