@@ -1,6 +1,7 @@
 //! The `gail` command line: parses arguments, calls the io layer and the
 //! engine, formats results. No computation lives here.
 
+pub mod demo;
 pub mod import;
 pub mod serve;
 pub mod synth;
@@ -26,6 +27,8 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Run the HTTP localization service.
     Serve(serve::ServeArgs),
+    /// Localize a location's query photos the direct way and compare with the truth.
+    Demo(demo::DemoArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
@@ -38,5 +41,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Export(args) => import::run_export(args),
         Command::Synth(args) => synth::run(args),
         Command::Serve(args) => serve::run(args),
+        Command::Demo(args) => demo::run(args),
     }
 }

@@ -4,6 +4,7 @@
 //! environment, an async runtime, HTTP or SQL. Deadlines and random number
 //! generators are passed in; every stage takes an explicit options struct.
 
+pub mod calibrate;
 pub mod deadline;
 pub mod estimators;
 pub mod features;

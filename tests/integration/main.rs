@@ -1,6 +1,7 @@
 //! The integration tests: one binary (faster to link than one per file),
 //! one module per area.
 
+mod calibrate;
 mod import;
 mod service;
 mod synth;
