@@ -17,23 +17,12 @@ use gail::io::import::{
 };
 use gail::io::location::read_location_file;
 
+use crate::data::shared_data;
+
 /// `../shared/data/<scene>` if it is there; `None` (with a notice) if not;
 /// a panic under CI.
 fn scene(name: &str) -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(name);
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("real data {} is missing (CI=true)", dir.display());
-    }
-    eprintln!(
-        "notice: {} is absent: skipping this real-data test",
-        dir.display()
-    );
-    None
+    shared_data(name)
 }
 
 fn sceaux_request(data: &Path, out: &Path) -> ImportRequest {

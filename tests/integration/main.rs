@@ -2,6 +2,8 @@
 //! one module per area.
 
 mod calibrate;
+mod data;
+mod features;
 mod import;
 mod service;
 mod synth;

@@ -13,26 +13,9 @@
 //! - 30° rotation (bilinear resampling): ≥ 60 %;
 //! - scaling by 0.7 (area averaging): ≥ 60 %.
 
-use std::path::PathBuf;
-
+use crate::data::shared_data;
 use gail::engine::features::{GrayImage, MatchOptions, SiftOptions, extract_sift, match_descriptors};
 use gail::io::image::{PhotoOptions, load_photo};
-
-/// `../shared/data/REL` beside the checkout; `None` (with a notice) when it
-/// is absent, a failure when `CI=true`.
-fn shared_data(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
-        .join(rel);
-    if p.exists() {
-        return Some(p);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("shared data {} is missing (required when CI=true)", p.display());
-    }
-    eprintln!("notice: {} not found, test skipped", p.display());
-    None
-}
 
 /// A 2-D similarity `p' = s R(θ) (p − c) + c'` in pixel-corner coordinates.
 #[derive(Clone, Copy)]
