@@ -111,14 +111,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             &NoDeadline,
         ) {
             Ok(report) => {
-                let c = &report.camera;
-                let pos = (c.position() - truth.position()).norm();
-                let rot = c
-                    .cam_from_world
-                    .rotation
-                    .angle_to(&truth.cam_from_world.rotation)
-                    .to_degrees();
-                let focal = (c.intrinsics.fx / k.fx - 1.0).abs() * 100.0;
+                let err = report.camera.error_to(&truth);
+                let (pos, rot, focal) = (err.position, err.rotation_deg, 100.0 * err.focal_rel);
                 let distance = (truth.position().coords - location.mesh.bounds().centre().coords).norm();
                 errors.push(pos / distance);
                 println!(

@@ -75,8 +75,8 @@ fn queries_of_a_synthetic_site_are_localized_near_their_true_cameras() {
             continue;
         };
         let distance = (query.camera.position() - centre).norm();
-        let position_error = (report.camera.position() - query.camera.position()).norm() / distance;
-        let focal_error = (report.camera.intrinsics.fx / k.fx - 1.0).abs();
+        let err = report.camera.error_to(&query.camera);
+        let (position_error, focal_error) = (err.position / distance, err.focal_rel);
         eprintln!(
             "query {}: {} correspondences, {} inliers, position error {:.3} % of the distance, focal {:.3} %",
             query.name,

@@ -274,6 +274,32 @@ impl Camera {
     }
 }
 
+/// How far an estimated camera is from a reference (true) one: what the
+/// demo and the evaluation report.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraError {
+    /// Distance between the centres, in world units.
+    pub position: f64,
+    /// Angle of the relative rotation, degrees.
+    pub rotation_deg: f64,
+    /// `|fx / fx_ref − 1|`.
+    pub focal_rel: f64,
+}
+
+impl Camera {
+    pub fn error_to(&self, reference: &Camera) -> CameraError {
+        CameraError {
+            position: (self.position() - reference.position()).norm(),
+            rotation_deg: self
+                .cam_from_world
+                .rotation
+                .angle_to(&reference.cam_from_world.rotation)
+                .to_degrees(),
+            focal_rel: (self.intrinsics.fx / reference.intrinsics.fx - 1.0).abs(),
+        }
+    }
+}
+
 /// The JSON form of a camera: the location format and result contracts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CameraJson {
@@ -814,6 +840,19 @@ mod tests {
             let b = c.scaled(s).project(&p).unwrap();
             prop_assert!((a.coords * s - b.coords).norm() < 1e-6);
         }
+    }
+
+    #[test]
+    fn error_to_measures_position_rotation_and_focal() {
+        let k = Intrinsics::centred(640, 480, 500.0);
+        let truth = Camera::look_at(k, Point3::new(10.0, 0.0, 0.0), Point3::origin(), Vector3::z());
+        let mut moved = Camera::look_at(k, Point3::new(10.0, 3.0, 4.0), Point3::origin(), Vector3::z());
+        moved.intrinsics.fx = 550.0;
+        let e = moved.error_to(&truth);
+        assert!((e.position - 5.0).abs() < 1e-12);
+        assert!((e.focal_rel - 0.1).abs() < 1e-12);
+        assert!(e.rotation_deg > 1.0);
+        assert_eq!(truth.error_to(&truth).position, 0.0);
     }
 
     #[test]

@@ -4,5 +4,5 @@
 pub mod camera;
 pub mod rigid;
 
-pub use camera::{Camera, CameraJson, Distortion, Intrinsics, Ray};
+pub use camera::{Camera, CameraError, CameraJson, Distortion, Intrinsics, Ray};
 pub use rigid::{Rigid3, RigidJson, Sim3};
