@@ -3,13 +3,12 @@
 //! mesh, support–support matches, retrieval vocabulary and index) with a
 //! progress bar, then say what was done and how long it took.
 
-use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
 
+use super::progress::Progress;
 use crate::engine::mesh::RayCaster;
 use crate::engine::support::SupportStage;
 use crate::io::location::Location;
@@ -24,58 +23,6 @@ pub struct IndexArgs {
     /// Rebuild even if the cache is fresh.
     #[arg(long)]
     pub force: bool,
-}
-
-/// A one-line progress bar on stderr (redrawn in place on a terminal, a line
-/// per tenth otherwise, so logs stay short).
-struct Bar {
-    tty: bool,
-    state: Mutex<(Option<SupportStage>, usize, Instant)>,
-}
-
-impl Bar {
-    fn new() -> Self {
-        Self {
-            tty: std::io::stderr().is_terminal(),
-            state: Mutex::new((None, 0, Instant::now())),
-        }
-    }
-
-    fn update(&self, stage: SupportStage, done: usize, total: usize) {
-        let Ok(mut s) = self.state.lock() else { return };
-        let label = match stage {
-            SupportStage::Features => "features",
-            SupportStage::Vocabulary => "neighbours",
-            SupportStage::Pairs => "pairs",
-        };
-        if s.0 != Some(stage) {
-            if s.0.is_some() && self.tty {
-                eprintln!();
-            }
-            *s = (Some(stage), 0, Instant::now());
-        }
-        let tenth = (done * 10).checked_div(total).unwrap_or(10);
-        let elapsed = s.2.elapsed().as_secs_f64();
-        if self.tty {
-            let width = 30;
-            let filled = (done * width).checked_div(total).unwrap_or(width).min(width);
-            eprint!(
-                "\r{label:<10} [{}{}] {done}/{total} {elapsed:.0} s ",
-                "#".repeat(filled),
-                " ".repeat(width - filled)
-            );
-            let _ = std::io::stderr().flush();
-        } else if tenth > s.1 || done == 0 {
-            eprintln!("{label}: {done}/{total} ({elapsed:.0} s)");
-        }
-        s.1 = tenth.max(s.1);
-    }
-
-    fn finish(&self) {
-        if self.tty && self.state.lock().is_ok_and(|s| s.0.is_some()) {
-            eprintln!();
-        }
-    }
 }
 
 fn secs(d: Duration) -> String {
@@ -95,8 +42,15 @@ pub fn run(args: IndexArgs) -> anyhow::Result<()> {
         location.mesh.num_triangles(),
         secs(opened)
     );
-    let bar = Bar::new();
-    let progress = |stage, done, total| bar.update(stage, done, total);
+    let bar = Progress::new("features");
+    let progress = |stage, done, total| {
+        let label = match stage {
+            SupportStage::Features => "features",
+            SupportStage::Vocabulary => "neighbours",
+            SupportStage::Pairs => "pairs",
+        };
+        bar.set_stage(label, done, total)
+    };
     let options = IndexOptions::default();
     let result = load_or_build_support(&location.dir, &location, &caster, &options, args.force, &progress);
     bar.finish();

@@ -466,15 +466,10 @@ pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbIma
     };
     let mut decoded =
         DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))?;
-    if options.apply_orientation {
-        let orientation = exif::Reader::new()
-            .read_from_container(&mut Cursor::new(bytes))
-            .ok()
-            .and_then(|e| field_uint(&e, exif::Tag::Orientation))
-            .and_then(|o| image::metadata::Orientation::from_exif(o as u8));
-        if let Some(o) = orientation {
-            decoded.apply_orientation(o);
-        }
+    if options.apply_orientation
+        && let Some(o) = exif_orientation(bytes)
+    {
+        decoded.apply_orientation(o);
     }
     let rgb = decoded.to_rgb8();
     let longest = rgb.width().max(rgb.height());
@@ -490,6 +485,15 @@ pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbIma
         return Ok((small, scale));
     }
     Ok((rgb, scale))
+}
+
+/// The EXIF orientation of an encoded photo, if it has a valid one.
+pub(crate) fn exif_orientation(bytes: &[u8]) -> Option<image::metadata::Orientation> {
+    exif::Reader::new()
+        .read_from_container(&mut Cursor::new(bytes))
+        .ok()
+        .and_then(|e| field_uint(&e, exif::Tag::Orientation))
+        .and_then(|o| image::metadata::Orientation::from_exif(o as u8))
 }
 
 /// Reads a photo file in colour. See [`decode_rgb`].
@@ -721,6 +725,27 @@ mod tests {
         assert!((p.image.get(2, 2) - 0.701).abs() < 0.03, "{}", p.image.get(2, 2));
         assert!((p.image.get(13, 2) - 1.0).abs() < 0.03);
         assert!(p.image.get(5, 7) < 0.05);
+    }
+
+    #[test]
+    fn thumbnails_are_upright_too() {
+        // Stored 64×32 with orientation 6: shown 32 wide, 64 high.
+        let jpeg = jpeg_rgb(64, 32, |x, _| if x < 8 { [255; 3] } else { [0; 3] });
+        let bytes = with_exif(&jpeg, &exif_block(6, None, None, 2, None));
+        assert_eq!(
+            exif_orientation(&bytes),
+            Some(image::metadata::Orientation::Rotate90)
+        );
+        assert_eq!(exif_orientation(&jpeg), None);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("turned.jpg");
+        std::fs::write(&path, &bytes).unwrap();
+        let t = image::load_from_memory(&crate::io::thumbnail::thumbnail_jpeg(&path, 16).unwrap())
+            .unwrap()
+            .to_luma8();
+        assert_eq!((t.width(), t.height()), (8, 16));
+        // The stored bright left edge is now the top.
+        assert!(t.get_pixel(4, 0)[0] > 200 && t.get_pixel(4, 12)[0] < 60);
     }
 
     #[test]

@@ -13,7 +13,7 @@ use crate::io::IoError;
 const MAX_PIXELS: u64 = 200_000_000;
 
 /// The photo at `path` (JPEG or PNG) downscaled to fit in `max_side`×`max_side`
-/// (never enlarged), as a JPEG of quality 80.
+/// (never enlarged), upright (EXIF orientation applied), as a JPEG of quality 80.
 pub fn thumbnail_jpeg(path: &Path, max_side: u32) -> Result<Vec<u8>, IoError> {
     let bytes = std::fs::read(path).map_err(|e| IoError::file(path, e))?;
     let corrupt = |e: image::ImageError| IoError::invalid(path, format!("cannot decode the photo: {e}"));
@@ -23,7 +23,11 @@ pub fn thumbnail_jpeg(path: &Path, max_side: u32) -> Result<Vec<u8>, IoError> {
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(MAX_PIXELS * 4);
     reader.limits(limits);
-    let img = reader.decode().map_err(corrupt)?;
+    let mut img = reader.decode().map_err(corrupt)?;
+    // Upright, as the photo is shown everywhere else.
+    if let Some(o) = crate::io::image::exif_orientation(&bytes) {
+        img.apply_orientation(o);
+    }
     let side = max_side.max(1);
     let small = if img.width() > side || img.height() > side {
         img.thumbnail(side, side)

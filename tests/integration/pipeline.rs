@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use gail::engine::deadline::{NoDeadline, NoStopwatch, PollBudget};
 use gail::engine::geometry::Camera;
-use gail::engine::pipeline::{Env, Localization, PipelineOptions, QueryPhoto, Scope, Sites, localize};
+use gail::engine::pipeline::{Env, Localization, PipelineOptions, Scope, Sites, localize};
 use gail::engine::result::Stage;
 use gail::engine::synth::{SynthOptions, generate};
 use gail::io::image::{PhotoOptions, load_photo};
@@ -52,14 +52,7 @@ fn run(path: &Path, options: &PipelineOptions, scope: &Scope) -> (Localization, 
 
 fn run_on(sites: &Sites, path: &Path, options: &PipelineOptions, scope: &Scope) -> (Localization, f64) {
     let photo = load_photo(path, &PhotoOptions::default()).unwrap();
-    let query = QueryPhoto {
-        image: &photo.image,
-        scale: photo.scale,
-        original_width: photo.original_width,
-        original_height: photo.original_height,
-        focal_prior: None,
-        intrinsics: None,
-    };
+    let query = photo.as_query(None, None);
     let env = Env {
         deadline: &NoDeadline,
         stopwatch: &NoStopwatch,
@@ -181,14 +174,7 @@ fn every_rejection_stage_is_reachable() {
 fn an_expired_deadline_interrupts() {
     let (path, _) = &queries()[0];
     let photo = load_photo(path, &PhotoOptions::default()).unwrap();
-    let query = QueryPhoto {
-        image: &photo.image,
-        scale: photo.scale,
-        original_width: photo.original_width,
-        original_height: photo.original_height,
-        focal_prior: None,
-        intrinsics: None,
-    };
+    let query = photo.as_query(None, None);
     let deadline = PollBudget::new(0);
     let env = Env {
         deadline: &deadline,

@@ -68,7 +68,12 @@ pub struct PipelineOptions {
 impl Default for PipelineOptions {
     fn default() -> Self {
         Self {
-            sift: SiftOptions::default(),
+            // One photo's latency is the product's figure: its SIFT uses the
+            // whole rayon pool (same features; concurrent jobs share the pool).
+            sift: SiftOptions {
+                parallel: true,
+                ..SiftOptions::default()
+            },
             selection: SelectionOptions::default(),
             matching: MatchOptions::default(),
             rerank: MatchRerankOptions::default(),
