@@ -43,10 +43,8 @@ impl Application {
         let listener = TcpListener::bind(listen)
             .await
             .map_err(|source| ServiceError::Bind { addr: listen, source })?;
-        let http = reqwest::Client::builder()
-            .redirect(reqwest::redirect::Policy::none())
-            .build()
-            .map_err(|e| ServiceError::Config(format!("HTTP client: {e}")))?;
+        let http =
+            super::webhook::http_client().map_err(|e| ServiceError::Config(format!("HTTP client: {e}")))?;
         let state = AppState::new(Inner {
             auth: Auth::new(&settings.auth.keys),
             db,

@@ -23,11 +23,8 @@ pub fn check_callback_url(url: &str, settings: &WebhookSettings) -> Result<(), S
     }
     let parsed = reqwest::Url::parse(url).map_err(|e| format!("not a valid URL: {e}"))?;
     match parsed.scheme() {
-        "http" => {}
-        "https" => {
-            return Err("https callbacks need a TLS-enabled build; this one posts plain http only".into());
-        }
-        s => return Err(format!("scheme {s:?} is not http")),
+        "http" | "https" => {}
+        s => return Err(format!("scheme {s:?} is neither http nor https")),
     }
     if !parsed.username().is_empty() || parsed.password().is_some() {
         return Err("credentials in the URL are not allowed".into());
@@ -47,6 +44,16 @@ pub fn check_callback_url(url: &str, settings: &WebhookSettings) -> Result<(), S
     } else {
         Err(format!("host {host:?} is not in webhooks.allowed_hosts"))
     }
+}
+
+/// The client that posts callbacks: no redirects (a callback goes where it
+/// was allowed to, nowhere else); https through rustls with the bundled
+/// Mozilla roots.
+pub fn http_client() -> reqwest::Result<reqwest::Client> {
+    reqwest::Client::builder()
+        .redirect(reqwest::redirect::Policy::none())
+        .use_rustls_tls()
+        .build()
 }
 
 /// `sha256=<hex>` of HMAC-SHA256(secret, body).
@@ -153,6 +160,9 @@ mod tests {
         assert!(check_callback_url("http://hooks.example.org/x", &s).is_err());
         assert!(check_callback_url("http://evil.example/x", &s).is_err());
         assert!(check_callback_url("ftp://127.0.0.1/x", &s).is_err());
+        assert!(check_callback_url("https://127.0.0.1/x", &s).is_ok());
+        // hooks.example.org is allowed on port 8080 only; https defaults to 443.
+        assert!(check_callback_url("https://hooks.example.org/x", &s).is_err());
         assert!(check_callback_url("http://u:p@127.0.0.1/x", &s).is_err());
         assert!(check_callback_url("not a url", &s).is_err());
         // RFC 4231 test case 2.
@@ -166,5 +176,36 @@ mod tests {
         assert_eq!(backoff(&s, 1), Duration::from_millis(100));
         assert_eq!(backoff(&s, 3), Duration::from_millis(400));
         assert_eq!(backoff(&s, 30), Duration::from_secs(1));
+    }
+
+    /// An https callback is posted over TLS: the receiver's first bytes are a
+    /// TLS handshake record (0x16, version 3.x), not an HTTP request line.
+    #[tokio::test]
+    async fn https_callbacks_speak_tls() {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let port = listener.local_addr().unwrap().port();
+        let receiver = std::thread::spawn(move || {
+            use std::io::Read;
+            let (mut conn, _) = listener.accept().unwrap();
+            let mut first = [0u8; 3];
+            conn.read_exact(&mut first).unwrap();
+            first
+        });
+        let client = http_client().unwrap();
+        let sent = client
+            .post(format!("https://127.0.0.1:{port}/hook"))
+            .timeout(Duration::from_secs(5))
+            .body("{}")
+            .send();
+        // The receiver never answers the handshake: the post fails, after
+        // the ClientHello went out.
+        let (posted, first) = tokio::join!(
+            sent,
+            tokio::task::spawn_blocking(move || receiver.join().unwrap())
+        );
+        assert!(posted.is_err());
+        let first = first.unwrap();
+        assert_eq!(first[0], 0x16, "a TLS handshake record");
+        assert_eq!(first[1], 0x03);
     }
 }
