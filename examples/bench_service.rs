@@ -8,8 +8,10 @@
 //!   end with a zero-cost pipeline; a burst past the queue bound (refusals must carry
 //!   Retry-After, every accepted job must end).
 //! - `drive BASE PHOTO LOCATION` — a running `gail serve`: GET latencies, and
-//!   submissions of PHOTO; when the server can localize (`/readyz` says
-//!   `pipeline: true`), also the completed-job latency.
+//!   submissions of PHOTO (a file, or every PNG/JPEG of a folder); when the
+//!   server can localize (`/readyz` says `pipeline: true`), each photo twice
+//!   at once, then each job's completed latency and result, the wall time of
+//!   them all and the deepest queue seen.
 //! - `rss PID` — the peak resident memory (VmHWM) of a process.
 
 use std::sync::Arc;
@@ -298,6 +300,26 @@ async fn inproc(out: &std::path::Path) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The photos to submit: `path` itself, or every PNG/JPEG in the folder `path`, by name.
+fn photos_at(path: &str) -> Vec<std::path::PathBuf> {
+    let p = std::path::Path::new(path);
+    if !p.is_dir() {
+        return vec![p.to_path_buf()];
+    }
+    let mut v: Vec<_> = std::fs::read_dir(p)
+        .expect("the query folder")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|f| {
+            f.extension()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| matches!(x, "png" | "jpg" | "jpeg"))
+        })
+        .collect();
+    v.sort();
+    v
+}
+
 async fn drive(base: &str, photo_path: &str, location: &str) {
     let c = reqwest::Client::new();
     let ready: Value = c
@@ -324,21 +346,32 @@ async fn drive(base: &str, photo_path: &str, location: &str) {
         .json()
         .await
         .unwrap();
-    let body = std::fs::read(photo_path).expect("the query photo");
-    let ctype = if photo_path.ends_with(".png") {
-        "image/png"
-    } else {
-        "image/jpeg"
-    };
+    let photos = photos_at(photo_path);
+    assert!(!photos.is_empty(), "no photo at {photo_path}");
+    let bodies: Vec<(Vec<u8>, &str)> = photos
+        .iter()
+        .map(|p| {
+            let png = p.extension().is_some_and(|x| x == "png");
+            (
+                std::fs::read(p).expect("a query photo"),
+                if png { "image/png" } else { "image/jpeg" },
+            )
+        })
+        .collect();
+    // With the pipeline: every photo twice, all at once, so jobs queue behind
+    // the workers; without it, 100 submissions (refused or stored) for latency.
+    let pipeline = ready["pipeline"] == true;
+    let n = if pipeline { 2 * bodies.len() } else { 100 };
     let mut submits = Vec::new();
     let mut statuses = std::collections::BTreeMap::<u16, usize>::new();
     let mut ids = Vec::new();
-    let n = if ready["pipeline"] == true { 4 } else { 100 };
-    for _ in 0..n {
+    let start = Instant::now();
+    for i in 0..n {
+        let (body, ctype) = &bodies[i % bodies.len()];
         let t = Instant::now();
         let r = c
             .post(format!("{base}/v1/localizations?location={location}"))
-            .header("content-type", ctype)
+            .header("content-type", *ctype)
             .body(body.clone())
             .send()
             .await
@@ -347,13 +380,34 @@ async fn drive(base: &str, photo_path: &str, location: &str) {
         *statuses.entry(r.status().as_u16()).or_default() += 1;
         let v: Value = r.json().await.unwrap_or(Value::Null);
         if let Some(id) = v["id"].as_str() {
-            ids.push((id.to_string(), Instant::now()));
+            ids.push((id.to_string(), Instant::now(), i % bodies.len()));
         }
     }
-    // Completed-job latency, when the server localizes.
-    let mut completed = Vec::new();
-    for (id, since) in &ids {
-        loop {
+    // Completed-job latency (from its submission), and the queue meanwhile.
+    let count = |v: &Value| v["items"].as_array().map_or(0, Vec::len);
+    let mut deepest_queue = 0;
+    let mut most_running = 0;
+    let mut completed: Vec<Option<Value>> = vec![None; ids.len()];
+    while completed.iter().any(Option::is_none) {
+        for state in ["queued", "running"] {
+            let v: Value = c
+                .get(format!("{base}/v1/localizations?state={state}&limit=100"))
+                .send()
+                .await
+                .unwrap()
+                .json()
+                .await
+                .unwrap_or(Value::Null);
+            if state == "queued" {
+                deepest_queue = deepest_queue.max(count(&v));
+            } else {
+                most_running = most_running.max(count(&v));
+            }
+        }
+        for (k, (id, since, photo)) in ids.iter().enumerate() {
+            if completed[k].is_some() {
+                continue;
+            }
             let v: Value = c
                 .get(format!("{base}/v1/localizations/{id}"))
                 .send()
@@ -363,22 +417,24 @@ async fn drive(base: &str, photo_path: &str, location: &str) {
                 .await
                 .unwrap();
             if matches!(v["state"].as_str(), Some("done" | "failed" | "cancelled")) {
-                completed.push(json!({ "state": v["state"], "status": v["result"]["status"],
+                completed[k] = Some(json!({ "state": v["state"], "status": v["result"]["status"],
+                    "stage": v["result"]["stage"], "photo": photos[*photo].file_name().map(|f| f.to_string_lossy().into_owned()),
+                    "pipeline_ms": v["result"]["timings_ms"]["total"],
                     "seconds": since.elapsed().as_secs_f64() }));
-                break;
+            } else if since.elapsed() > Duration::from_secs(600) {
+                completed[k] = Some(json!({ "state": "timeout" }));
             }
-            if since.elapsed() > Duration::from_secs(600) {
-                completed.push(json!({ "state": "timeout" }));
-                break;
-            }
-            tokio::time::sleep(Duration::from_millis(100)).await;
         }
+        tokio::time::sleep(Duration::from_millis(100)).await;
     }
+    let wall = start.elapsed().as_secs_f64();
     println!(
         "{}",
         json!({ "run": "drive", "ready": ready, "locations": locations["items"],
                 "get_locations": summary(gets), "submit": summary(submits),
-                "submit_statuses": statuses, "completed": completed })
+                "submit_statuses": statuses, "completed": completed,
+                "jobs_wall_seconds": wall, "deepest_queue_seen": deepest_queue,
+                "most_running_seen": most_running })
     );
 }
 
