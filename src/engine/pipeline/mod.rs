@@ -44,7 +44,7 @@ use crate::engine::sfm::{
 };
 use crate::engine::validate::{PoseAgreement, ValidateOptions, Validation, validate};
 
-pub use sites::{Site, Sites, SupportRef};
+pub use sites::{AddPhotoError, NewSupportPhoto, Site, Sites, SupportRef};
 
 /// Every option of every stage.
 #[derive(Clone, Debug)]
