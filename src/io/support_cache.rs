@@ -38,7 +38,7 @@ use crate::engine::support::{
 };
 use crate::io::error::{IoError, Result};
 use crate::io::image::{PhotoOptions, load_photo};
-use crate::io::location::{Location, META_FILE, mesh_path};
+use crate::io::location::{Location, LocationFile, META_FILE, PhotoEntry, mesh_path, write_location_file};
 use crate::io::retrieval_cache::{
     CACHE_DIR, Reader, Writer, atomic_write, cache_key, index_path, read_all, read_index, write_index,
 };
@@ -92,16 +92,21 @@ fn file_stamp(path: &Path) -> Result<Vec<u8>> {
 
 /// The fingerprint of a location's inputs to `support.bin` (see the module docs).
 pub fn support_fingerprint(location: &Location, options: &IndexOptions) -> Result<u64> {
-    let meta_path = location.dir.join(META_FILE);
-    let meta_bytes = read_all(&meta_path)?;
+    fingerprint_of(&location.dir, &location.meta, options)
+}
+
+/// [`support_fingerprint`] of the location in `dir` described by `meta`
+/// (its `location.json` as written there), without its mesh in memory.
+pub fn fingerprint_of(dir: &Path, meta: &LocationFile, options: &IndexOptions) -> Result<u64> {
+    let meta_bytes = read_all(&dir.join(META_FILE))?;
     let mut parts: Vec<Vec<u8>> = vec![
         format!("gail-support v{FORMAT_VERSION} {}", env!("CARGO_PKG_VERSION")).into_bytes(),
         meta_bytes,
-        file_stamp(&mesh_path(&location.dir, &location.meta))?,
+        file_stamp(&mesh_path(dir, meta))?,
         format!("{:?} {:?}", options.photo, options.support).into_bytes(),
     ];
-    for i in 0..location.meta.photos.len() {
-        parts.push(file_stamp(&location.photo_path(i))?);
+    for p in &meta.photos {
+        parts.push(file_stamp(&dir.join(&p.image))?);
     }
     Ok(cache_key(parts.iter().map(Vec::as_slice)))
 }
@@ -501,6 +506,10 @@ pub fn load_or_build_support(
 /// both cache files rewritten under the new fingerprint. Returns the photo's
 /// index in `set` (and `PhotoId` in `index` when the index is the
 /// location's own, fresh from [`load_or_build_support`]).
+///
+/// The service does the same in steps ([`validated_photo_name`],
+/// [`append_validated_photo`], then [`write_caches`]) so that the support
+/// set it serves from is changed only in a short swap.
 #[allow(clippy::too_many_arguments)] // the photo's parts, then the location's state
 pub fn add_validated_photo(
     location: &mut Location,
@@ -518,17 +527,8 @@ pub fn add_validated_photo(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .ok_or_else(|| IoError::invalid(photo_file, "not a file name"))?;
-    let mut name = format!("images/validated/{file_name}");
-    let mut n = 1;
-    while location.meta.photos.iter().any(|p| p.image == name) || location.dir.join(&name).exists() {
-        name = format!("images/validated/{n}-{file_name}");
-        n += 1;
-    }
-    let target = location.dir.join(&name);
-    if let Some(parent) = target.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| IoError::file(parent, e))?;
-    }
-    std::fs::copy(photo_file, &target).map_err(|e| IoError::file(&target, e))?;
+    let bytes = read_all(photo_file)?;
+    let name = validated_photo_name(&location.dir, &location.meta, &file_name);
     let descriptors = features.descriptors.clone();
     let i = crate::engine::support::add_support_features(
         set,
@@ -543,16 +543,80 @@ pub fn add_validated_photo(
     let loc = index.location(location.name());
     index
         .add_photo(loc, &name, &descriptors)
-        .map_err(|e| IoError::invalid(&target, format!("cannot index the photo: {e}")))?;
-    location.meta.photos.push(crate::io::location::PhotoEntry {
-        image: name,
+        .map_err(|e| IoError::invalid(location.dir.join(&name), format!("cannot index the photo: {e}")))?;
+    append_validated_photo(&location.dir, &mut location.meta, &name, &bytes, camera)?;
+    write_caches(&location.dir, &location.meta, set, index, options)?;
+    Ok(i)
+}
+
+/// The folder of validated photos inside a location.
+pub const VALIDATED_DIR: &str = "images/validated";
+
+/// A free name for a validated photo called `file_name`:
+/// `images/validated/FILE_NAME`, else `images/validated/N-FILE_NAME` with the
+/// smallest N ≥ 1 that neither `meta` nor the folder `dir` uses.
+pub fn validated_photo_name(dir: &Path, meta: &LocationFile, file_name: &str) -> String {
+    let mut name = format!("{VALIDATED_DIR}/{file_name}");
+    let mut n = 1;
+    while meta.photos.iter().any(|p| p.image == name) || dir.join(&name).exists() {
+        name = format!("{VALIDATED_DIR}/{n}-{file_name}");
+        n += 1;
+    }
+    name
+}
+
+/// Store a validated photo in the location folder `dir`: its bytes written
+/// to `dir/name` (a free name, e.g. from [`validated_photo_name`]), its
+/// `camera` (of the original image) appended to `meta`, and `location.json`
+/// rewritten. On failure nothing is left behind: the file is removed and
+/// `meta` is as it was. The caches are then stale until [`write_caches`].
+pub fn append_validated_photo(
+    dir: &Path,
+    meta: &mut LocationFile,
+    name: &str,
+    bytes: &[u8],
+    camera: &Camera,
+) -> Result<()> {
+    let target = dir.join(name);
+    if meta.photos.iter().any(|p| p.image == name) || target.exists() {
+        return Err(IoError::invalid(&target, "a photo of that name exists already"));
+    }
+    if let Some(parent) = target.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| IoError::file(parent, e))?;
+    }
+    atomic_write(&target, bytes)?;
+    meta.photos.push(PhotoEntry {
+        image: name.to_string(),
         camera: camera.into(),
     });
-    crate::io::location::write_location_file(&location.dir, &location.meta)?;
-    let key = support_fingerprint(location, options)?;
-    write_support(&support_path(&location.dir), set, key)?;
-    write_index(&index_path(&location.dir), index, index_fingerprint(key, options))?;
-    Ok(i)
+    if let Err(e) = write_location_file(dir, meta) {
+        meta.photos.pop();
+        let _ = std::fs::remove_file(&target);
+        return Err(e);
+    }
+    Ok(())
+}
+
+/// Rewrite a location's `support.bin` and `retrieval.bin` for `set` and its
+/// own `index` (photo `i` = `PhotoId(i)`), under the fingerprint of the
+/// location as `meta` and the files in `dir` now describe it: the next load
+/// reads them instead of rebuilding.
+pub fn write_caches(
+    dir: &Path,
+    meta: &LocationFile,
+    set: &SupportSet,
+    index: &RetrievalIndex,
+    options: &IndexOptions,
+) -> Result<()> {
+    if !index_matches(index, set) || set.photos.len() != meta.photos.len() {
+        return Err(IoError::invalid(
+            dir.join(META_FILE),
+            "the support set, its index and location.json disagree: caches not written",
+        ));
+    }
+    let key = fingerprint_of(dir, meta, options)?;
+    write_support(&support_path(dir), set, key)?;
+    write_index(&index_path(dir), index, index_fingerprint(key, options))
 }
 
 /// The cached index names the set's photos in order (`PhotoId(i)` ↔ photo `i`).

@@ -179,3 +179,44 @@ fn a_validated_photo_grows_the_location_and_its_cache_stays_fresh() {
     assert_eq!(back, set);
     assert_eq!(back_index.num_photos(), 6);
 }
+
+#[test]
+fn a_validated_photo_is_stored_whole_or_not_at_all_and_stale_caches_are_not_written() {
+    let root = tempfile::tempdir().unwrap();
+    let loc = location(root.path());
+    let caster = RayCaster::new(&loc.mesh, &Default::default());
+    let opts = options();
+    let (set, index, _) = load_or_build_support(&loc.dir, &loc, &caster, &opts, false, &quiet).unwrap();
+    let (file, camera) = loc.queries().unwrap().remove(0);
+    let bytes = std::fs::read(&file).unwrap();
+    let mut meta = loc.meta.clone();
+
+    let name = validated_photo_name(&loc.dir, &meta, "q.png");
+    assert_eq!(name, "images/validated/q.png");
+    append_validated_photo(&loc.dir, &mut meta, &name, &bytes, &camera).unwrap();
+    assert_eq!(std::fs::read(loc.dir.join(&name)).unwrap(), bytes);
+    let on_disk = crate::io::location::read_location_file(&loc.dir).unwrap();
+    assert_eq!(on_disk, meta);
+    assert_eq!(on_disk.photos.len(), 6);
+    // The name is taken now: the next is numbered, and a second store of it is refused
+    // with nothing changed.
+    assert_eq!(
+        validated_photo_name(&loc.dir, &meta, "q.png"),
+        "images/validated/1-q.png"
+    );
+    assert!(append_validated_photo(&loc.dir, &mut meta, &name, &bytes, &camera).is_err());
+    assert_eq!(meta.photos.len(), 6);
+    assert_eq!(
+        crate::io::location::read_location_file(&loc.dir).unwrap(),
+        on_disk
+    );
+
+    // The caches of 5 photos do not describe a location of 6: refused, and
+    // the files stay as they were (stale, so the next load rebuilds).
+    let before = std::fs::read(support_path(&loc.dir)).unwrap();
+    assert!(write_caches(&loc.dir, &meta, &set, &index, &opts).is_err());
+    assert_eq!(std::fs::read(support_path(&loc.dir)).unwrap(), before);
+    let reopened = Location::open(&loc.dir).unwrap();
+    let (_, _, report) = load_or_build_support(&loc.dir, &reopened, &caster, &opts, false, &quiet).unwrap();
+    assert!(!report.loaded && report.extracted, "{report:?}");
+}
