@@ -3,9 +3,9 @@
 //! The service never computes; it hands photos to a [`Localizer`] on worker
 //! threads and stores what comes back. The real implementation (the GAIL
 //! pipeline holding every location's support data and BVH-indexed mesh in
-//! memory) lands with issue 7. Until then `gail serve` runs with
-//! [`super::catalog::CatalogOnly`], which lists locations and refuses
-//! localizations honestly (`503 pipeline-unavailable`).
+//! memory) is [`super::pipeline::PipelineLocalizer`];
+//! [`super::catalog::CatalogOnly`] lists locations and refuses localizations
+//! honestly (`503 pipeline-unavailable`), for tests of the API alone.
 
 use std::path::Path;
 
@@ -59,6 +59,13 @@ pub enum LocalizeError {
     /// This localizer cannot do that (no pipeline, no overlay renderer, …).
     #[error("not available: {0}")]
     Unavailable(String),
+    /// The request clashes with the current state (e.g. the photo is in the
+    /// support set already, or the location changed on disk): HTTP 409.
+    #[error("{0}")]
+    Conflict(String),
+    /// Promoting a photo that its location's support set holds already.
+    #[error("this photo is in the support set of {location:?} already (as {photo})")]
+    AlreadyInSupport { location: String, photo: String },
     #[error("location data: {0}")]
     Location(#[from] IoError),
     #[error("{0}")]
@@ -97,6 +104,9 @@ pub trait Localizer: Send + Sync + 'static {
     /// Forget a location.
     fn remove_location(&self, name: &str) -> Result<(), LocalizeError>;
 
-    /// Add an accepted photo to its location's support set (the paper's self-training).
+    /// Add an accepted photo (the encoded upload) to its location's support
+    /// set with the camera `result` found (the paper's self-training): stored
+    /// in the location folder and used by the next localizations. A photo
+    /// that is there already is [`LocalizeError::AlreadyInSupport`].
     fn promote(&self, photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError>;
 }

@@ -6,8 +6,8 @@
 //! - [`photo`]: upload checks and the content-addressed photo store;
 //! - [`auth`]: API keys and roles; [`webhook`]: signed callbacks; [`telemetry`]: logs.
 //!
-//! The pipeline is behind the [`Localizer`] trait ([`localizer`]); until it exists
-//! (issue 7) `gail serve` runs [`catalog::CatalogOnly`], which serves locations only.
+//! The pipeline is behind the [`Localizer`] trait ([`localizer`]): `gail serve` runs
+//! [`pipeline::PipelineLocalizer`]; [`catalog::CatalogOnly`] serves locations only.
 
 pub mod api;
 pub mod assets;

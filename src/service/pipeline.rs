@@ -3,19 +3,30 @@
 //!
 //! The sites sit behind one `RwLock`: localizations share it for reading, and
 //! loading or removing a location prepares everything outside the lock and
-//! takes it for writing only to swap the new site in.
+//! takes it for writing only to swap the new site in. Promoting a photo
+//! likewise prepares it (features, lifting, pairs, their verification, words)
+//! under the read lock and takes the write lock only to append it. Changes to
+//! the locations (load, remove, promote) run one at a time (`admin`), so a
+//! prepared photo meets the site it was prepared against.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, RwLock};
 
+use sha2::{Digest, Sha256};
+
 use crate::engine::deadline::Deadline;
-use crate::engine::pipeline::{Env, PipelineOptions, Scope, Sites, camera_from_result, localize};
+use crate::engine::features::{SiftScratch, extract_sift_with};
+use crate::engine::pipeline::{
+    AddPhotoError, Env, PipelineOptions, Scope, Sites, camera_from_result, localize,
+};
 use crate::engine::render::{OverlayOptions, render_overlay};
 use crate::engine::result::{LocalizationResult, Stage};
 use crate::io::clock::WallStopwatch;
 use crate::io::image::{PhotoOptions, decode_photo, decode_rgb, encode_png};
+use crate::io::location::{read_location_file, write_location_file};
 use crate::io::sites::{SiteLoadOptions, open_site};
+use crate::io::support_cache::{VALIDATED_DIR, append_validated_photo, write_caches};
 
 use super::localizer::{LocalizeError, LocalizeRequest, Localizer, LocationInfo};
 
@@ -23,6 +34,8 @@ pub struct PipelineLocalizer {
     sites: RwLock<Sites>,
     /// Where each loaded location lives on disk.
     dirs: Mutex<BTreeMap<String, PathBuf>>,
+    /// Held by whatever changes the locations (load, remove, promote): one at a time.
+    admin: Mutex<()>,
     options: PipelineOptions,
     photo_options: PhotoOptions,
     load_options: SiteLoadOptions,
@@ -33,6 +46,7 @@ impl PipelineLocalizer {
         Self {
             sites: RwLock::new(Sites::empty()),
             dirs: Mutex::new(BTreeMap::new()),
+            admin: Mutex::new(()),
             options,
             photo_options: PhotoOptions::default(),
             load_options: SiteLoadOptions::default(),
@@ -46,6 +60,27 @@ impl PipelineLocalizer {
     fn write(&self) -> std::sync::RwLockWriteGuard<'_, Sites> {
         self.sites.write().unwrap_or_else(|e| e.into_inner())
     }
+
+    fn one_change_at_a_time(&self) -> std::sync::MutexGuard<'_, ()> {
+        self.admin.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn dir_of(&self, name: &str) -> Option<PathBuf> {
+        self.dirs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(name)
+            .cloned()
+    }
+}
+
+/// The support-set name of a promoted photo: `images/validated/` and its
+/// content's SHA-256 (16 hex digits), so the same photo promoted twice,
+/// from one job or two, is recognised.
+fn promoted_name(photo: &[u8], extension: &str) -> String {
+    let digest = Sha256::digest(photo);
+    let hex: String = digest[..8].iter().map(|b| format!("{b:02x}")).collect();
+    format!("{VALIDATED_DIR}/{hex}.{extension}")
 }
 
 fn info(sites: &Sites, index: usize) -> LocationInfo {
@@ -146,6 +181,7 @@ impl Localizer for PipelineLocalizer {
     }
 
     fn load_location(&self, dir: &Path) -> Result<LocationInfo, LocalizeError> {
+        let _one = self.one_change_at_a_time();
         // The heavy part (mesh, BVH, support features) outside the lock.
         let site = open_site(dir, &self.load_options, &|_, _| {})?;
         let name = site.name.clone();
@@ -164,6 +200,7 @@ impl Localizer for PipelineLocalizer {
     }
 
     fn remove_location(&self, name: &str) -> Result<(), LocalizeError> {
+        let _one = self.one_change_at_a_time();
         let mut sites = self.write();
         if !sites.remove(name) {
             return Err(LocalizeError::UnknownLocation(name.into()));
@@ -172,9 +209,187 @@ impl Localizer for PipelineLocalizer {
         Ok(())
     }
 
-    fn promote(&self, _photo: &[u8], _result: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
-        Err(LocalizeError::Unavailable(
-            "promoting a photo into a location's support set is not implemented yet".into(),
-        ))
+    fn promote(&self, photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
+        let camera = match (&result.camera, result.is_accepted()) {
+            (Some(c), true) => camera_from_result(c),
+            _ => {
+                return Err(LocalizeError::Conflict(
+                    "only an accepted photo, with its camera, can join a support set".into(),
+                ));
+            }
+        };
+        let location = result
+            .location
+            .clone()
+            .ok_or_else(|| LocalizeError::Conflict("the result names no location".into()))?;
+        let index_options = &self.load_options.index;
+        // Decoded as support photos are (working size, EXIF orientation), and
+        // extracted with the support set's SIFT options: off every lock.
+        let decoded =
+            decode_photo(photo, &index_options.photo).map_err(|e| LocalizeError::BadPhoto(e.to_string()))?;
+        if (decoded.original_width, decoded.original_height)
+            != (camera.intrinsics.width, camera.intrinsics.height)
+        {
+            return Err(LocalizeError::BadPhoto(format!(
+                "the photo is {}×{} but its camera is of a {}×{} image",
+                decoded.original_width,
+                decoded.original_height,
+                camera.intrinsics.width,
+                camera.intrinsics.height
+            )));
+        }
+        let extension = decoded.format.extensions_str().first().copied().unwrap_or("img");
+        let name = promoted_name(photo, extension);
+        let size = (decoded.image.width(), decoded.image.height());
+        let features = extract_sift_with(
+            &mut SiftScratch::new(),
+            &decoded.image,
+            &index_options.support.sift,
+        );
+        drop(decoded);
+
+        let _one = self.one_change_at_a_time();
+        let dir = self
+            .dir_of(&location)
+            .ok_or_else(|| LocalizeError::UnknownLocation(location.clone()))?;
+        // location.json as it is on disk now: the photo is appended to it.
+        let mut meta = read_location_file(&dir)?;
+        let prepared = {
+            let sites = self.read();
+            let site = sites
+                .find(&location)
+                .ok_or_else(|| LocalizeError::UnknownLocation(location.clone()))?;
+            let support = &sites.sites[site].support;
+            if support.find(&name).is_some() || meta.photos.iter().any(|p| p.image == name) {
+                return Err(LocalizeError::AlreadyInSupport {
+                    location: location.clone(),
+                    photo: name.clone(),
+                });
+            }
+            let same = meta.photos.len() == support.photos.len()
+                && meta
+                    .photos
+                    .iter()
+                    .zip(&support.photos)
+                    .all(|(m, p)| m.image == p.name);
+            if !same {
+                return Err(LocalizeError::Conflict(format!(
+                    "{}/location.json no longer lists the photos {location:?} was loaded with: reload the location first",
+                    dir.display()
+                )));
+            }
+            sites
+                .prepare_photo(
+                    site,
+                    name.clone(),
+                    &camera,
+                    size,
+                    features,
+                    &index_options.support,
+                    &self.load_options.verify,
+                )
+                .ok_or_else(|| LocalizeError::Internal("lost a site".into()))?
+        };
+        // On disk first (photo file, location.json), so a failure leaves the
+        // served support set as it was.
+        append_validated_photo(&dir, &mut meta, &name, photo, &camera)?;
+        let added = self.write().add_photo(prepared);
+        if let Err(e) = added {
+            meta.photos.pop();
+            if let Err(undo) = write_location_file(&dir, &meta) {
+                tracing::error!(dir = %dir.display(), error = %undo, "could not take a promoted photo back out of location.json");
+            }
+            let _ = std::fs::remove_file(dir.join(&name));
+            return Err(match e {
+                AddPhotoError::UnknownSite(n) => LocalizeError::UnknownLocation(n),
+                e => LocalizeError::Internal(e.to_string()),
+            });
+        }
+        let sites = self.read();
+        let site = sites
+            .find(&location)
+            .ok_or_else(|| LocalizeError::Internal("lost a site".into()))?;
+        // The caches follow; if they cannot be written they are merely stale
+        // (location.json changed) and the next load rebuilds them.
+        let s = &sites.sites[site];
+        if let Err(e) = write_caches(&dir, &meta, &s.support, &s.index, index_options) {
+            tracing::warn!(location = %location, error = %e, "promoted photo added, but the location's caches could not be rewritten");
+        }
+        Ok(info(&sites, site))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::result::{CameraResult, PoseJson, Status, Timings};
+
+    fn png(w: u32, h: u32) -> Vec<u8> {
+        let img = image::RgbImage::from_fn(w, h, |x, y| image::Rgb([x as u8, y as u8, 9]));
+        let mut out = Vec::new();
+        image::DynamicImage::ImageRgb8(img)
+            .write_to(&mut std::io::Cursor::new(&mut out), image::ImageFormat::Png)
+            .unwrap();
+        out
+    }
+
+    fn accepted(location: &str, width: u32, height: u32) -> LocalizationResult {
+        LocalizationResult {
+            status: Status::Accepted,
+            location: Some(location.into()),
+            stage: None,
+            reason: None,
+            camera: Some(CameraResult {
+                width,
+                height,
+                focal_px: 100.0,
+                principal_point: [width as f64 / 2.0, height as f64 / 2.0],
+                cam_from_world: PoseJson {
+                    rotation_wxyz: [1.0, 0.0, 0.0, 0.0],
+                    translation: [0.0, 0.0, 5.0],
+                },
+                position: [0.0, 0.0, -5.0],
+            }),
+            validation: None,
+            timings_ms: Timings::default(),
+            geopose: None,
+        }
+    }
+
+    #[test]
+    fn promoted_names_follow_the_content() {
+        let (a, b) = (png(8, 6), png(6, 8));
+        assert_eq!(promoted_name(&a, "png"), promoted_name(&a, "png"));
+        assert_ne!(promoted_name(&a, "png"), promoted_name(&b, "png"));
+        let name = promoted_name(&a, "png");
+        assert!(
+            name.starts_with("images/validated/") && name.ends_with(".png"),
+            "{name}"
+        );
+        assert_eq!(name.len(), "images/validated/".len() + 16 + 4);
+    }
+
+    #[test]
+    fn only_an_accepted_photo_of_a_loaded_location_of_its_size_is_promoted() {
+        let localizer = PipelineLocalizer::new(PipelineOptions::default());
+        let photo = png(40, 30);
+        let rejected =
+            LocalizationResult::rejected(Some("plaza".into()), Stage::Validation, "E_XOR too high");
+        assert!(matches!(
+            localizer.promote(&photo, &rejected),
+            Err(LocalizeError::Conflict(_))
+        ));
+        assert!(matches!(
+            localizer.promote(&photo, &accepted("plaza", 80, 60)),
+            Err(LocalizeError::BadPhoto(_))
+        ));
+        assert!(matches!(
+            localizer.promote(&photo, &accepted("plaza", 40, 30)),
+            Err(LocalizeError::UnknownLocation(_))
+        ));
+        assert!(matches!(
+            localizer.promote(b"not a photo", &accepted("plaza", 40, 30)),
+            Err(LocalizeError::BadPhoto(_))
+        ));
     }
 }

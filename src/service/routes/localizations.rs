@@ -609,6 +609,8 @@ fn localize_problem(e: LocalizeError) -> Problem {
         }
         LocalizeError::Location(e) => Problem::unprocessable("invalid-location", e.to_string()),
         LocalizeError::BadPhoto(m) => Problem::unprocessable("invalid-image", m),
+        e @ LocalizeError::AlreadyInSupport { .. } => Problem::conflict("already-promoted", e.to_string()),
+        LocalizeError::Conflict(m) => Problem::conflict("conflict", m),
         e => Problem::internal(e),
     }
 }
@@ -647,14 +649,19 @@ pub async fn overlay(
         .into_response())
 }
 
-/// Add an accepted photo to its location's support set (admin).
+/// Add an accepted photo to its location's support set (admin): the photo is
+/// stored in the location folder with the camera found, appended to its
+/// `location.json`, and used by the next localizations (the paper's
+/// self-training).
 #[utoipa::path(
     post, path = "/v1/localizations/{id}/promote", tag = "admin",
     params(("id" = String, Path, description = "Job id")),
     responses(
         (status = 200, description = "Promoted; the location now", body = LocationList),
         (status = 403, body = ProblemDoc, content_type = "application/problem+json"),
-        (status = 409, description = "Not accepted, or promoted already", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 404, description = "No such job", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 409, description = "Not done, not accepted, promoted already (this job or the same photo), or the location changed on disk", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 422, description = "The location is no longer loaded, or the photo is unusable", body = ProblemDoc, content_type = "application/problem+json"),
     ),
     security(("api_key" = []))
 )]
@@ -671,6 +678,9 @@ pub async fn promote(
             "this photo was promoted already",
         ));
     }
+    // Not while a location folder is being installed or replaced: the photo
+    // goes into the folder its location was loaded from.
+    let _one_at_a_time = state.location_admin.lock().await;
     let st = state.clone();
     let sha = job.photo_sha256.clone();
     let info = tokio::task::spawn_blocking(move || -> Result<_, Problem> {

@@ -9,6 +9,7 @@ mod auth;
 mod bad_input;
 mod crash;
 mod jobs;
+mod promote;
 mod queue;
 mod upload;
 mod web;

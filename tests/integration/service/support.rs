@@ -419,9 +419,20 @@ impl TestServer {
         Self::start_with(opts, Fake::new()).await
     }
 
+    /// A server on another localizer (e.g. the real pipeline); `fake` is then an
+    /// unused stand-in.
+    pub async fn start_with_localizer(opts: Opts, localizer: Arc<dyn Localizer>) -> Self {
+        Self::start_on(opts, Fake::new(), localizer).await
+    }
+
     /// A server with its own runtime (so it can be crashed: the runtime is dropped
     /// without any shutdown) and its own database pool.
     pub async fn start_with(opts: Opts, fake: Arc<Fake>) -> Self {
+        let localizer: Arc<dyn Localizer> = fake.clone();
+        Self::start_on(opts, fake, localizer).await
+    }
+
+    async fn start_on(opts: Opts, fake: Arc<Fake>, localizer: Arc<dyn Localizer>) -> Self {
         let shared = match &opts.share {
             Some(s) => s.clone(),
             None => shared(opts.backend).await,
@@ -440,7 +451,6 @@ impl TestServer {
         let (addr_tx, addr_rx) = tokio::sync::oneshot::channel();
         let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
         let (done_tx, done_rx) = tokio::sync::oneshot::channel();
-        let localizer: Arc<dyn Localizer> = fake.clone();
         rt.spawn(async move {
             let app = match Application::build(settings, localizer).await {
                 Ok(a) => a,
