@@ -40,7 +40,8 @@ use crate::engine::result::{
 };
 use crate::engine::retrieval::{MatchRerankOptions, PhotoId, SelectionOptions};
 use crate::engine::sfm::{
-    Reconstruction, SfmOptions, SfmView, VerifiedPair, VerifyOptions, ViewPair, reconstruct, verify_pair,
+    Reconstruction, SfmOptions, SfmView, VerifiedPair, VerifyOptions, ViewPair, reconstruct_around,
+    verify_pair,
 };
 use crate::engine::validate::{PoseAgreement, ValidateOptions, Validation, validate};
 
@@ -402,7 +403,7 @@ pub fn localize(
     trace.support_pairs = pairs.len() - trace.query_pairs_verified;
     check(Stage::Reconstruction)?;
     let mut rng = rng_for(seed, 2);
-    let reconstruction = reconstruct(&views, &pairs, &options.sfm, &mut rng, env.deadline);
+    let reconstruction = reconstruct_around(&views, &pairs, 0, &options.sfm, &mut rng, env.deadline);
     clock.record(Stage::Reconstruction, t);
     check(Stage::Reconstruction)?;
     let reconstruction: Reconstruction = match reconstruction {

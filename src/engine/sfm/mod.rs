@@ -13,6 +13,9 @@
 //!   initial pair of calibrated views, then views registered one by one (P3P
 //!   for calibrated views, P4Pf for the others, last), new points
 //!   triangulated, local and global bundle adjustment, outlier filtering.
+//!   [`reconstruct_around`] does it for one view (the query): initial pairs
+//!   that see what it sees first, and further models grown from other pairs
+//!   until one holds it.
 //! - [`synthetic`]: seeded synthetic problems (cameras on an arc, noisy
 //!   keypoints, outlier matches) for tests and `examples/sfm_timing.rs`.
 //!
@@ -30,7 +33,7 @@ use nalgebra::Point3;
 use crate::engine::features::Keypoint;
 use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
 
-pub use reconstruct::{SfmOptions, reconstruct};
+pub use reconstruct::{SfmOptions, reconstruct, reconstruct_around};
 pub use tracks::{Tracks, build_tracks};
 pub use verify::{VerifyOptions, verify_pair};
 
@@ -113,6 +116,8 @@ pub enum SfmError {
     },
     #[error("the deadline expired before an initial reconstruction was built")]
     Interrupted,
+    #[error("the query is view {query}, but there are {views}")]
+    QueryIndex { query: usize, views: usize },
     #[error("pair {pair} refers to view {view}, but there are {views}")]
     ViewIndex { pair: usize, view: usize, views: usize },
     #[error("pair {pair} refers to keypoint {keypoint} of view {view}, which has {keypoints}")]

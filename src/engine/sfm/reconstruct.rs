@@ -30,8 +30,16 @@ pub struct SfmOptions {
     /// ... and has a median triangulation angle of at least this (default 4°):
     /// below it the relative translation is poorly determined.
     pub init_min_angle_deg: f64,
-    /// Candidate initial pairs tried, most shared tracks first (default 8).
+    /// Candidate initial pairs tried, most shared tracks first (default 8;
+    /// pairs skipped because a model already held both views do not count).
     pub init_max_candidates: usize,
+    /// [`reconstruct_around`]: models grown from different initial pairs
+    /// until one holds the query (default 4).
+    pub init_max_models: usize,
+    /// [`reconstruct_around`]: a model holding the query with fewer views
+    /// than this (default 4: the query and the three support photos the
+    /// validation's similarity needs) does not end the search.
+    pub around_min_views: usize,
     /// An initialisation keeping fewer points after its bundle adjustment is
     /// refused (default 40).
     pub init_min_points: usize,
@@ -98,6 +106,8 @@ impl Default for SfmOptions {
             init_min_matches: 50,
             init_min_angle_deg: 4.0,
             init_max_candidates: 8,
+            init_max_models: 4,
+            around_min_views: 4,
             init_min_points: 40,
             init_relative_pose: RelativePoseOptions {
                 ransac: crate::engine::ransac::RansacOptions {
@@ -160,6 +170,7 @@ struct ViewState {
     focal_prior: Option<f64>,
 }
 
+#[derive(Clone)]
 struct Point {
     pos: Point3<f64>,
     track: u32,
@@ -533,6 +544,121 @@ impl<'o> State<'o> {
         (0..self.points.len()).filter(|&p| self.points[p].alive).collect()
     }
 
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            cams: self.cams.clone(),
+            track_point: self.track_point.clone(),
+            points: self.points.clone(),
+        }
+    }
+
+    fn restore(&mut self, snapshot: Snapshot) {
+        self.cams = snapshot.cams;
+        self.track_point = snapshot.track_point;
+        self.points = snapshot.points;
+    }
+
+    /// The relative pose of a candidate initial pair and its median
+    /// triangulation angle (degrees): from its verified pair, or estimated
+    /// on the tracks it shares when it was only connected through them.
+    fn initial_pose<R: Rng + ?Sized>(
+        &self,
+        a: usize,
+        b: usize,
+        pairs: &[VerifiedPair],
+        rng: &mut R,
+        deadline: &dyn Deadline,
+    ) -> Option<(Rigid3, f64)> {
+        let given = pairs
+            .iter()
+            .find_map(|p| match (p.b_from_a, p.median_triangulation_angle_deg) {
+                (Some(pose), Some(angle)) if p.a == a && p.b == b => Some((pose, angle)),
+                (Some(pose), Some(angle)) if p.a == b && p.b == a => Some((pose.inverse(), angle)),
+                _ => None,
+            });
+        if given.is_some() {
+            return given;
+        }
+        let (ka, kb) = (self.views[a].k?, self.views[b].k?);
+        let norm = |k: &Intrinsics, p: &Point2<f64>| Vector2::new((p.x - k.cx) / k.fx, (p.y - k.cy) / k.fy);
+        let (mut xa, mut xb) = (Vec::new(), Vec::new());
+        for t in &self.tracks.tracks {
+            if let (Some(oa), Some(ob)) = (t.iter().find(|o| o.0 == a), t.iter().find(|o| o.0 == b)) {
+                xa.push(norm(&ka, &self.views[a].pixels[oa.1 as usize]));
+                xb.push(norm(&kb, &self.views[b].pixels[ob.1 as usize]));
+            }
+        }
+        let focal = (ka.fx * ka.fy * kb.fx * kb.fy).powf(0.25);
+        estimate_relative_pose(&xa, &xb, focal, &self.options.init_relative_pose, rng, deadline)
+            .ok()
+            .map(|r| (r.cam2_from_cam1, r.median_triangulation_angle_deg))
+    }
+
+    /// Register views one by one (calibrated first unless told otherwise,
+    /// most correspondences first), triangulating and adjusting as the model
+    /// grows, until no view can join. True when the deadline stopped it.
+    fn grow<R: Rng + ?Sized>(&mut self, rng: &mut R, deadline: &dyn Deadline) -> bool {
+        let options = self.options;
+        let n = self.cams.len();
+        let mut failed_at = vec![0usize; n];
+        let mut last_global = self.registered().len().max(2);
+        loop {
+            if deadline.expired() {
+                return true;
+            }
+            let mut best: Option<(bool, usize, usize)> = None;
+            for (v, &failed) in failed_at.iter().enumerate() {
+                if self.cams[v].is_some() {
+                    continue;
+                }
+                let count = self.count_correspondences(v);
+                // A view that failed is retried once it has a quarter more points.
+                if failed > 0 && count * 4 < failed * 5 {
+                    continue;
+                }
+                let calibrated = self.views[v].k.is_some() || !options.register_unknown_focal_last;
+                let min = if self.views[v].k.is_some() {
+                    options.min_registration_points
+                } else {
+                    options.min_registration_points_unknown_focal
+                };
+                if count < min {
+                    continue;
+                }
+                let key = (calibrated, count, usize::MAX - v);
+                if best.is_none_or(|b| key > b) {
+                    best = Some(key);
+                }
+            }
+            let Some((_, count, inv)) = best else {
+                return false;
+            };
+            let v = usize::MAX - inv;
+            let ok = self.register(v, rng, deadline);
+            if !ok {
+                failed_at[v] = count.max(1);
+                continue;
+            }
+            self.triangulate_new(v);
+            let mut free = vec![v];
+            free.extend(
+                self.neighbours(v)
+                    .into_iter()
+                    .take(options.local_ba_views.saturating_sub(1)),
+            );
+            let pids = self.select_points(&free, options.local_ba_points_per_view);
+            self.bundle(&free, &pids, options.local_ba_iterations, deadline);
+            self.filter(&pids, false);
+            let registered = self.registered();
+            if registered.len() as f64 >= last_global as f64 * options.global_ba_growth {
+                let pids = self.select_points(&registered, options.global_ba_points_per_view);
+                self.bundle(&registered, &pids, options.global_ba_iterations, deadline);
+                self.filter(&pids, false);
+                last_global = registered.len();
+            }
+        }
+    }
+
     /// Try the initial pair (a, b) with `b_from_a`; true on success.
     fn initialise(&mut self, a: usize, b: usize, b_from_a: Rigid3, deadline: &dyn Deadline) -> bool {
         let (Some(ka), Some(kb)) = (self.views[a].k, self.views[b].k) else {
@@ -581,14 +707,83 @@ fn covisibility(tracks: &Tracks, views: usize) -> Vec<usize> {
     c
 }
 
+/// Per pair of views, the number of tracks seen in both and in `query`.
+fn covisibility_with(tracks: &Tracks, views: usize, query: usize) -> Vec<usize> {
+    let mut c = vec![0usize; views * views];
+    for t in tracks.tracks.iter().filter(|t| t.iter().any(|o| o.0 == query)) {
+        for (i, &(a, _)) in t.iter().enumerate() {
+            for &(b, _) in &t[i + 1..] {
+                c[a * views + b] += 1;
+                c[b * views + a] += 1;
+            }
+        }
+    }
+    c
+}
+
+/// How a grown model compares with another: holding the query first, then
+/// by registered views.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct ModelRank {
+    /// Holds the query and at least [`SfmOptions::around_min_views`] views.
+    enough: bool,
+    has_query: bool,
+    views: usize,
+}
+
+/// A model kept aside while another is grown.
+struct Snapshot {
+    cams: Vec<Option<Camera>>,
+    track_point: Vec<u32>,
+    points: Vec<Point>,
+}
+
 /// Local incremental structure from motion over `views` and their verified
 /// `pairs` (see the module docs). Deterministic for a seed. Views that could
-/// not be registered have no camera; check the query's. When the deadline
-/// expires after the initial pair, the reconstruction so far is finished off
-/// (without further adjustment) and returned with `stopped_by_deadline`.
+/// not be registered have no camera. When the deadline expires after the
+/// initial pair, the reconstruction so far is finished off (without further
+/// adjustment) and returned with `stopped_by_deadline`.
 pub fn reconstruct<R: Rng + ?Sized>(
     views: &[SfmView],
     pairs: &[VerifiedPair],
+    options: &SfmOptions,
+    rng: &mut R,
+    deadline: &dyn Deadline,
+) -> Result<Reconstruction, SfmError> {
+    reconstruct_impl(views, pairs, None, options, rng, deadline)
+}
+
+/// [`reconstruct`] for the sake of one view, `query` (the photo to
+/// localize): initial pairs that see most of what it sees are tried first,
+/// and when a model grows without it, another is grown from the next pair
+/// whose views that model did not hold (at most
+/// [`SfmOptions::init_max_models`]). The model holding the query wins, then
+/// the one with most views.
+///
+/// A support set is rarely one connected reconstruction around every
+/// query: the query is the hub its selected photos share, and the pair most
+/// connected overall may lie in a cluster the query hardly sees.
+pub fn reconstruct_around<R: Rng + ?Sized>(
+    views: &[SfmView],
+    pairs: &[VerifiedPair],
+    query: usize,
+    options: &SfmOptions,
+    rng: &mut R,
+    deadline: &dyn Deadline,
+) -> Result<Reconstruction, SfmError> {
+    if query >= views.len() {
+        return Err(SfmError::QueryIndex {
+            query,
+            views: views.len(),
+        });
+    }
+    reconstruct_impl(views, pairs, Some(query), options, rng, deadline)
+}
+
+fn reconstruct_impl<R: Rng + ?Sized>(
+    views: &[SfmView],
+    pairs: &[VerifiedPair],
+    query: Option<usize>,
     options: &SfmOptions,
     rng: &mut R,
     deadline: &dyn Deadline,
@@ -647,133 +842,97 @@ pub fn reconstruct<R: Rng + ?Sized>(
         points: Vec::new(),
     };
 
-    // Initial pair: calibrated, many shared tracks, a wide enough angle.
+    // Initial pairs: calibrated, many shared tracks, a wide enough angle;
+    // around a query, those that see most of what it sees first.
     let covis = covisibility(&st.tracks, n);
+    let seen_with_query = query.map(|q| covisibility_with(&st.tracks, n, q));
+    let score = |a: usize, b: usize| match (query, &seen_with_query) {
+        (Some(q), _) if q == a || q == b => covis[a * n + b],
+        (Some(_), Some(with)) => with[a * n + b],
+        _ => 0,
+    };
     let mut candidates: Vec<(usize, usize)> = (0..n)
         .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
         .filter(|&(a, b)| {
             st.views[a].k.is_some() && st.views[b].k.is_some() && covis[a * n + b] >= options.init_min_matches
         })
         .collect();
-    candidates.sort_by_key(|&(a, b)| (std::cmp::Reverse(covis[a * n + b]), a, b));
+    candidates.sort_by_key(|&(a, b)| {
+        (
+            std::cmp::Reverse(score(a, b)),
+            std::cmp::Reverse(covis[a * n + b]),
+            a,
+            b,
+        )
+    });
     let num_candidates = candidates.len();
-    let mut initialised = false;
-    for &(a, b) in candidates.iter().take(options.init_max_candidates) {
-        if deadline.expired() {
-            return Err(SfmError::Interrupted);
+
+    // Grow a model from each candidate in turn until one holds the query (or,
+    // without a query, from the first that initialises); keep the best.
+    let max_models = if query.is_some() {
+        options.init_max_models.max(1)
+    } else {
+        1
+    };
+    let mut best: Option<(ModelRank, Snapshot)> = None;
+    let mut covered = vec![false; n];
+    let mut models = 0;
+    let mut stopped = false;
+    let mut tried = 0;
+    for &(a, b) in &candidates {
+        if models >= max_models || tried >= options.init_max_candidates || stopped {
+            break;
         }
-        let given = pairs
-            .iter()
-            .find_map(|p| match (p.b_from_a, p.median_triangulation_angle_deg) {
-                (Some(pose), Some(angle)) if p.a == a && p.b == b => Some((pose, angle)),
-                (Some(pose), Some(angle)) if p.a == b && p.b == a => Some((pose.inverse(), angle)),
-                _ => None,
-            });
-        let rel = match given {
-            Some(r) => Some(r),
-            None => {
-                // Only connected through tracks: estimate the pose on them.
-                let (ka, kb) = (
-                    st.views[a].k.expect("calibrated"),
-                    st.views[b].k.expect("calibrated"),
-                );
-                let norm =
-                    |k: &Intrinsics, p: &Point2<f64>| Vector2::new((p.x - k.cx) / k.fx, (p.y - k.cy) / k.fy);
-                let (mut xa, mut xb) = (Vec::new(), Vec::new());
-                for t in &st.tracks.tracks {
-                    if let (Some(oa), Some(ob)) = (t.iter().find(|o| o.0 == a), t.iter().find(|o| o.0 == b)) {
-                        xa.push(norm(&ka, &st.views[a].pixels[oa.1 as usize]));
-                        xb.push(norm(&kb, &st.views[b].pixels[ob.1 as usize]));
-                    }
-                }
-                let focal = (ka.fx * ka.fy * kb.fx * kb.fy).powf(0.25);
-                estimate_relative_pose(&xa, &xb, focal, &options.init_relative_pose, rng, deadline)
-                    .ok()
-                    .map(|r| (r.cam2_from_cam1, r.median_triangulation_angle_deg))
-            }
-        };
-        let Some((b_from_a, angle)) = rel else {
+        if deadline.expired() {
+            stopped = true;
+            break;
+        }
+        // Both views already in a model that missed the query: it would grow
+        // the same model again.
+        if covered[a] && covered[b] {
+            continue;
+        }
+        tried += 1;
+        let Some((b_from_a, angle)) = st.initial_pose(a, b, pairs, rng, deadline) else {
             continue;
         };
         if angle.is_nan() || angle < options.init_min_angle_deg {
             continue;
         }
-        if st.initialise(a, b, b_from_a, deadline) {
-            initialised = true;
+        let ok = st.initialise(a, b, b_from_a, deadline);
+        if !ok {
+            continue;
+        }
+        models += 1;
+        stopped = st.grow(rng, deadline);
+        let registered = st.registered();
+        let has_query = query.is_none_or(|q| st.cams[q].is_some());
+        let rank = ModelRank {
+            enough: has_query && registered.len() >= options.around_min_views,
+            has_query,
+            views: registered.len(),
+        };
+        registered.iter().for_each(|&v| covered[v] = true);
+        if best.as_ref().is_none_or(|(r, _)| rank > *r) {
+            best = Some((rank, st.snapshot()));
+        }
+        if rank.enough {
             break;
         }
+        st.reset();
     }
-    if deadline.expired() {
+    if best.is_none() && deadline.expired() {
         return Err(SfmError::Interrupted);
     }
-    if !initialised {
+    let Some((_, model)) = best else {
         return Err(SfmError::NoInitialPair {
             candidates: num_candidates,
             min_matches: options.init_min_matches,
             min_angle_deg: options.init_min_angle_deg,
             min_points: options.init_min_points,
         });
-    }
-
-    // Register views one by one.
-    let mut stopped = false;
-    let mut failed_at = vec![0usize; n];
-    let mut last_global = 2usize;
-    loop {
-        if deadline.expired() {
-            stopped = true;
-            break;
-        }
-        let mut best: Option<(bool, usize, usize)> = None;
-        for (v, &failed) in failed_at.iter().enumerate() {
-            if st.cams[v].is_some() {
-                continue;
-            }
-            let count = st.count_correspondences(v);
-            // A view that failed is retried once it has a quarter more points.
-            if failed > 0 && count * 4 < failed * 5 {
-                continue;
-            }
-            let calibrated = st.views[v].k.is_some() || !options.register_unknown_focal_last;
-            let min = if st.views[v].k.is_some() {
-                options.min_registration_points
-            } else {
-                options.min_registration_points_unknown_focal
-            };
-            if count < min {
-                continue;
-            }
-            let key = (calibrated, count, usize::MAX - v);
-            if best.is_none_or(|b| key > b) {
-                best = Some(key);
-            }
-        }
-        let Some((_, count, inv)) = best else {
-            break;
-        };
-        let v = usize::MAX - inv;
-        if !st.register(v, rng, deadline) {
-            failed_at[v] = count.max(1);
-            continue;
-        }
-        st.triangulate_new(v);
-        let mut free = vec![v];
-        free.extend(
-            st.neighbours(v)
-                .into_iter()
-                .take(options.local_ba_views.saturating_sub(1)),
-        );
-        let pids = st.select_points(&free, options.local_ba_points_per_view);
-        st.bundle(&free, &pids, options.local_ba_iterations, deadline);
-        st.filter(&pids, false);
-        let registered = st.registered();
-        if registered.len() as f64 >= last_global as f64 * options.global_ba_growth {
-            let pids = st.select_points(&registered, options.global_ba_points_per_view);
-            st.bundle(&registered, &pids, options.global_ba_iterations, deadline);
-            st.filter(&pids, false);
-            last_global = registered.len();
-        }
-    }
+    };
+    st.restore(model);
 
     // Final adjustment, then every point re-triangulated on the final cameras.
     let registered = st.registered();

@@ -335,3 +335,91 @@ fn too_little_input_gives_the_right_error() {
         Err(SfmError::KeypointIndex { pair: 0, view: 1, .. })
     ));
 }
+
+#[test]
+fn around_the_query_a_model_grows_where_it_is_seen() {
+    // Two clusters of an arc that share nothing: A (views 0–5) strongly
+    // connected, B (6–10) weakly (half its matches), and the query seen by
+    // B only. The most connected pair lies in A, where the query cannot join.
+    let s = small(12, options());
+    let (in_a, in_b) = (|v: usize| v < 6, |v: usize| (6..s.query).contains(&v));
+    let pairs: Vec<ViewPair> = s
+        .pairs
+        .iter()
+        .filter_map(|p| {
+            let query_b = (p.a == s.query && in_b(p.b)) || (p.b == s.query && in_b(p.a));
+            if in_a(p.a) && in_a(p.b) {
+                Some(p.clone())
+            } else if (in_b(p.a) && in_b(p.b)) || query_b {
+                Some(ViewPair {
+                    matches: p.matches.iter().copied().step_by(2).collect(),
+                    ..p.clone()
+                })
+            } else {
+                None
+            }
+        })
+        .collect();
+    let views = s.views();
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let verified: Vec<VerifiedPair> = pairs
+        .iter()
+        .filter_map(|p| {
+            verify_pair(
+                &views[p.a],
+                &views[p.b],
+                p,
+                &VerifyOptions::default(),
+                &mut rng,
+                &NoDeadline,
+            )
+        })
+        .collect();
+    let options = SfmOptions::default();
+    let plain = reconstruct(
+        &views,
+        &verified,
+        &options,
+        &mut ChaCha8Rng::seed_from_u64(14),
+        &NoDeadline,
+    )
+    .unwrap();
+    assert!(
+        plain.cameras[s.query].is_none(),
+        "the test's premise: the plain reconstruction starts in A"
+    );
+    let r = reconstruct_around(
+        &views,
+        &verified,
+        s.query,
+        &options,
+        &mut ChaCha8Rng::seed_from_u64(14),
+        &NoDeadline,
+    )
+    .unwrap();
+    assert!(r.cameras[s.query].is_some(), "the query is registered");
+    let registered: Vec<usize> = (0..views.len()).filter(|&v| r.cameras[v].is_some()).collect();
+    assert!(
+        registered.iter().all(|&v| v == s.query || in_b(v)),
+        "{registered:?}"
+    );
+    assert!(registered.len() >= 4, "{registered:?}");
+    let e = query_error(&s, &r);
+    assert!(
+        e.position_rel < 0.01,
+        "query position error {:.5}",
+        e.position_rel
+    );
+    assert!(
+        e.rotation_deg < 0.5,
+        "query rotation error {:.3}°",
+        e.rotation_deg
+    );
+    assert_eq!(
+        reconstruct_around(&views, &verified, views.len(), &options, &mut rng, &NoDeadline),
+        Err(SfmError::QueryIndex {
+            query: views.len(),
+            views: views.len()
+        })
+    );
+}
