@@ -22,7 +22,7 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Number of support photos.
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = 32)]
     pub photos: usize,
     /// Number of query photos.
     #[arg(long, default_value_t = 6)]

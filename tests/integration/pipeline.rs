@@ -27,7 +27,7 @@ fn fixture() -> &'static Fixture {
     static FIXTURE: OnceLock<Fixture> = OnceLock::new();
     FIXTURE.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
-        // The default site (`gail synth --seed 5`): 24 support photos at
+        // The default site (`gail synth --seed 5`): 32 support photos at
         // 640×480 on 150k triangles; smaller sites register too few photos
         // in the local SfM (issue 7's note).
         let options = SynthOptions::default();
@@ -77,8 +77,9 @@ fn queries() -> Vec<(PathBuf, Camera)> {
 fn queries_are_accepted_near_their_true_cameras() {
     let options = PipelineOptions::default();
     let mut accepted = 0;
+    let mut accepted_query_2 = false;
     let queries = queries();
-    for (path, truth) in &queries {
+    for (i, (path, truth)) in queries.iter().enumerate() {
         let (l, _) = run(path, &options, &Scope::default());
         let r = &l.result;
         eprintln!("{}: {:?} {:?} {:?}", path.display(), r.status, r.stage, r.reason);
@@ -86,6 +87,7 @@ fn queries_are_accepted_near_their_true_cameras() {
             continue;
         }
         accepted += 1;
+        accepted_query_2 |= i == 2;
         assert_eq!(r.location.as_deref(), Some("plaza"));
         let camera = gail::engine::pipeline::camera_from_result(r.camera.as_ref().unwrap());
         let e = camera.error_to(truth);
@@ -100,10 +102,14 @@ fn queries_are_accepted_near_their_true_cameras() {
         let v = r.validation.as_ref().unwrap();
         assert!(v.passed && v.e_xor <= 0.15 && v.e_ssd <= 0.05);
     }
-    // The synthetic plaza's support photos overlap each other little, and the
-    // local SfM registers too few of them for most queries (issue 7's closing
-    // note); every accepted camera must still be right.
-    assert!(accepted >= 1, "none of {} queries accepted", queries.len());
+    // Issue 7: the support photos along the walk overlap, and the local SfM
+    // grows around the query; the browser E2E localizes query 2.
+    assert!(
+        accepted + 1 >= queries.len(),
+        "only {accepted} of {} queries accepted",
+        queries.len()
+    );
+    assert!(accepted_query_2, "query 2 (the browser E2E's) rejected");
 }
 
 #[test]

@@ -41,7 +41,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# The default generated site (24 support photos, 640×480): smaller ones give
+# The default generated site (32 support photos, 640×480): smaller ones give
 # the local SfM too few overlapping photos, and the query would be rejected.
 "$BIN" synth --out "$WORK/site" --seed 5 --negatives 0
 "$BIN" serve --listen 127.0.0.1:0 --data-dir "$WORK/data" --location "$WORK/site" 2>"$OUT/server.log" &

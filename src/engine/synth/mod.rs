@@ -18,26 +18,26 @@ pub mod scene;
 pub mod texture;
 pub mod views;
 
-use std::f64::consts::TAU;
-
 use image::RgbImage;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 pub use render::{Antialias, RenderOptions, render};
 pub use scene::{Facade, Layout, Scene, SiteOptions, build_scene};
-pub use views::{ViewOptions, sample_camera};
+pub use views::{Jitter, Tour, ViewOptions, Viewpoint, camera_at, sample_camera};
 
 use crate::engine::geometry::Camera;
 use crate::engine::mesh::{RayCaster, RayCasterOptions};
 
-/// Options of [`generate`]. The default makes a test-sized location: 24
+/// Options of [`generate`]. The default makes a test-sized location: 32
 /// support photos, 6 queries and 4 negatives of 640 × 480 pixels on a site of
 /// about 150,000 triangles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SynthOptions {
     pub site: SiteOptions,
-    /// Number of support photos (default 24), queries (6) and negatives (4).
+    /// Number of support photos (default 32: along the walk, each then
+    /// overlaps two or three others on either side), queries (6) and
+    /// negatives (4).
     pub support: usize,
     pub queries: usize,
     pub negatives: usize,
@@ -50,7 +50,7 @@ impl Default for SynthOptions {
     fn default() -> Self {
         Self {
             site: SiteOptions::default(),
-            support: 24,
+            support: 32,
             queries: 6,
             negatives: 4,
             views: ViewOptions::default(),
@@ -95,7 +95,7 @@ pub struct SynthPhoto {
 #[derive(Clone, Debug)]
 pub struct SyntheticLocation {
     pub scene: Scene,
-    /// Support photos, spread around the plaza so neighbours overlap.
+    /// Support photos along a walk around the plaza, so neighbours overlap.
     pub support: Vec<SynthPhoto>,
     /// Query photos from other viewpoints; their cameras are the ground truth.
     pub queries: Vec<SynthPhoto>,
@@ -105,14 +105,40 @@ pub struct SyntheticLocation {
     pub negatives: Vec<SynthPhoto>,
 }
 
-/// How the viewing azimuths of a set of photos are chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Coverage {
-    /// Evenly around the plaza (jittered): neighbouring photos overlap.
-    Around,
-    /// Uniformly at random.
+/// How the viewpoints of a set of photos are chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Coverage<'a> {
+    /// Evenly spaced along a photographers' walk, each spread by the
+    /// jitter: neighbouring photos overlap (the support photos).
+    Along(&'a Tour, Jitter),
+    /// At random positions along the walk, spread by the jitter, with any
+    /// focal length of the range: photos taken where others were (queries).
+    Near(&'a Tour, Jitter),
+    /// Uniformly at random ([`sample_camera`]).
     Random,
 }
+
+/// The support photos' spread about their place on the walk: a few degrees,
+/// a few per cent.
+pub const SUPPORT_JITTER: Jitter = Jitter {
+    azimuth: 0.03,
+    target_height: 0.4,
+    offset: 0.06,
+    distance: 0.06,
+    height: 0.1,
+    focal: 0.05,
+};
+
+/// The queries' spread: twice the supports'; their focal length is drawn
+/// anew.
+pub const QUERY_JITTER: Jitter = Jitter {
+    azimuth: 0.06,
+    target_height: 0.8,
+    offset: 0.12,
+    distance: 0.12,
+    height: 0.1,
+    focal: 0.0,
+};
 
 /// Photos of `scene`: photo `i` samples its camera and renders from the ChaCha
 /// stream `i` of `seed`, so any photo can be regenerated on its own.
@@ -128,11 +154,22 @@ pub fn photos(
         .map(|i| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(i as u64);
-            let azimuth = match coverage {
-                Coverage::Around => Some(TAU * (i as f64 + 0.5) / count as f64),
-                Coverage::Random => None,
+            let camera = match coverage {
+                Coverage::Along(tour, jitter) => {
+                    let s = (i as f64 + 0.5 + rng.random_range(-0.25..0.25)) / count as f64;
+                    camera_at(scene, caster, &options.views, &tour.at(s), &jitter, &mut rng)
+                }
+                Coverage::Near(tour, jitter) => {
+                    let s = rng.random_range(0.0..1.0);
+                    let (lo, hi) = options.views.focal;
+                    let viewpoint = Viewpoint {
+                        focal: if hi > lo { rng.random_range(lo..hi) } else { lo },
+                        ..tour.at(s)
+                    };
+                    camera_at(scene, caster, &options.views, &viewpoint, &jitter, &mut rng)
+                }
+                Coverage::Random => sample_camera(scene, caster, &options.views, None, &mut rng),
             };
-            let camera = sample_camera(scene, caster, &options.views, azimuth, &mut rng);
             let image = render(scene, caster, &camera, &options.render, &mut rng);
             SynthPhoto {
                 name: format!("{i:04}"),
@@ -151,14 +188,18 @@ pub fn generate(options: &SynthOptions, rng: &mut impl Rng) -> SyntheticLocation
     let query_seed: u64 = rng.random();
     let negative_site_seed: u64 = rng.random();
     let negative_seed: u64 = rng.random();
+    let tour_seed: u64 = rng.random();
     let scene = build_scene(&options.site, &mut ChaCha8Rng::seed_from_u64(site_seed));
     let caster = RayCaster::new(&scene.mesh, &options.caster);
+    // Support photos and queries along one walk: a collection dense enough to
+    // be reconstructed, and queries taken where its photographers stood.
+    let tour = Tour::random(&options.views, &mut ChaCha8Rng::seed_from_u64(tour_seed));
     let support = photos(
         &scene,
         &caster,
         options,
         options.support,
-        Coverage::Around,
+        Coverage::Along(&tour, SUPPORT_JITTER),
         support_seed,
     );
     let queries = photos(
@@ -166,7 +207,7 @@ pub fn generate(options: &SynthOptions, rng: &mut impl Rng) -> SyntheticLocation
         &caster,
         options,
         options.queries,
-        Coverage::Random,
+        Coverage::Near(&tour, QUERY_JITTER),
         query_seed,
     );
     drop(caster);
