@@ -146,6 +146,37 @@ pub struct CalibrationOptions {
     pub pose: AbsolutePoseOptions,
     pub paper: PaperOptions,
     pub improved: ImprovedOptions,
+    /// Where the correspondences' 3D points come from (mesh lifts or
+    /// triangulated support tracks): used by the caller that builds them
+    /// ([`super::correspondences_from_matches`], the pipeline).
+    pub points: super::PointOptions,
+    /// The reconstruction's own estimate of the query's focal length (from
+    /// its 2D–2D matches with the calibrated support photos, no mesh) pins
+    /// the focal length when it is within this share of the calibration's
+    /// (`None`: never), and the pose estimated with it as known (P3P,
+    /// refinement) keeps at least 90 % of the free calibration's inliers.
+    /// The pipeline does this (it holds the reconstruction). Default 0.10.
+    ///
+    /// Why: on fountain (RGB-D keyframes of one object at about 1.2 m) the
+    /// mesh correspondences barely separate focal length from distance: the
+    /// free focal is 2.5 % off in the median and up to 18 %, and the
+    /// position error follows it along the view (the sensor depth says so:
+    /// `examples/fountain_depth_check.rs`). The reconstruction's focal,
+    /// bundle-adjusted against support photos of known intrinsics, is 0.8 %
+    /// off in the median. The price: the validation's two cameras then share
+    /// the focal length, so it no longer checks that one dimension; the
+    /// gap and the inlier test are what keep a reconstruction's wrong focal
+    /// out (a focal the mesh contradicts loses inliers).
+    pub reconstruction_focal_gap: Option<f64>,
+    /// … and only when the free calibration's focal length is this
+    /// uncertain or more: its standard deviation from the inliers
+    /// ([`crate::engine::optim::abs_pose::focal_std`]) as a share of it.
+    /// Default 0.001. Measured: sceaux 0.02–0.04 % (its focal is 0.05 % off:
+    /// borrowing the reconstruction's, 1.4 % off, moved its median position
+    /// error from 0.005 to 0.12 units), fountain 0.16–7 % (its focal 2.5 %
+    /// off: the real error is 5–10 × this deviation, the residuals being
+    /// correlated through the support poses and the mesh).
+    pub reconstruction_focal_min_std: f64,
     /// Fewer correspondences than this is [`CalibrationError::TooFewCorrespondences`]
     /// (default 20, the paper's sample).
     pub min_correspondences: usize,
@@ -162,6 +193,9 @@ impl Default for CalibrationOptions {
             pose: default_pose_options(),
             paper: PaperOptions::default(),
             improved: ImprovedOptions::default(),
+            points: super::PointOptions::default(),
+            reconstruction_focal_gap: Some(0.10),
+            reconstruction_focal_min_std: 0.001,
             min_correspondences: 20,
             focal_prior_factor: 1.5,
         }

@@ -16,10 +16,14 @@
 
 mod calibration;
 pub mod paper;
+pub mod points;
 
 pub use calibration::{
     Calibration, CalibrationError, CalibrationMethod, CalibrationOptions, ImprovedOptions, PaperOptions,
     PrincipalPointPolicy, calibrate, default_pose_options,
+};
+pub use points::{
+    PointOptions, PointSource, PointStats, SupportView, ViewMatches, correspondences_from_matches,
 };
 
 use nalgebra::{Point2, Point3};

@@ -330,6 +330,50 @@ pub fn principal_point_std(
     s.iter().all(|v| v.is_finite()).then_some(s)
 }
 
+/// Standard deviation (pixels) of the focal length of a camera fitted to
+/// `pixels[i] ↔ points[i]` (all, or `subset`) with pose and focal free, the
+/// principal point fixed: as [`principal_point_std`], the square root of the
+/// focal entry of `σ²·(JᵀJ)⁻¹` with `σ` from the residuals. Large when the
+/// scene's depth range cannot separate the focal length from the distance.
+pub fn focal_std(
+    camera: &Camera,
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    subset: Option<&[usize]>,
+) -> Option<f64> {
+    let k = &camera.intrinsics;
+    let used = subset.map_or(points.len(), <[usize]>::len);
+    let positive = |v: f64| v > 0.0 && v.is_finite();
+    if pixels.len() != points.len() || used < 5 || !positive(k.fx) || !positive(k.fy) {
+        return None;
+    }
+    let problem = AbsPoseProblem {
+        pixels,
+        points,
+        subset,
+        loss: RobustLoss::Trivial,
+        aspect: k.fy / k.fx,
+        refine_focal: true,
+        pp_prior: None,
+    };
+    let params = Params {
+        rotation: camera.cam_from_world.rotation,
+        translation: camera.cam_from_world.translation,
+        fx: k.fx,
+        c: Vector2::new(k.cx, k.cy),
+    };
+    let n = problem.num_params();
+    let mut jtj = DMatrix::zeros(n, n);
+    let mut jtr = DVector::zeros(n);
+    let cost = problem.normal_equations(&params, &mut jtj, &mut jtr);
+    let dof = (2 * used).saturating_sub(n).max(1) as f64;
+    let d: Vec<f64> = (0..n).map(|i| jtj[(i, i)].max(1e-300).sqrt().recip()).collect();
+    let scaled = DMatrix::from_fn(n, n, |i, j| jtj[(i, j)] * d[i] * d[j]);
+    let inv = scaled.cholesky()?.inverse();
+    let std = (cost / dof * inv[(6, 6)] * d[6] * d[6]).sqrt();
+    std.is_finite().then_some(std)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -457,6 +501,24 @@ mod tests {
         let flat = principal_point_std(&cam, &flat_px, &flat_pts, None).map_or(f64::INFINITY, |s| s.max());
         assert!(deep.max() < 2.0, "deep scene: std {deep}");
         assert!(flat > 10.0 * deep.max(), "flat {flat} vs deep {deep}");
+    }
+
+    #[test]
+    fn focal_std_grows_as_the_depth_range_shrinks() {
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let (cam, px, pts) = scene(&mut rng, 400, 0.5);
+        let deep = focal_std(&cam, &px, &pts, None).unwrap();
+        // Depths 20 ± 0.5 (the scene's are 15–30): focal and distance trade.
+        let (mut shallow_px, mut shallow_pts) = (Vec::new(), Vec::new());
+        for _ in 0..400 {
+            let u = Point2::new(rng.random_range(0.0..1600.0), rng.random_range(0.0..1200.0));
+            shallow_pts.push(cam.unproject(&u, 20.0 + rng.random_range(-0.5..0.5)).unwrap());
+            shallow_px.push(u + Vector2::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5)));
+        }
+        let shallow = focal_std(&cam, &shallow_px, &shallow_pts, None).unwrap();
+        assert!(deep / 1400.0 < 0.002, "deep scene: std {deep} px");
+        assert!(shallow > 5.0 * deep, "shallow {shallow} vs deep {deep}");
+        assert_eq!(focal_std(&cam, &px[..4], &pts[..4], None), None);
     }
 
     #[test]

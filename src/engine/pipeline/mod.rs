@@ -25,12 +25,14 @@ pub mod sites;
 
 use std::collections::HashMap;
 
-use nalgebra::Point2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::engine::calibrate::{Calibration, CalibrationOptions, Correspondences, calibrate};
+use crate::engine::calibrate::{
+    Calibration, CalibrationOptions, Correspondences, PointStats, SupportView, ViewMatches, calibrate,
+    correspondences_from_matches,
+};
 use crate::engine::deadline::{Deadline, Stopwatch};
 use crate::engine::features::{Features, GrayImage, Match, MatchOptions, SiftOptions, extract_sift};
 use crate::engine::geometry::geo::geopose;
@@ -147,6 +149,10 @@ pub struct Trace {
     pub reconstruction_rms_px: Option<f64>,
     pub query_in_gamma: Option<Camera>,
     pub correspondences: usize,
+    /// Where the correspondences' points came from.
+    pub points: Option<PointStats>,
+    /// The free calibration's focal standard deviation, as a share of it.
+    pub free_focal_std: Option<f64>,
     /// The calibrated camera C_X (working resolution), validated or not.
     pub calibrated: Option<Camera>,
     pub calibration: Option<CalibrationSummary>,
@@ -158,6 +164,9 @@ pub struct CalibrationSummary {
     pub inliers: usize,
     pub iterations: usize,
     pub reprojection_rms_px: f64,
+    /// The calibration's own focal length (working pixels) when the
+    /// reconstruction's replaced it (`CalibrationOptions::reconstruction_focal_gap`).
+    pub replaced_focal: Option<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -187,7 +196,7 @@ impl Trace {
     pub fn summary(&self) -> String {
         let matches: usize = self.selected.iter().map(|(_, n)| n).sum();
         format!(
-            "{} features; {} selected ({} matches); {} query pairs verified ({} inliers), {} support pairs; {} views registered; {} 2D–3D{}",
+            "{} features; {} selected ({} matches); {} query pairs verified ({} inliers), {} support pairs; {} views registered; {} 2D–3D{}{}",
             self.query_features,
             self.selected.len(),
             matches,
@@ -196,9 +205,24 @@ impl Trace {
             self.support_pairs,
             self.registered_views,
             self.correspondences,
+            self.points
+                .as_ref()
+                .filter(|p| p.triangulated + p.dropped > 0)
+                .map(|p| format!(" ({} triangulated, {} dropped)", p.triangulated, p.dropped))
+                .unwrap_or_default(),
             self.calibration
                 .as_ref()
-                .map(|c| format!(", {} inliers at {:.2} px", c.inliers, c.reprojection_rms_px))
+                .map(|c| format!(
+                    ", {} inliers at {:.2} px, focal std {:.2} %{}",
+                    c.inliers,
+                    c.reprojection_rms_px,
+                    100.0 * self.free_focal_std.unwrap_or(f64::NAN),
+                    if c.replaced_focal.is_some() {
+                        " (reconstruction's focal)"
+                    } else {
+                        ""
+                    }
+                ))
                 .unwrap_or_default()
         )
     }
@@ -438,24 +462,45 @@ pub fn localize(
     }
 
     // 3. Calibration: the verified query–support matches (the 2D–2D matches A)
-    // lifted onto the mesh through the support cameras.
+    // lifted onto the mesh through the support cameras, or triangulated from
+    // the selected support cameras where the verified support–support matches
+    // track a feature through several of them (only selected photos: a
+    // left-out photo never lends its camera).
     (env.progress)(Stage::Calibration);
     let t = clock.now();
-    let mut corr = Correspondences::default();
-    for (i, (j, _)) in chosen.iter().enumerate() {
-        let Some(pair) = &query_pairs[i] else {
-            continue;
-        };
-        let photo = &site.support.photos[*j];
-        for &(q, s) in &pair.inliers {
-            if let Some(point) = photo.points_in_world[s as usize] {
-                let kp = &features.keypoints[q as usize];
-                corr.pixels.push(Point2::new(kp.x as f64, kp.y as f64));
-                corr.points.push(point);
-                corr.query_features.push(q as usize);
+    let support_views: Vec<SupportView> = chosen
+        .iter()
+        .map(|(j, _)| {
+            let photo = &site.support.photos[*j];
+            SupportView {
+                camera: &photo.camera,
+                keypoints: &photo.features.keypoints,
+                points_in_world: &photo.points_in_world,
             }
-        }
-    }
+        })
+        .collect();
+    let query_matches: Vec<&[(u32, u32)]> = query_pairs
+        .iter()
+        .map(|p| p.as_ref().map_or(&[][..], |p| &p.inliers[..]))
+        .collect();
+    // The support pairs of the reconstruction, views 1.. being `chosen` 0..
+    let support_matches: Vec<ViewMatches> = pairs
+        .iter()
+        .filter(|p| p.a > 0 && p.b > 0)
+        .map(|p| ViewMatches {
+            a: p.a - 1,
+            b: p.b - 1,
+            matches: &p.inliers,
+        })
+        .collect();
+    let (corr, point_stats) = correspondences_from_matches(
+        &features.keypoints,
+        &support_views,
+        &query_matches,
+        &support_matches,
+        &options.calibration.points,
+    );
+    trace.points = Some(point_stats);
     trace.correspondences = corr.len();
     let mut rng = rng_for(seed, 3);
     let calibration = calibrate(
@@ -478,11 +523,39 @@ pub fn localize(
             return Ok(reject(clock, trace, location, Stage::Calibration, reason));
         }
     };
+    let free_focal = calibration.camera.intrinsics.fx;
+    let focal_std = crate::engine::optim::abs_pose::focal_std(
+        &calibration.camera,
+        &corr.pixels,
+        &corr.points,
+        Some(&calibration.inliers),
+    )
+    .map(|s| s / free_focal);
+    trace.free_focal_std = focal_std;
+    let calibration = match (query.intrinsics, options.calibration.reconstruction_focal_gap) {
+        (None, Some(gap))
+            if focal_std.is_none_or(|s| s >= options.calibration.reconstruction_focal_min_std) =>
+        {
+            with_reconstruction_focal(
+                calibration,
+                &query_in_gamma,
+                gap,
+                &corr,
+                &site.caster,
+                (width, height),
+                &options.calibration,
+                seed,
+                env.deadline,
+            )
+        }
+        _ => calibration,
+    };
     trace.calibrated = Some(calibration.camera);
     trace.calibration = Some(CalibrationSummary {
         inliers: calibration.inliers.len(),
         iterations: calibration.iterations,
         reprojection_rms_px: calibration.reprojection_rms_px,
+        replaced_focal: (calibration.camera.intrinsics.fx != free_focal).then_some(free_focal),
     });
 
     // 4. Validation.
@@ -570,6 +643,46 @@ pub fn localize(
         }
     };
     Ok(Localization { result, trace })
+}
+
+/// The calibration again with the reconstruction's focal length as known,
+/// when it is within `gap` of the calibration's own and explains nearly as
+/// many correspondences; the first calibration otherwise.
+#[allow(clippy::too_many_arguments)]
+fn with_reconstruction_focal(
+    calibration: Calibration,
+    query_in_gamma: &Camera,
+    gap: f64,
+    corr: &Correspondences,
+    caster: &crate::engine::mesh::RayCaster,
+    (width, height): (u32, u32),
+    options: &CalibrationOptions,
+    seed: u64,
+    deadline: &dyn Deadline,
+) -> Calibration {
+    let f_sfm = query_in_gamma.intrinsics.fx;
+    let f_cal = calibration.camera.intrinsics.fx;
+    if !(f_sfm.is_finite() && f_sfm > 0.0 && (f_sfm / f_cal - 1.0).abs() <= gap) {
+        return calibration;
+    }
+    let k = Intrinsics::centred(width, height, f_sfm);
+    let mut rng = rng_for(seed, 5);
+    // The mesh's correspondences must support the borrowed focal nearly as
+    // well as their own: a focal they contradict is the reconstruction's error.
+    match calibrate(
+        corr,
+        caster,
+        width,
+        height,
+        Some(&k),
+        None,
+        options,
+        &mut rng,
+        deadline,
+    ) {
+        Ok(known) if 10 * known.inliers.len() >= 9 * calibration.inliers.len() => known,
+        _ => calibration,
+    }
 }
 
 /// Full matching of a selected photo the retrieval did not hand matches back
