@@ -15,10 +15,10 @@
 //! Usage (after `gail import` and `gail index` of fountain):
 //!
 //!     cargo run --profile iter --example fountain_depth_check -- \
-//!         LOCATION_DIR SENSOR_DEPTH_DIR [--known-intrinsics] [--mesh-points] [INDEX…]
+//!         LOCATION_DIR SENSOR_DEPTH_DIR [--known-intrinsics] [--mesh-points|--triangulated] [--sfm-focal-gap=G|off] [--seed=N] [INDEX…]
 //!
-//! `--mesh-points`: the correspondences' points are mesh lifts only (the
-//! calibration before triangulated support tracks); `--sfm-focal-gap=G|off`
+//! `--mesh-points` / `--triangulated`: the correspondences' points are mesh
+//! lifts (the default) / triangulated support tracks; `--sfm-focal-gap=G|off`
 //! sets `CalibrationOptions::reconstruction_focal_gap`; `--min-angle=DEG`
 //! the tracks' smallest triangulation angle; `--seed=N` the pipeline's seed.
 
@@ -168,7 +168,7 @@ fn main() -> anyhow::Result<()> {
     let rest: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     anyhow::ensure!(
         rest.len() >= 2,
-        "usage: fountain_depth_check LOCATION_DIR SENSOR_DEPTH_DIR [--known-intrinsics] [--mesh-points] [--sfm-focal-gap=G|off] [--min-angle=DEG] [--seed=N] [INDEX…]"
+        "usage: fountain_depth_check LOCATION_DIR SENSOR_DEPTH_DIR [--known-intrinsics] [--mesh-points|--triangulated] [--sfm-focal-gap=G|off] [--min-angle=DEG] [--seed=N] [INDEX…]"
     );
     let dir = PathBuf::from(rest[0]);
     let depth_dir = PathBuf::from(rest[1]);
@@ -206,6 +206,9 @@ fn main() -> anyhow::Result<()> {
     };
     if args.iter().any(|a| a == "--mesh-points") {
         options.calibration.points.source = gail::engine::calibrate::PointSource::Mesh;
+    }
+    if args.iter().any(|a| a == "--triangulated") {
+        options.calibration.points.source = gail::engine::calibrate::PointSource::Triangulated;
     }
 
     println!(

@@ -155,7 +155,11 @@ pub struct CalibrationOptions {
     /// the focal length when it is within this share of the calibration's
     /// (`None`: never), and the pose estimated with it as known (P3P,
     /// refinement) keeps at least 90 % of the free calibration's inliers.
-    /// The pipeline does this (it holds the reconstruction). Default 0.10.
+    /// The pipeline does this (it holds the reconstruction). Default `None`:
+    /// with `Some(0.10)` (and triangulated points) fountain reaches 90.9 %
+    /// accepted, 0.0173 m, none wrongly accepted (from 81.8 %, 0.0254 m, 3),
+    /// but the synthetic site accepts a camera 7 % off, its reconstruction's
+    /// focal being 7.6 % off (`Some(0.03)`: fountain 84.8 %, 0.0173 m, 1).
     ///
     /// Why: on fountain (RGB-D keyframes of one object at about 1.2 m) the
     /// mesh correspondences barely separate focal length from distance: the
@@ -194,7 +198,7 @@ impl Default for CalibrationOptions {
             paper: PaperOptions::default(),
             improved: ImprovedOptions::default(),
             points: super::PointOptions::default(),
-            reconstruction_focal_gap: Some(0.10),
+            reconstruction_focal_gap: None,
             reconstruction_focal_min_std: 0.001,
             min_correspondences: 20,
             focal_prior_factor: 1.5,

@@ -32,12 +32,20 @@ use crate::engine::solvers::triangulation::{TriangulationOptions, TriangulationV
 /// Where a correspondence's 3D point comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum PointSource {
-    /// The support feature's mesh lift (the paper); duplicates kept.
+    /// The support feature's mesh lift (the paper); duplicates kept. The
+    /// default: on an accurate mesh (sceaux, the synthetic site) it beats the
+    /// triangulated points; see `Triangulated` for fountain's figures.
+    #[default]
     Mesh,
     /// Triangulated from the support cameras where the feature is tracked
     /// in ≥ 2 selected photos and the track reprojects well; the mesh lift
-    /// elsewhere.
-    #[default]
+    /// elsewhere. Measured with `gail eval` (with the reconstruction's focal
+    /// at gap 0.10 where stated): fountain known K median 0.0150 → 0.0145 m;
+    /// fountain 7 parameters 0.0254 → 0.0233 m, 3 → 2 wrongly accepted
+    /// (0.0173 m, 0 wrong, 90.9 % with the focal); sceaux 0.0053 → 0.0042,
+    /// but known K 0.0026 → 0.0032; synthetic site 0.041 → 0.110 (7 photos
+    /// accepted): where mesh and support cameras are exact, triangulation
+    /// only adds the keypoints' noise.
     Triangulated,
     /// The mesh lift, kept only where the feature's triangulated track (if
     /// any) agrees with it: the triangulation checks the mesh, the mesh

@@ -106,6 +106,13 @@ fn all_pairs(views: usize, ids: &[(u32, u32)]) -> Vec<ViewMatches<'_>> {
     out
 }
 
+fn tri() -> PointOptions {
+    PointOptions {
+        source: PointSource::Triangulated,
+        ..PointOptions::default()
+    }
+}
+
 fn errors(corr: &Correspondences, truth: &[Point3<f64>]) -> Vec<f64> {
     let mut e: Vec<f64> = corr
         .points
@@ -131,18 +138,10 @@ fn triangulated_points_beat_a_coarse_mesh_and_duplicates_become_one() {
         &views,
         &query_matches,
         &pairs,
-        &PointOptions {
-            source: PointSource::Mesh,
-            ..PointOptions::default()
-        },
-    );
-    let (tri, stats) = correspondences_from_matches(
-        &s.query_keypoints,
-        &views,
-        &query_matches,
-        &pairs,
         &PointOptions::default(),
     );
+    let (tri, stats) =
+        correspondences_from_matches(&s.query_keypoints, &views, &query_matches, &pairs, &tri());
     // Mesh mode: every match, duplicates kept, in match order.
     assert_eq!(mesh.len(), 700);
     assert_eq!(mesh_stats.lifted, 700);
@@ -188,13 +187,8 @@ fn a_wrong_view_is_dropped_and_a_point_off_the_mesh_drops_the_correspondence() {
     let query_matches: Vec<&[(u32, u32)]> = vec![&ids, &[], &[], &[]];
     let pairs = all_pairs(4, &ids);
     let views = s.views();
-    let (corr, stats) = correspondences_from_matches(
-        &s.query_keypoints,
-        &views,
-        &query_matches,
-        &pairs,
-        &PointOptions::default(),
-    );
+    let (corr, stats) =
+        correspondences_from_matches(&s.query_keypoints, &views, &query_matches, &pairs, &tri());
     let missing: Vec<usize> = (0..50).filter(|f| !corr.query_features.contains(f)).collect();
     assert_eq!(stats.dropped, 1, "{stats:?} {missing:?}");
     assert!(!corr.query_features.contains(&1));
@@ -212,7 +206,7 @@ fn untracked_or_ambiguous_or_narrow_features_keep_their_mesh_lift() {
     // Views 1 and 2 only 0.7 m apart at 4 m: about 10°; demand 20°.
     let narrow = PointOptions {
         min_angle_deg: 20.0,
-        ..PointOptions::default()
+        ..tri()
     };
     let pair12 = [ViewMatches {
         a: 1,
@@ -229,13 +223,7 @@ fn untracked_or_ambiguous_or_narrow_features_keep_their_mesh_lift() {
         s.lifts[1].iter().map(|p| p.unwrap()).collect::<Vec<_>>()
     );
     // No support–support matches: no tracks.
-    let (corr, stats) = correspondences_from_matches(
-        &s.query_keypoints,
-        &views,
-        &query_matches,
-        &[],
-        &PointOptions::default(),
-    );
+    let (corr, stats) = correspondences_from_matches(&s.query_keypoints, &views, &query_matches, &[], &tri());
     assert_eq!((stats.lifted, corr.len()), (40, 40));
     // Keypoint 5 of view 1 matched to two keypoints of view 2: ambiguous.
     let mut extra = ids.clone();
@@ -245,13 +233,8 @@ fn untracked_or_ambiguous_or_narrow_features_keep_their_mesh_lift() {
         b: 2,
         matches: &extra,
     }];
-    let (corr, stats) = correspondences_from_matches(
-        &s.query_keypoints,
-        &views,
-        &query_matches,
-        &pairs,
-        &PointOptions::default(),
-    );
+    let (corr, stats) =
+        correspondences_from_matches(&s.query_keypoints, &views, &query_matches, &pairs, &tri());
     assert_eq!(stats.lifted, 2, "{stats:?}");
     for f in [5usize, 6] {
         let i = corr.query_features.iter().position(|&q| q == f).unwrap();
@@ -260,13 +243,8 @@ fn untracked_or_ambiguous_or_narrow_features_keep_their_mesh_lift() {
     // Out-of-range keypoints are ignored, not a panic.
     let bad = [(0u32, 1000u32)];
     let query_matches: Vec<&[(u32, u32)]> = vec![&bad, &[], &[], &[]];
-    let (corr, stats) = correspondences_from_matches(
-        &s.query_keypoints,
-        &views,
-        &query_matches,
-        &pairs,
-        &PointOptions::default(),
-    );
+    let (corr, stats) =
+        correspondences_from_matches(&s.query_keypoints, &views, &query_matches, &pairs, &tri());
     assert_eq!((corr.len(), stats.unlifted), (0, 1));
 }
 
