@@ -18,6 +18,7 @@ use crate::io::image::{PhotoOptions, load_photo};
 use crate::io::location::Location;
 
 use super::localize::MethodArg;
+use crate::engine::calibrate::PointSource;
 
 #[derive(Debug, clap::Args)]
 pub struct EvalArgs {
@@ -48,6 +49,24 @@ pub struct EvalArgs {
     pub tolerance: f64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Where the calibration's 3D points come from (default: triangulated).
+    #[arg(long, value_enum)]
+    pub points: Option<PointsArg>,
+    /// Pin the calibration's focal length to the reconstruction's when they
+    /// differ by at most this share and the mesh leaves it loose (default
+    /// 0.1; 0 turns it off, so that the validation checks the focal too).
+    #[arg(long)]
+    pub reconstruction_focal_gap: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum PointsArg {
+    /// The support features' mesh lifts (the paper).
+    Mesh,
+    /// Triangulated support tracks where they reproject well, mesh lifts elsewhere.
+    Triangulated,
+    /// Mesh lifts, kept where a triangulated track agrees.
+    Verified,
 }
 
 struct Positive {
@@ -66,6 +85,20 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let mut options = PipelineOptions::default();
     if let Some(m) = args.method {
         options.calibration.method = m.into();
+    }
+    if let Some(p) = args.points {
+        options.calibration.points.source = match p {
+            PointsArg::Mesh => PointSource::Mesh,
+            PointsArg::Triangulated => PointSource::Triangulated,
+            PointsArg::Verified => PointSource::Verified,
+        };
+    }
+    if let Some(gap) = args.reconstruction_focal_gap {
+        anyhow::ensure!(
+            gap.is_finite() && gap >= 0.0,
+            "--reconstruction-focal-gap must be a share ≥ 0, e.g. 0.1, or 0 for off (got {gap})"
+        );
+        options.calibration.reconstruction_focal_gap = (gap > 0.0).then_some(gap);
     }
 
     let mut positives = Vec::new();

@@ -155,11 +155,14 @@ pub struct CalibrationOptions {
     /// the focal length when it is within this share of the calibration's
     /// (`None`: never), and the pose estimated with it as known (P3P,
     /// refinement) keeps at least 90 % of the free calibration's inliers.
-    /// The pipeline does this (it holds the reconstruction). Default `None`:
-    /// with `Some(0.10)` (and triangulated points) fountain reaches 90.9 %
-    /// accepted, 0.0173 m, none wrongly accepted (from 81.8 %, 0.0254 m, 3),
-    /// but the synthetic site accepts a camera 7 % off, its reconstruction's
-    /// focal being 7.6 % off (`Some(0.03)`: fountain 84.8 %, 0.0173 m, 1).
+    /// The pipeline does this (it holds the reconstruction). Default
+    /// `Some(0.10)`, chosen by `gail eval` with triangulated points, after the
+    /// SfM grew around the query and `gail synth` placed its photos along a
+    /// walk: fountain 81.8 % → 93.9 % accepted, median 0.0254 → 0.0173 m,
+    /// wrongly accepted 3 → 1 (5.3 % of its distance, 5.6 % focal error);
+    /// sceaux 0.0053 → 0.0042; synthetic seeds 5 and 1 none wrongly
+    /// accepted either way. On the earlier, sparser synthetic site it let
+    /// one camera 7 % off through (its reconstruction's focal 7.6 % off).
     ///
     /// Why: on fountain (RGB-D keyframes of one object at about 1.2 m) the
     /// mesh correspondences barely separate focal length from distance: the
@@ -198,7 +201,7 @@ impl Default for CalibrationOptions {
             paper: PaperOptions::default(),
             improved: ImprovedOptions::default(),
             points: super::PointOptions::default(),
-            reconstruction_focal_gap: None,
+            reconstruction_focal_gap: Some(0.10),
             reconstruction_focal_min_std: 0.001,
             min_correspondences: 20,
             focal_prior_factor: 1.5,

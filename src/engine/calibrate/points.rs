@@ -32,10 +32,9 @@ use crate::engine::solvers::triangulation::{TriangulationOptions, TriangulationV
 /// Where a correspondence's 3D point comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum PointSource {
-    /// The support feature's mesh lift (the paper); duplicates kept. The
-    /// default: on an accurate mesh (sceaux, the synthetic site) it beats the
-    /// triangulated points; see `Triangulated` for fountain's figures.
-    #[default]
+    /// The support feature's mesh lift (the paper); duplicates kept. On an
+    /// accurate mesh with exact support cameras (sceaux with known
+    /// intrinsics: 0.0026 against 0.0032) it beats the triangulated points.
     Mesh,
     /// Triangulated from the support cameras where the feature is tracked
     /// in ≥ 2 selected photos and the track reprojects well; the mesh lift
@@ -45,7 +44,12 @@ pub enum PointSource {
     /// (0.0173 m, 0 wrong, 90.9 % with the focal); sceaux 0.0053 → 0.0042,
     /// but known K 0.0026 → 0.0032; synthetic site 0.041 → 0.110 (7 photos
     /// accepted): where mesh and support cameras are exact, triangulation
-    /// only adds the keypoints' noise.
+    /// only adds the keypoints' noise. The default: measured again after the
+    /// SfM and generator changes (`gail eval`, with the reconstruction's
+    /// focal at gap 0.10), it is the safer one: fountain known K 1 → 0
+    /// wrongly accepted, 7 parameters 93.9 %, 0.0173 m, 1 wrongly accepted
+    /// (mesh lifts: 90.9 %, 0.0168 m, 1); synthetic site none either way.
+    #[default]
     Triangulated,
     /// The mesh lift, kept only where the feature's triangulated track (if
     /// any) agrees with it: the triangulation checks the mesh, the mesh

@@ -138,7 +138,10 @@ fn triangulated_points_beat_a_coarse_mesh_and_duplicates_become_one() {
         &views,
         &query_matches,
         &pairs,
-        &PointOptions::default(),
+        &PointOptions {
+            source: PointSource::Mesh,
+            ..PointOptions::default()
+        },
     );
     let (tri, stats) =
         correspondences_from_matches(&s.query_keypoints, &views, &query_matches, &pairs, &tri());
