@@ -284,7 +284,7 @@ fn print_table(name: &str, units: &str, r: &EvalReport, known: bool) {
         if known { "known-intrinsics" } else { "7-parameter" }
     );
     println!(
-        "| registered before validation | registered after validation | position error mean / median ({unit}) | before validation mean / median | rotation mean / median (°) | focal error median (%) | wrongly accepted | negatives accepted | s/query median |"
+        "| registered before validation | registered after validation | position error mean / median ({unit}) | before validation mean / median | rotation mean / median (°) | focal error median (%) | wrongly accepted | negatives accepted | s/photo median (positives) |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     println!(
@@ -305,7 +305,7 @@ fn print_table(name: &str, units: &str, r: &EvalReport, known: bool) {
     );
     let s = &r.stage_ms_median;
     println!(
-        "median ms per stage: retrieval {:.0}, reconstruction {:.0}, calibration {:.0}, validation {:.0}, total {:.0}",
+        "median ms per stage (positives): retrieval {:.0}, reconstruction {:.0}, calibration {:.0}, validation {:.0}, total {:.0}",
         s.retrieval, s.reconstruction, s.calibration, s.validation, s.total
     );
     let j = &r.rejected_at;

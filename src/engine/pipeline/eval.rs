@@ -107,8 +107,9 @@ pub struct EvalReport {
     /// The tolerance, as a fraction of the camera's distance to the scene.
     pub tolerance: f64,
     pub negatives: Negatives,
+    /// Over the positives (the location's own photos).
     pub seconds_per_query: MeanMedian,
-    /// Median milliseconds per stage over all photos.
+    /// Median milliseconds per stage over the positives.
     pub stage_ms_median: StageMs,
     /// Rejected positives by stage.
     pub rejected_at: StageCounts,
@@ -144,19 +145,24 @@ pub fn summarize(cases: &[EvalCase], tolerance: f64) -> EvalReport {
     for case in cases {
         let accepted = case.result.is_accepted();
         let r = &case.result;
-        secs.push(case.seconds);
-        let t = &r.timings_ms;
-        for (i, v) in [
-            t.retrieval,
-            t.reconstruction,
-            t.calibration,
-            t.validation,
-            t.total,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            stage[i].push(v as f64);
+        // Times are the location's own photos': a negative is mostly turned
+        // away at retrieval, and counting them made a median of 10 sceaux
+        // photos among 33 fountain negatives read 0.08 s instead of 0.55 s.
+        if case.kind == CaseKind::Positive {
+            secs.push(case.seconds);
+            let t = &r.timings_ms;
+            for (i, v) in [
+                t.retrieval,
+                t.reconstruction,
+                t.calibration,
+                t.validation,
+                t.total,
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                stage[i].push(v as f64);
+            }
         }
         let mut report = CaseReport {
             name: case.name.clone(),
