@@ -220,6 +220,12 @@ impl PhotoStore {
         let sha = sha256_hex(bytes);
         let path = self.path(&sha);
         if path.is_file() {
+            // Fresh again: the sweep of unreferenced photos spares young files,
+            // and this one is about to be referenced by a new job.
+            let _ = std::fs::File::options()
+                .append(true)
+                .open(&path)
+                .and_then(|f| f.set_modified(std::time::SystemTime::now()));
             return Ok(sha);
         }
         let dir = path.parent().expect("has a parent");
@@ -244,6 +250,28 @@ impl PhotoStore {
         std::fs::read(&path).map_err(|e| ServiceError::file(&path, e))
     }
 
+    /// The hashes of the stored photos last written before `cutoff` (left-over
+    /// temporary files are not photos and are not listed).
+    pub fn stored_before(&self, cutoff: std::time::SystemTime) -> Result<Vec<String>, ServiceError> {
+        let mut out = Vec::new();
+        let dirs = std::fs::read_dir(&self.root).map_err(|e| ServiceError::file(&self.root, e))?;
+        for dir in dirs.flatten() {
+            let Ok(files) = std::fs::read_dir(dir.path()) else {
+                continue;
+            };
+            for f in files.flatten() {
+                let name = f.file_name().to_string_lossy().into_owned();
+                let is_sha = name.len() == 64 && name.bytes().all(|b| b.is_ascii_hexdigit());
+                let old = f.metadata().and_then(|m| m.modified()).is_ok_and(|t| t < cutoff);
+                if is_sha && old {
+                    out.push(name);
+                }
+            }
+        }
+        out.sort_unstable();
+        Ok(out)
+    }
+
     pub fn remove(&self, sha: &str) -> Result<(), ServiceError> {
         let path = self.path(sha);
         match std::fs::remove_file(&path) {
@@ -257,6 +285,34 @@ impl PhotoStore {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn old_photos_are_listed_and_a_put_makes_one_young_again() {
+        use std::time::{Duration, SystemTime};
+        let dir = tempfile::tempdir().unwrap();
+        let store = PhotoStore::open(dir.path()).unwrap();
+        let a = store.put(b"photo a").unwrap();
+        let b = store.put(b"photo b").unwrap();
+        let two_hours_ago = SystemTime::now() - Duration::from_secs(7200);
+        let age = |sha: &str| {
+            std::fs::File::options()
+                .append(true)
+                .open(store.path(sha))
+                .unwrap()
+                .set_modified(two_hours_ago)
+                .unwrap()
+        };
+        age(&a);
+        age(&b);
+        std::fs::write(dir.path().join(&a[..2]).join(".tmp-leftover"), b"x").unwrap();
+        let hour_ago = SystemTime::now() - Duration::from_secs(3600);
+        let mut both = vec![a.clone(), b.clone()];
+        both.sort_unstable();
+        assert_eq!(store.stored_before(hour_ago).unwrap(), both);
+        // Submitting `a` again refreshes it: no longer a sweep candidate.
+        assert_eq!(store.put(b"photo a").unwrap(), a);
+        assert_eq!(store.stored_before(hour_ago).unwrap(), vec![b]);
+    }
 
     fn png(w: u32, h: u32) -> Vec<u8> {
         let img = image::RgbImage::from_pixel(w, h, image::Rgb([10, 20, 30]));

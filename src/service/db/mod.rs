@@ -695,16 +695,21 @@ impl Db {
         unique.dedup();
         let mut orphans = Vec::new();
         for sha in unique {
-            let n: i64 = on_pool!(self, p => sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE photo_sha256 = $1")
-                .bind(&sha)
-                .fetch_one(p)
-                .await?
-                .try_get("n")?);
-            if n == 0 {
+            if !self.photo_referenced(&sha).await? {
                 orphans.push(sha);
             }
         }
         Ok((deleted, orphans))
+    }
+
+    /// Whether any job still refers to the photo `sha`.
+    pub async fn photo_referenced(&self, sha: &str) -> Result<bool, sqlx::Error> {
+        let n: i64 = on_pool!(self, p => sqlx::query("SELECT COUNT(*) AS n FROM jobs WHERE photo_sha256 = $1")
+            .bind(sha)
+            .fetch_one(p)
+            .await?
+            .try_get("n")?);
+        Ok(n > 0)
     }
 
     pub async fn save_location(&self, name: &str, dir: &str, now: i64) -> Result<(), sqlx::Error> {

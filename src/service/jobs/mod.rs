@@ -308,4 +308,41 @@ pub async fn cleanup(state: &AppState) {
         }
         Err(e) => tracing::warn!(error = %e, "retention cleanup failed"),
     }
+    sweep_unreferenced_photos(state, before).await;
+}
+
+/// Photos no job refers to: a submission refused by the atomic admission
+/// check after its photo was stored, or a crash between the two. Only files
+/// older than the retention and at least an hour old are candidates, so a
+/// photo stored for a submission being admitted right now is never one (a
+/// re-submitted photo is made young again by `PhotoStore::put`).
+async fn sweep_unreferenced_photos(state: &AppState, before_ms: i64) {
+    const MIN_AGE_MS: i64 = 3_600_000;
+    let cutoff_ms = before_ms.min(now_ms() - MIN_AGE_MS).max(0);
+    let cutoff = std::time::UNIX_EPOCH + Duration::from_millis(cutoff_ms as u64);
+    let photos = state.photos.clone();
+    let candidates = match tokio::task::spawn_blocking(move || photos.stored_before(cutoff)).await {
+        Ok(Ok(c)) => c,
+        Ok(Err(e)) => return tracing::warn!(error = %e, "listing stored photos failed"),
+        Err(e) => return tracing::warn!(error = %e, "listing stored photos failed"),
+    };
+    let mut removed = 0usize;
+    for sha in candidates {
+        match state.db.photo_referenced(&sha).await {
+            Ok(true) => {}
+            Ok(false) => {
+                let photos = state.photos.clone();
+                let r = tokio::task::spawn_blocking(move || photos.remove(&sha)).await;
+                match r {
+                    Ok(Ok(())) => removed += 1,
+                    Ok(Err(e)) => tracing::warn!(error = %e, "removing an unreferenced photo failed"),
+                    Err(e) => tracing::warn!(error = %e, "removing an unreferenced photo failed"),
+                }
+            }
+            Err(e) => return tracing::warn!(error = %e, "photo sweep stopped"),
+        }
+    }
+    if removed > 0 {
+        tracing::info!(photos = removed, "removed photos no job refers to");
+    }
 }

@@ -104,6 +104,23 @@ async fn retention_deletes_old_jobs_and_photos(b: Backend) {
     let photos = srv.shared.data_dir.join("photos");
     let count_files = |dir: &std::path::Path| walk(dir).len();
     assert_eq!(count_files(&photos), 1);
+    // Two photos no job refers to (a refused submission's): the one stored
+    // two hours ago is swept, the one stored just now is spared.
+    let plant = |sha: &str, age: Duration| {
+        let dir = photos.join(&sha[..2]);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(sha);
+        std::fs::write(&path, b"orphan").unwrap();
+        std::fs::File::options()
+            .append(true)
+            .open(&path)
+            .unwrap()
+            .set_modified(std::time::SystemTime::now() - age)
+            .unwrap();
+        path
+    };
+    let old_orphan = plant(&"a".repeat(64), Duration::from_secs(7200));
+    let young_orphan = plant(&"b".repeat(64), Duration::ZERO);
     let c = srv.client.clone();
     let url = srv.url(&format!("/v1/localizations/{}", ids[0]));
     let deadline = std::time::Instant::now() + Duration::from_secs(20);
@@ -119,7 +136,13 @@ async fn retention_deletes_old_jobs_and_photos(b: Backend) {
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
     tokio::time::sleep(Duration::from_millis(200)).await;
-    assert_eq!(count_files(&photos), 0, "its photo was deleted too");
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    while old_orphan.exists() && std::time::Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    assert!(!old_orphan.exists(), "an old photo no job refers to is swept");
+    assert!(young_orphan.exists(), "a young one is spared");
+    assert_eq!(count_files(&photos), 1, "the job's photo was deleted too");
     srv.stop().await;
 }
 

@@ -50,7 +50,7 @@ fn scene(seed: u64, n: usize, noise_px: f64, mesh_error: f64) -> Scene {
             Point3::new(x, 0.2 * (3.0 * x).sin() * (2.0 * z).cos(), z)
         })
         .collect();
-    let mut noisy = |c: &Camera, p: &Point3<f64>, rng: &mut ChaCha8Rng| {
+    let noisy = |c: &Camera, p: &Point3<f64>, rng: &mut ChaCha8Rng| {
         let u = c.project(p).unwrap();
         keypoint(Point2::new(
             u.x + rng.random_range(-noise_px..=noise_px),
