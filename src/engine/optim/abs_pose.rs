@@ -308,6 +308,17 @@ pub fn principal_point_std(
         // A zero-weight prior: frees the principal point without pulling it.
         pp_prior: Some((Vector2::new(k.cx, k.cy), 0.0)),
     };
+    let std = parameter_std(&problem, camera, used)?;
+    let n = std.len();
+    let s = Vector2::new(std[n - 2], std[n - 1]);
+    s.iter().all(|v| v.is_finite()).then_some(s)
+}
+
+/// The standard deviations of every parameter of `problem` at `camera`:
+/// the square roots of the diagonal of `σ²·(JᵀJ)⁻¹`, `σ²` the residual cost
+/// over the degrees of freedom of `used` points. `None` when `JᵀJ` is singular.
+fn parameter_std(problem: &AbsPoseProblem, camera: &Camera, used: usize) -> Option<Vec<f64>> {
+    let k = &camera.intrinsics;
     let params = Params {
         rotation: camera.cam_from_world.rotation,
         translation: camera.cam_from_world.translation,
@@ -325,9 +336,11 @@ pub fn principal_point_std(
     let d: Vec<f64> = (0..n).map(|i| jtj[(i, i)].max(1e-300).sqrt().recip()).collect();
     let scaled = DMatrix::from_fn(n, n, |i, j| jtj[(i, j)] * d[i] * d[j]);
     let inv = scaled.cholesky()?.inverse();
-    let std = |i: usize| (sigma_sq * inv[(i, i)] * d[i] * d[i]).sqrt();
-    let s = Vector2::new(std(n - 2), std(n - 1));
-    s.iter().all(|v| v.is_finite()).then_some(s)
+    Some(
+        (0..n)
+            .map(|i| (sigma_sq * inv[(i, i)] * d[i] * d[i]).sqrt())
+            .collect(),
+    )
 }
 
 /// Standard deviation (pixels) of the focal length of a camera fitted to
@@ -356,21 +369,8 @@ pub fn focal_std(
         refine_focal: true,
         pp_prior: None,
     };
-    let params = Params {
-        rotation: camera.cam_from_world.rotation,
-        translation: camera.cam_from_world.translation,
-        fx: k.fx,
-        c: Vector2::new(k.cx, k.cy),
-    };
-    let n = problem.num_params();
-    let mut jtj = DMatrix::zeros(n, n);
-    let mut jtr = DVector::zeros(n);
-    let cost = problem.normal_equations(&params, &mut jtj, &mut jtr);
-    let dof = (2 * used).saturating_sub(n).max(1) as f64;
-    let d: Vec<f64> = (0..n).map(|i| jtj[(i, i)].max(1e-300).sqrt().recip()).collect();
-    let scaled = DMatrix::from_fn(n, n, |i, j| jtj[(i, j)] * d[i] * d[j]);
-    let inv = scaled.cholesky()?.inverse();
-    let std = (cost / dof * inv[(6, 6)] * d[6] * d[6]).sqrt();
+    // The focal is parameter 6 (after rotation and translation).
+    let std = parameter_std(&problem, camera, used)?[6];
     std.is_finite().then_some(std)
 }
 
