@@ -78,6 +78,28 @@ pub struct CameraResult {
     pub cam_from_world: PoseJson,
     /// The camera centre in the world frame: -Rᵀ·t.
     pub position: [f64; 3],
+    /// Where `focal_px` comes from, so a client knows how far the
+    /// validation vouches for it (absent in results stored before it was
+    /// reported).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub focal_source: Option<FocalSource>,
+}
+
+/// Where a result's focal length comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FocalSource {
+    /// The caller's intrinsics (`fx`, `fy`, `cx`, `cy`), used as given.
+    Known,
+    /// Calibrated on the mesh, and checked by the validation against the
+    /// reconstruction's independent camera.
+    Calibration,
+    /// The reconstruction's own estimate, adopted because the mesh left the
+    /// focal length loose and both agreed within the calibration's gap. The
+    /// validation's two cameras then share it, so it was not checked
+    /// independently: on RGB-D fountain frames it is 0.8 % off in the
+    /// median and up to 5–7 %.
+    Reconstruction,
 }
 
 /// The geometric check of the paper (range maps from the calibrated and the
@@ -199,6 +221,7 @@ mod tests {
                     translation: [0.57, 0.30, 8.22],
                 },
                 position: [1.2, -3.4, 7.9],
+                focal_source: Some(FocalSource::Calibration),
             }),
             validation: Some(ValidationResult {
                 e_xor: 0.03,
@@ -220,8 +243,14 @@ mod tests {
         assert_eq!(v["camera"]["cam_from_world"]["translation"][2], 8.22);
         assert_eq!(v["timings_ms"]["total"], 260);
         assert!(v.get("geopose").is_none());
-        let back: LocalizationResult = serde_json::from_value(v).unwrap();
+        assert_eq!(v["camera"]["focal_source"], "calibration");
+        let back: LocalizationResult = serde_json::from_value(v.clone()).unwrap();
         assert_eq!(back, r);
+        // A result stored before `focal_source` existed still reads.
+        let mut old = v;
+        old["camera"].as_object_mut().unwrap().remove("focal_source");
+        let back: LocalizationResult = serde_json::from_value(old).unwrap();
+        assert_eq!(back.camera.unwrap().focal_source, None);
 
         let rej = LocalizationResult::rejected(None, Stage::Validation, "E_XOR 0.4 > 0.15");
         let v = serde_json::to_value(&rej).unwrap();

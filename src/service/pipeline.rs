@@ -349,6 +349,7 @@ mod tests {
                     translation: [0.0, 0.0, 5.0],
                 },
                 position: [0.0, 0.0, -5.0],
+                focal_source: None,
             }),
             validation: None,
             timings_ms: Timings::default(),

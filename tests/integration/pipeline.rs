@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use gail::engine::deadline::{NoDeadline, NoStopwatch, PollBudget};
 use gail::engine::geometry::Camera;
 use gail::engine::pipeline::{Env, Localization, PipelineOptions, Scope, Sites, localize};
-use gail::engine::result::Stage;
+use gail::engine::result::{FocalSource, Stage};
 use gail::engine::synth::{SynthOptions, generate};
 use gail::io::image::{PhotoOptions, load_photo};
 use gail::io::location::Location;
@@ -94,6 +94,16 @@ fn queries_are_accepted_near_their_true_cameras() {
         assert!(e.rotation_deg < 0.5, "{}: {}°", path.display(), e.rotation_deg);
         let v = r.validation.as_ref().unwrap();
         assert!(v.passed && v.e_xor <= 0.15 && v.e_ssd <= 0.05);
+        // No intrinsics given: the focal is the calibration's or the
+        // reconstruction's, and the result says which.
+        let source = r.camera.as_ref().unwrap().focal_source;
+        assert!(
+            matches!(
+                source,
+                Some(FocalSource::Calibration | FocalSource::Reconstruction)
+            ),
+            "{source:?}"
+        );
     }
     // Issue 7: the support photos along the walk overlap, and the local SfM
     // grows around the query; the browser E2E localizes query 2.

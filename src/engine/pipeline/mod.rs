@@ -38,7 +38,7 @@ use crate::engine::features::{Features, GrayImage, Match, MatchOptions, SiftOpti
 use crate::engine::geometry::geo::geopose;
 use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::result::{
-    CameraResult, LocalizationResult, PoseJson, Stage, Status, Timings, ValidationResult,
+    CameraResult, FocalSource, LocalizationResult, PoseJson, Stage, Status, Timings, ValidationResult,
 };
 use crate::engine::retrieval::{MatchRerankOptions, PhotoId, SelectionOptions};
 use crate::engine::sfm::{
@@ -88,8 +88,21 @@ impl Default for PipelineOptions {
                 // along a façade (measured: engine::validate's tests and
                 // examples/validate_timing.rs); the two independent cameras
                 // must also agree directly. We never answer a wrong camera.
+                //
+                // 3°, not 5°: measured by `gail eval` (three seeds on fountain,
+                // seed 1 elsewhere), the calibrated camera and the mapped
+                // reconstruction's part by at most 2.3° on every photo
+                // accepted within tolerance on fountain, 1.4° on sceaux (its
+                // reconstruction keeps the principal point at the centre, the
+                // truth's is off it), 1.3° on the synthetic sites; fountain's
+                // 0000896, wrongly accepted at 5.3–7.4 % of its distance with
+                // the reconstruction's focal 5.6 % off, parts by 3.6–4.0°
+                // (its calibrated rotation is 1.3° from the truth: the
+                // reconstruction is the one off, and nothing then checks the
+                // shared focal). The price: one fountain photo with known
+                // intrinsics (3.9°, within tolerance) is rejected.
                 agreement: Some(PoseAgreement {
-                    max_rotation_deg: 5.0,
+                    max_rotation_deg: 3.0,
                     max_position_ratio: 0.05,
                 }),
                 ..ValidateOptions::default()
@@ -592,7 +605,14 @@ pub fn localize(
     });
     let metrics = validation.metrics;
     let camera = calibration.camera.scaled(1.0 / query.scale);
-    let camera_result = camera_result(&camera);
+    let focal_source = if query.intrinsics.is_some() {
+        FocalSource::Known
+    } else if calibration.camera.intrinsics.fx != free_focal {
+        FocalSource::Reconstruction
+    } else {
+        FocalSource::Calibration
+    };
+    let camera_result = camera_result(&camera, Some(focal_source));
     let validation_result = ValidationResult {
         e_xor: metrics.e_xor,
         e_ssd: metrics.e_ssd,
@@ -702,7 +722,7 @@ fn match_descriptors_serial(query: &Features, support: &Features, options: &Matc
 }
 
 /// The JSON camera of DESIGN.md §4.
-pub fn camera_result(camera: &Camera) -> CameraResult {
+pub fn camera_result(camera: &Camera, focal_source: Option<FocalSource>) -> CameraResult {
     let k = &camera.intrinsics;
     let (rotation_wxyz, t) = (
         camera.cam_from_world.rotation_wxyz(),
@@ -719,6 +739,7 @@ pub fn camera_result(camera: &Camera) -> CameraResult {
             translation: [t.x, t.y, t.z],
         },
         position: [c.x, c.y, c.z],
+        focal_source,
     }
 }
 

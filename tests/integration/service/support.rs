@@ -146,6 +146,7 @@ pub fn accepted(location: &str, width: u32, height: u32) -> LocalizationResult {
                 translation: [0.0, 0.0, 5.0],
             },
             position: [0.0, 0.0, -5.0],
+            focal_source: None,
         }),
         validation: Some(ValidationResult {
             e_xor: 0.02,
