@@ -110,7 +110,7 @@ try {
     await page.fill('#opacity', '80');
     assert((await page.textContent('#opacity-value')) === '80 %', 'the slider does not answer');
     const cam = await page.textContent('#camera-figures');
-    for (const w of ['Position', 'Heading', 'Focal length']) assert(cam.includes(w), `no ${w} in ${cam}`);
+    for (const w of ['Position', 'Heading', 'Focal length', 'Focal length from']) assert(cam.includes(w), `no ${w} in ${cam}`);
     const val = await page.textContent('#validation-figures');
     assert(/E_XOR/.test(val), `validation: ${val}`);
     await page.waitForFunction(() => window.gail.queryDrawn, null, { timeout: TIMEOUT });

@@ -96,6 +96,13 @@ function showError(err, context) {
   box.hidden = false;
 }
 
+// Where the focal length came from (CameraResult::focal_source).
+const FOCAL_SOURCES = {
+  known: 'as given with the photo',
+  calibration: 'the model, and checked against the photo\'s reconstruction',
+  reconstruction: 'the photo\'s reconstruction with its neighbours (the model left it loose; not checked independently)',
+};
+
 const fmt = (x, digits = 2) => (Number.isFinite(x) ? x.toFixed(digits) : '—');
 const deg = (rad) => (rad * 180) / Math.PI;
 
@@ -477,6 +484,8 @@ async function showResult(job, file) {
       ['Field of view', `${fmt(deg(2 * Math.atan(cam.width / (2 * cam.focal_px))), 1)}° across`],
       ['Image size', `${cam.width} × ${cam.height} px`],
     ];
+    const focalSource = FOCAL_SOURCES[cam.focal_source];
+    if (focalSource) rows.splice(rows.findIndex((row) => row[0] === 'Field of view'), 0, ['Focal length from', focalSource]);
     if (r.geopose) {
       const g = r.geopose.position;
       rows.splice(1, 0, ['Latitude, longitude', `${g.lat.toFixed(6)}°, ${g.lon.toFixed(6)}°, height ${fmt(g.h, 1)} m`]);
