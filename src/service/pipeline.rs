@@ -1,17 +1,21 @@
 //! The real [`Localizer`]: every location's support set and BVH-indexed mesh
 //! in memory, the engine's pipeline run on the worker threads.
 //!
-//! The sites sit behind one `RwLock`: localizations share it for reading, and
-//! loading or removing a location prepares everything outside the lock and
-//! takes it for writing only to swap the new site in. Promoting a photo
-//! likewise prepares it (features, lifting, pairs, their verification, words)
-//! under the read lock and takes the write lock only to append it. Changes to
-//! the locations (load, remove, promote) run one at a time (`admin`), so a
-//! prepared photo meets the site it was prepared against.
+//! The served sites are a snapshot, an `Arc<Sites>`: a localization takes
+//! the current one and runs on it holding no lock, so nothing that changes
+//! the locations ever waits for a running localization, nor makes new ones
+//! wait. A change (load, remove, promote) prepares everything off the
+//! snapshot (mesh, BVH, support features; a promoted photo's features,
+//! lifting, pairs, their verification, words), then builds the next snapshot
+//! from a copy of the current one (`Sites` clones cheaply: its sites and
+//! their BVHs are shared; a promotion copies only its own site's support
+//! set) and swaps it in. Localizations still running finish on the snapshot
+//! they began with. Changes run one at a time (`admin`), so a prepared photo
+//! meets the site it was prepared against and no change is lost to another.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, RwLock};
+use std::sync::{Arc, Mutex, RwLock};
 
 use sha2::{Digest, Sha256};
 
@@ -31,7 +35,8 @@ use crate::io::support_cache::{VALIDATED_DIR, append_validated_photo, write_cach
 use super::localizer::{LocalizeError, LocalizeRequest, Localizer, LocationInfo};
 
 pub struct PipelineLocalizer {
-    sites: RwLock<Sites>,
+    /// The served snapshot; the lock is held only to copy or swap the `Arc`.
+    sites: RwLock<Arc<Sites>>,
     /// Where each loaded location lives on disk.
     dirs: Mutex<BTreeMap<String, PathBuf>>,
     /// Held by whatever changes the locations (load, remove, promote): one at a time.
@@ -44,7 +49,7 @@ pub struct PipelineLocalizer {
 impl PipelineLocalizer {
     pub fn new(options: PipelineOptions) -> Self {
         Self {
-            sites: RwLock::new(Sites::empty()),
+            sites: RwLock::new(Arc::new(Sites::empty())),
             dirs: Mutex::new(BTreeMap::new()),
             admin: Mutex::new(()),
             options,
@@ -53,12 +58,20 @@ impl PipelineLocalizer {
         }
     }
 
-    fn read(&self) -> std::sync::RwLockReadGuard<'_, Sites> {
-        self.sites.read().unwrap_or_else(|e| e.into_inner())
+    /// The current snapshot.
+    fn read(&self) -> Arc<Sites> {
+        Arc::clone(&self.sites.read().unwrap_or_else(|e| e.into_inner()))
     }
 
-    fn write(&self) -> std::sync::RwLockWriteGuard<'_, Sites> {
-        self.sites.write().unwrap_or_else(|e| e.into_inner())
+    /// Apply `change` to a copy of the current snapshot and, if it succeeds,
+    /// serve the copy. Callers hold `admin`, so no other change comes between
+    /// the copy and the swap.
+    fn change<R, E>(&self, change: impl FnOnce(&mut Sites) -> Result<R, E>) -> Result<(R, Arc<Sites>), E> {
+        let mut next = Sites::clone(&self.read());
+        let r = change(&mut next)?;
+        let next = Arc::new(next);
+        *self.sites.write().unwrap_or_else(|e| e.into_inner()) = Arc::clone(&next);
+        Ok((r, next))
     }
 
     fn one_change_at_a_time(&self) -> std::sync::MutexGuard<'_, ()> {
@@ -185,9 +198,8 @@ impl Localizer for PipelineLocalizer {
         // The heavy part (mesh, BVH, support features) outside the lock.
         let site = open_site(dir, &self.load_options, &|_, _| {})?;
         let name = site.name.clone();
-        let mut sites = self.write();
-        sites
-            .insert(site)
+        let ((), sites) = self
+            .change(|sites| sites.insert(site))
             .map_err(|e| LocalizeError::Internal(e.to_string()))?;
         let index = sites
             .find(&name)
@@ -201,10 +213,13 @@ impl Localizer for PipelineLocalizer {
 
     fn remove_location(&self, name: &str) -> Result<(), LocalizeError> {
         let _one = self.one_change_at_a_time();
-        let mut sites = self.write();
-        if !sites.remove(name) {
-            return Err(LocalizeError::UnknownLocation(name.into()));
-        }
+        self.change(|sites| {
+            if sites.remove(name) {
+                Ok(())
+            } else {
+                Err(LocalizeError::UnknownLocation(name.into()))
+            }
+        })?;
         self.dirs.lock().unwrap_or_else(|e| e.into_inner()).remove(name);
         Ok(())
     }
@@ -293,7 +308,7 @@ impl Localizer for PipelineLocalizer {
         // On disk first (photo file, location.json), so a failure leaves the
         // served support set as it was.
         append_validated_photo(&dir, &mut meta, &name, photo, &camera)?;
-        let added = self.write().add_photo(prepared);
+        let added = self.change(|sites| sites.add_photo(prepared));
         if let Err(e) = added {
             meta.photos.pop();
             if let Err(undo) = write_location_file(&dir, &meta) {

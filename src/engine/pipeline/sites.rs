@@ -1,8 +1,13 @@
 //! The loaded locations, as the pipeline sees them: each location's support
 //! set and BVH-indexed mesh, its support pairs' verified geometry, and one
 //! retrieval index over every location's photos.
+//!
+//! `Sites` is cheap to clone: each `Site` sits behind an `Arc`, its mesh's
+//! BVH behind another, so a server can keep serving one snapshot while it
+//! builds the next (a promoted photo copies only its own site's support set).
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -20,12 +25,14 @@ use crate::engine::support::{
 };
 
 /// One location, ready to localize on.
+#[derive(Clone)]
 pub struct Site {
     pub name: String,
     /// "m" for metric sites, "sfm" for arbitrary SfM units.
     pub units: String,
     pub support: SupportSet,
-    pub caster: RayCaster,
+    /// Shared by every snapshot of the site (the BVH is the big part).
+    pub caster: Arc<RayCaster>,
     /// Present when the location's frame is geo-referenced.
     pub geo: Option<GeoFrame>,
     /// The location's own retrieval index (its photo `i` is `PhotoId(i)`).
@@ -54,7 +61,7 @@ impl Site {
             name,
             units,
             support,
-            caster,
+            caster: Arc::new(caster),
             geo,
             index,
             verified,
@@ -135,7 +142,7 @@ pub fn verify_support_pairs(
 
 /// A photo made ready to join a site's support set by [`Sites::prepare_photo`]
 /// while the sites are only read (localizations go on meanwhile), then added
-/// by [`Sites::add_photo`] in the short time of a write lock.
+/// by [`Sites::add_photo`] (in a server, to the next snapshot).
 #[derive(Clone, Debug)]
 pub struct NewSupportPhoto {
     /// The site it was prepared for, by name.
@@ -187,11 +194,11 @@ pub struct SupportRef {
 }
 
 /// Every loaded location and one retrieval index over their support photos.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Sites {
     /// `None` while no location is loaded.
     pub index: Option<RetrievalIndex>,
-    pub sites: Vec<Site>,
+    pub sites: Vec<Arc<Site>>,
     by_photo: HashMap<PhotoId, SupportRef>,
     ids: Vec<Vec<PhotoId>>,
 }
@@ -205,7 +212,7 @@ impl Sites {
     /// [`global_index`]).
     pub fn new(sites: Vec<Site>) -> Result<Self, RetrievalError> {
         let mut s = Self {
-            sites,
+            sites: sites.into_iter().map(Arc::new).collect(),
             ..Self::default()
         };
         s.reindex()?;
@@ -238,8 +245,8 @@ impl Sites {
     /// Add `site`, replacing one of the same name.
     pub fn insert(&mut self, site: Site) -> Result<(), RetrievalError> {
         match self.find(&site.name) {
-            Some(i) => self.sites[i] = site,
-            None => self.sites.push(site),
+            Some(i) => self.sites[i] = Arc::new(site),
+            None => self.sites.push(Arc::new(site)),
         }
         self.reindex()
     }
@@ -380,7 +387,8 @@ impl Sites {
             None => None,
         };
         let name = new.photo.name.clone();
-        let s = &mut self.sites[site];
+        // Copied first if a snapshot still shares it.
+        let s = Arc::make_mut(&mut self.sites[site]);
         let own_id = s.index.add_photo_words(own_location, &name, &new.own_words)?;
         let global_id = match (self.index.as_mut(), global_location) {
             (Some(g), Some(l)) => match g.add_photo_words(l, &name, &new.global_words) {

@@ -5,15 +5,16 @@
 //! same job or photo) are problem documents.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use gail::engine::deadline::{NoDeadline, NoStopwatch};
+use gail::engine::deadline::{Deadline, NoDeadline, NoStopwatch};
 use gail::engine::pipeline::{Env, PipelineOptions, Scope, localize};
 use gail::engine::synth::{SynthOptions, generate};
 use gail::io::image::{PhotoOptions, decode_photo};
 use gail::io::location::{Location, read_location_file};
 use gail::io::support_cache::{IndexOptions, load_or_build_support};
+use gail::service::localizer::{LocalizeRequest, Localizer};
 use gail::service::pipeline::PipelineLocalizer;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -79,6 +80,50 @@ async fn promote(srv: &TestServer, key: &str, id: &str) -> reqwest::Response {
         .unwrap()
 }
 
+const HELD: &str = "held-localization";
+
+/// A deadline that never expires but holds the polls of the thread named
+/// [`HELD`] until released (not those of the rayon pool, which the promotion
+/// needs too).
+#[derive(Default)]
+struct Gate {
+    state: Mutex<(bool, bool)>, // (polled, released)
+    changed: Condvar,
+}
+
+impl Gate {
+    fn wait_until_polled(&self) {
+        let mut s = self.state.lock().unwrap();
+        while !s.0 {
+            s = self.changed.wait(s).unwrap();
+        }
+    }
+
+    fn release(&self) {
+        self.state.lock().unwrap().1 = true;
+        self.changed.notify_all();
+    }
+
+    fn released(&self) -> bool {
+        self.state.lock().unwrap().1
+    }
+}
+
+impl Deadline for Gate {
+    fn expired(&self) -> bool {
+        if std::thread::current().name() != Some(HELD) {
+            return false;
+        }
+        let mut s = self.state.lock().unwrap();
+        s.0 = true;
+        self.changed.notify_all();
+        while !s.1 {
+            s = self.changed.wait(s).unwrap();
+        }
+        false
+    }
+}
+
 async fn photos_of_plaza(srv: &TestServer) -> u64 {
     let r = srv
         .client
@@ -107,7 +152,8 @@ async fn an_accepted_photo_is_promoted_into_the_support_set() {
         dir.to_string_lossy()
     );
     let localizer = Arc::new(PipelineLocalizer::new(PipelineOptions::default()));
-    let srv = TestServer::start_with_localizer(Opts::new(Backend::Sqlite).toml(&config), localizer).await;
+    let srv =
+        TestServer::start_with_localizer(Opts::new(Backend::Sqlite).toml(&config), localizer.clone()).await;
     assert_eq!(photos_of_plaza(&srv).await, support_before as u64);
 
     // The first query the pipeline accepts (the default site accepts them all).
@@ -130,9 +176,38 @@ async fn an_accepted_photo_is_promoted_into_the_support_set() {
     assert_problem(r, 404, "not-found").await;
     assert_eq!(photos_of_plaza(&srv).await, support_before as u64);
 
+    // A localization running meanwhile (held at its first deadline poll,
+    // inside the pipeline) neither delays the promotion nor sees it: it ends
+    // on the sites it began with.
+    let gate = Arc::new(Gate::default());
+    let running = {
+        let (localizer, gate, photo) = (Arc::clone(&localizer), Arc::clone(&gate), photo.clone());
+        std::thread::Builder::new()
+            .name(HELD.into())
+            .spawn(move || {
+                let request = LocalizeRequest {
+                    job_id: "held".into(),
+                    location: Some("plaza".into()),
+                    focal_px: None,
+                    media_type: "image/png".into(),
+                    width: 0,
+                    height: 0,
+                };
+                localizer.localize(&photo, &request, &|_| {}, &*gate)
+            })
+            .unwrap()
+    };
+    gate.wait_until_polled();
+
     // Promoted: one more support photo, in memory and in location.json.
-    let r = promote(&srv, ADMIN, &id).await;
+    let r = tokio::time::timeout(Duration::from_secs(120), promote(&srv, ADMIN, &id))
+        .await
+        .expect("the promotion waited for a running localization");
     assert_eq!(r.status(), 200, "{}", r.text().await.unwrap());
+    assert!(!gate.released(), "the localization was still running");
+    gate.release();
+    let held = running.join().unwrap().expect("the held localization");
+    assert_eq!(held.status, gail::engine::result::Status::Accepted, "{held:?}");
     let v: Value = r.json().await.unwrap();
     assert_eq!(v["items"][0]["name"], "plaza");
     assert_eq!(v["items"][0]["photos"], support_before as u64 + 1);
