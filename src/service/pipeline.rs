@@ -308,24 +308,24 @@ impl Localizer for PipelineLocalizer {
         // On disk first (photo file, location.json), so a failure leaves the
         // served support set as it was.
         append_validated_photo(&dir, &mut meta, &name, photo, &camera)?;
-        let added = self.change(|sites| sites.add_photo(prepared));
-        if let Err(e) = added {
-            meta.photos.pop();
-            if let Err(undo) = write_location_file(&dir, &meta) {
-                tracing::error!(dir = %dir.display(), error = %undo, "could not take a promoted photo back out of location.json");
+        let (added, sites) = match self.change(|sites| sites.add_photo(prepared)) {
+            Ok(done) => done,
+            Err(e) => {
+                meta.photos.pop();
+                if let Err(undo) = write_location_file(&dir, &meta) {
+                    tracing::error!(dir = %dir.display(), error = %undo, "could not take a promoted photo back out of location.json");
+                }
+                let _ = std::fs::remove_file(dir.join(&name));
+                return Err(match e {
+                    AddPhotoError::UnknownSite(n) => LocalizeError::UnknownLocation(n),
+                    e => LocalizeError::Internal(e.to_string()),
+                });
             }
-            let _ = std::fs::remove_file(dir.join(&name));
-            return Err(match e {
-                AddPhotoError::UnknownSite(n) => LocalizeError::UnknownLocation(n),
-                e => LocalizeError::Internal(e.to_string()),
-            });
-        }
-        let sites = self.read();
-        let site = sites
-            .find(&location)
-            .ok_or_else(|| LocalizeError::Internal("lost a site".into()))?;
-        // The caches follow; if they cannot be written they are merely stale
-        // (location.json changed) and the next load rebuilds them.
+        };
+        let site = added.site;
+        // The caches follow, from the snapshot just served; if they cannot be
+        // written they are merely stale (location.json changed) and the next
+        // load rebuilds them.
         let s = &sites.sites[site];
         if let Err(e) = write_caches(&dir, &meta, &s.support, &s.index, index_options) {
             tracing::warn!(location = %location, error = %e, "promoted photo added, but the location's caches could not be rewritten");
