@@ -292,10 +292,32 @@ pub fn principal_point_std(
     points: &[Point3<f64>],
     subset: Option<&[usize]>,
 ) -> Option<Vector2<f64>> {
+    // Pose, focal and principal point free (9 unknowns): at least 6 points.
+    let std = parameter_std(camera, pixels, points, subset, true, 6)?;
+    let n = std.len();
+    let s = Vector2::new(std[n - 2], std[n - 1]);
+    s.iter().all(|v| v.is_finite()).then_some(s)
+}
+
+/// The standard deviations of every parameter of the plain least-squares
+/// fit of `camera` (pose and focal, and the principal point when
+/// `principal_point_free`) to `pixels[i] ↔ points[i]` (all, or `subset`):
+/// the square roots of the diagonal of `σ²·(JᵀJ)⁻¹` at `camera`, `σ²` the
+/// residual cost over the degrees of freedom. `None` with mismatched
+/// inputs, fewer than `min_points` points, a non-positive focal, or a
+/// singular `JᵀJ`.
+fn parameter_std(
+    camera: &Camera,
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    subset: Option<&[usize]>,
+    principal_point_free: bool,
+    min_points: usize,
+) -> Option<Vec<f64>> {
     let k = &camera.intrinsics;
     let used = subset.map_or(points.len(), <[usize]>::len);
     let positive = |v: f64| v > 0.0 && v.is_finite();
-    if pixels.len() != points.len() || used < 6 || !positive(k.fx) || !positive(k.fy) {
+    if pixels.len() != points.len() || used < min_points || !positive(k.fx) || !positive(k.fy) {
         return None;
     }
     let problem = AbsPoseProblem {
@@ -305,20 +327,9 @@ pub fn principal_point_std(
         loss: RobustLoss::Trivial,
         aspect: k.fy / k.fx,
         refine_focal: true,
-        // A zero-weight prior: frees the principal point without pulling it.
-        pp_prior: Some((Vector2::new(k.cx, k.cy), 0.0)),
+        // A zero-weight prior frees the principal point without pulling it.
+        pp_prior: principal_point_free.then(|| (Vector2::new(k.cx, k.cy), 0.0)),
     };
-    let std = parameter_std(&problem, camera, used)?;
-    let n = std.len();
-    let s = Vector2::new(std[n - 2], std[n - 1]);
-    s.iter().all(|v| v.is_finite()).then_some(s)
-}
-
-/// The standard deviations of every parameter of `problem` at `camera`:
-/// the square roots of the diagonal of `σ²·(JᵀJ)⁻¹`, `σ²` the residual cost
-/// over the degrees of freedom of `used` points. `None` when `JᵀJ` is singular.
-fn parameter_std(problem: &AbsPoseProblem, camera: &Camera, used: usize) -> Option<Vec<f64>> {
-    let k = &camera.intrinsics;
     let params = Params {
         rotation: camera.cam_from_world.rotation,
         translation: camera.cam_from_world.translation,
@@ -354,23 +365,8 @@ pub fn focal_std(
     points: &[Point3<f64>],
     subset: Option<&[usize]>,
 ) -> Option<f64> {
-    let k = &camera.intrinsics;
-    let used = subset.map_or(points.len(), <[usize]>::len);
-    let positive = |v: f64| v > 0.0 && v.is_finite();
-    if pixels.len() != points.len() || used < 5 || !positive(k.fx) || !positive(k.fy) {
-        return None;
-    }
-    let problem = AbsPoseProblem {
-        pixels,
-        points,
-        subset,
-        loss: RobustLoss::Trivial,
-        aspect: k.fy / k.fx,
-        refine_focal: true,
-        pp_prior: None,
-    };
     // The focal is parameter 6 (after rotation and translation).
-    let std = parameter_std(&problem, camera, used)?[6];
+    let std = parameter_std(camera, pixels, points, subset, false, 5)?[6];
     std.is_finite().then_some(std)
 }
 
