@@ -569,12 +569,13 @@ pub fn localize(
         }
         _ => calibration,
     };
+    let focal_borrowed = calibration.camera.intrinsics.fx != free_focal;
     trace.calibrated = Some(calibration.camera);
     trace.calibration = Some(CalibrationSummary {
         inliers: calibration.inliers.len(),
         iterations: calibration.iterations,
         reprojection_rms_px: calibration.reprojection_rms_px,
-        replaced_focal: (calibration.camera.intrinsics.fx != free_focal).then_some(free_focal),
+        replaced_focal: focal_borrowed.then_some(free_focal),
     });
 
     // 4. Validation.
@@ -607,7 +608,7 @@ pub fn localize(
     let camera = calibration.camera.scaled(1.0 / query.scale);
     let focal_source = if query.intrinsics.is_some() {
         FocalSource::Known
-    } else if calibration.camera.intrinsics.fx != free_focal {
+    } else if focal_borrowed {
         FocalSource::Reconstruction
     } else {
         FocalSource::Calibration
