@@ -19,6 +19,7 @@ use crate::io::location::Location;
 
 use super::localize::MethodArg;
 use crate::engine::calibrate::PointSource;
+use crate::engine::calibrate::joint::JointOptions;
 
 #[derive(Debug, clap::Args)]
 pub struct EvalArgs {
@@ -57,6 +58,11 @@ pub struct EvalArgs {
     /// 0.1; 0 turns it off, so that the validation checks the focal too).
     #[arg(long)]
     pub reconstruction_focal_gap: Option<f64>,
+    /// Refine the calibrated camera and its points against the fixed support
+    /// cameras when the adjustment ends at most this RMS, pixels (default 1;
+    /// 0 turns the refinement off).
+    #[arg(long)]
+    pub support_refinement_max_rms: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -99,6 +105,16 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             "--reconstruction-focal-gap must be a share ≥ 0, e.g. 0.1, or 0 for off (got {gap})"
         );
         options.calibration.reconstruction_focal_gap = (gap > 0.0).then_some(gap);
+    }
+    if let Some(max_rms_px) = args.support_refinement_max_rms {
+        anyhow::ensure!(
+            max_rms_px.is_finite() && max_rms_px >= 0.0,
+            "--support-refinement-max-rms must be pixels ≥ 0, e.g. 1, or 0 for off (got {max_rms_px})"
+        );
+        options.calibration.joint = (max_rms_px > 0.0).then(|| JointOptions {
+            max_rms_px,
+            ..JointOptions::default()
+        });
     }
 
     let mut positives = Vec::new();

@@ -277,6 +277,13 @@ fn sceaux_photos_are_relocalized_leave_one_out() {
         if !r.is_accepted() {
             continue;
         }
+        // Sceaux's support cameras come from one bundle adjustment of these
+        // photos: they agree with their matches, so the refinement on them runs.
+        assert!(
+            matches!(l.trace.joint, Some(Ok(r)) if r.final_rms_px < 0.8),
+            "photo {i}: {:?}",
+            l.trace.joint
+        );
         let camera = gail::engine::pipeline::camera_from_result(r.camera.as_ref().unwrap());
         let e = camera.error_to(&s.cameras[i]);
         // Cameras stand 7–9 units from the façade: 5 % is 0.35.

@@ -191,6 +191,14 @@ pub struct CalibrationOptions {
     /// it are accepted (default 1.5: EXIF is seldom more than a few % off,
     /// but a crop or a digital zoom can be).
     pub focal_prior_factor: f64,
+    /// Refine the calibrated camera with its inliers' points freed against
+    /// the fixed support cameras, where those agree with their own matches
+    /// ([`super::joint`]; `None`: never). The pipeline does this (it holds
+    /// the support cameras). Measured with `gail eval` (default otherwise):
+    /// sceaux known K median 0.0032 → 0.0026 (seeds 1–4 pooled: 0.0025),
+    /// 7 parameters 0.0042 → 0.0033; fountain untouched (its adjustments
+    /// end at 1.8–2.2 px, over the bound).
+    pub joint: Option<super::joint::JointOptions>,
 }
 
 impl Default for CalibrationOptions {
@@ -205,6 +213,7 @@ impl Default for CalibrationOptions {
             reconstruction_focal_min_std: 0.001,
             min_correspondences: 20,
             focal_prior_factor: 1.5,
+            joint: Some(super::joint::JointOptions::default()),
         }
     }
 }

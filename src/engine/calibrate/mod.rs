@@ -15,6 +15,7 @@
 //! and principal point), with or without known intrinsics.
 
 mod calibration;
+pub mod joint;
 pub mod paper;
 pub mod points;
 
@@ -41,6 +42,11 @@ pub struct Correspondences {
     pub points: Vec<Point3<f64>>,
     /// Index of the query feature of each correspondence.
     pub query_features: Vec<usize>,
+    /// The support observations each point was made from: `(view, pixel)`
+    /// with `view` an index into the support views the correspondences were
+    /// built from. Empty when not recorded ([`lift_matches`]); otherwise one
+    /// entry per correspondence.
+    pub support_pixels: Vec<Vec<(usize, Point2<f64>)>>,
 }
 
 impl Correspondences {

@@ -173,6 +173,8 @@ pub fn correspondences_from_matches(
                         corr.pixels.push(pixel(&query_keypoints[q as usize]));
                         corr.points.push(point);
                         corr.query_features.push(q as usize);
+                        corr.support_pixels
+                            .push(vec![(v, pixel(&views[v].keypoints[s as usize]))]);
                         stats.lifted += 1;
                     }
                     None => stats.unlifted += 1,
@@ -229,11 +231,13 @@ pub fn correspondences_from_matches(
         max_reprojection_error_px: f64::INFINITY,
         ..TriangulationOptions::default()
     };
-    let mut points: HashMap<u32, Option<Point3<f64>>> = HashMap::new();
-    let mut track_point = |root: u32, members: &[(usize, u32)]| -> Option<Point3<f64>> {
-        *points
+    type TrackPoint = Option<(Point3<f64>, Vec<(usize, Point2<f64>)>)>;
+    let mut points: HashMap<u32, TrackPoint> = HashMap::new();
+    let mut track_point = |root: u32, members: &[(usize, u32)]| -> TrackPoint {
+        points
             .entry(root)
             .or_insert_with(|| triangulate_track(views, members, &triangulation, options.max_reprojection_px))
+            .clone()
     };
 
     // Per query feature, its matches grouped by track, in first-seen order.
@@ -257,7 +261,7 @@ pub fn correspondences_from_matches(
             let root = valid.then(|| tracks.find(node(v, s)));
             let members = root.and_then(|r| wanted.get(&r)).filter(|m| !m.is_empty());
             let triangulated = match (root, members) {
-                (Some(r), Some(m)) => track_point(r, m).map(|p| (r, p, m)),
+                (Some(r), Some(m)) => track_point(r, m).map(|(p, seen)| (r, p, m, seen)),
                 _ => None,
             };
             if options.source == PointSource::Verified {
@@ -267,13 +271,15 @@ pub fn correspondences_from_matches(
                 };
                 let range = (point - views[v].camera.position()).norm();
                 match triangulated {
-                    Some((_, p, _)) if (point - p).norm() > options.max_mesh_gap_ratio * range => {
+                    Some((_, p, _, _)) if (point - p).norm() > options.max_mesh_gap_ratio * range => {
                         stats.dropped += 1;
                     }
                     t => {
                         corr.pixels.push(qpx);
                         corr.points.push(point);
                         corr.query_features.push(*q as usize);
+                        corr.support_pixels
+                            .push(vec![(v, pixel(&views[v].keypoints[s as usize]))]);
                         if t.is_some() {
                             stats.triangulated += 1;
                         } else {
@@ -284,7 +290,7 @@ pub fn correspondences_from_matches(
                 continue;
             }
             match triangulated {
-                Some((r, p, members)) => {
+                Some((r, p, members, seen)) => {
                     if done.contains(&r) {
                         stats.merged += 1;
                         continue;
@@ -301,6 +307,7 @@ pub fn correspondences_from_matches(
                         corr.pixels.push(qpx);
                         corr.points.push(p);
                         corr.query_features.push(*q as usize);
+                        corr.support_pixels.push(seen);
                         stats.triangulated += 1;
                     } else {
                         stats.dropped += 1;
@@ -311,6 +318,8 @@ pub fn correspondences_from_matches(
                         corr.pixels.push(qpx);
                         corr.points.push(point);
                         corr.query_features.push(*q as usize);
+                        corr.support_pixels
+                            .push(vec![(v, pixel(&views[v].keypoints[s as usize]))]);
                         stats.lifted += 1;
                     }
                     None => stats.unlifted += 1,
@@ -321,7 +330,8 @@ pub fn correspondences_from_matches(
     (corr, stats)
 }
 
-/// A track's point from its views, or `None`: fewer than two views, two
+/// A track's point from its views and the views it was made from, or
+/// `None`: fewer than two views, two
 /// keypoints in one view (an ambiguous track), a degenerate or
 /// narrow-angle geometry, or no subset of ≥ 2 views (dropping one view at
 /// a time) within `max_px` everywhere.
@@ -330,7 +340,7 @@ fn triangulate_track(
     members: &[(usize, u32)],
     options: &TriangulationOptions,
     max_px: f64,
-) -> Option<Point3<f64>> {
+) -> Option<(Point3<f64>, Vec<(usize, Point2<f64>)>)> {
     let mut seen: Vec<usize> = members.iter().map(|m| m.0).collect();
     seen.sort_unstable();
     if seen.windows(2).any(|w| w[0] == w[1]) {
@@ -346,6 +356,7 @@ fn triangulate_track(
             }
         })
         .collect();
+    let mut view_of: Vec<usize> = members.iter().map(|m| m.0).collect();
     // The point and its worst reprojection error over `obs`.
     let fit = |obs: &[TriangulationView<'_>]| -> Option<(Point3<f64>, f64)> {
         let point = triangulate(obs, options).ok()?.point_in_world;
@@ -373,9 +384,15 @@ fn triangulate_track(
             })
             .min_by(|a, b| a.1.1.total_cmp(&b.1.1))?;
         obs.remove(best.0);
+        view_of.remove(best.0);
         (point, worst) = best.1;
     }
-    (worst <= max_px).then_some(point)
+    (worst <= max_px).then(|| {
+        (
+            point,
+            view_of.into_iter().zip(obs.iter().map(|o| o.pixel)).collect(),
+        )
+    })
 }
 
 #[cfg(test)]

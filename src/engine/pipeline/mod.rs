@@ -29,6 +29,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use crate::engine::calibrate::joint::{JointError, refine_with_support_rays};
 use crate::engine::calibrate::{
     Calibration, CalibrationOptions, Correspondences, PointStats, SupportView, ViewMatches, calibrate,
     correspondences_from_matches,
@@ -37,6 +38,7 @@ use crate::engine::deadline::{Deadline, Stopwatch};
 use crate::engine::features::{Features, GrayImage, Match, MatchOptions, SiftOptions, extract_sift};
 use crate::engine::geometry::geo::geopose;
 use crate::engine::geometry::{Camera, Intrinsics};
+use crate::engine::optim::bundle::BundleReport;
 use crate::engine::result::{
     CameraResult, FocalSource, LocalizationResult, PoseJson, Stage, Status, Timings, ValidationResult,
 };
@@ -175,6 +177,9 @@ pub struct Trace {
     /// The calibrated camera C_X (working resolution), validated or not.
     pub calibrated: Option<Camera>,
     pub calibration: Option<CalibrationSummary>,
+    /// The refinement against the support cameras: what it did, or why the
+    /// calibration's camera was kept (`None`: not run).
+    pub joint: Option<Result<BundleReport, JointError>>,
     pub validation: Option<ValidationSummary>,
 }
 
@@ -215,7 +220,7 @@ impl Trace {
     pub fn summary(&self) -> String {
         let matches: usize = self.selected.iter().map(|(_, n)| n).sum();
         format!(
-            "{} features; {} selected ({} matches); {} query pairs verified ({} inliers), {} support pairs; {} views registered; {} 2D–3D{}{}",
+            "{} features; {} selected ({} matches); {} query pairs verified ({} inliers), {} support pairs; {} views registered; {} 2D–3D{}{}{}",
             self.query_features,
             self.selected.len(),
             matches,
@@ -242,7 +247,15 @@ impl Trace {
                         ""
                     }
                 ))
-                .unwrap_or_default()
+                .unwrap_or_default(),
+            match &self.joint {
+                Some(Ok(r)) => format!(
+                    "; refined on the support cameras, {:.2} → {:.2} px over {} points",
+                    r.initial_rms_px, r.final_rms_px, r.num_points
+                ),
+                Some(Err(e)) => format!("; not refined on the support cameras: {e}"),
+                None => String::new(),
+            }
         )
     }
 }
@@ -542,6 +555,8 @@ pub fn localize(
             return Ok(reject(clock, trace, location, Stage::Calibration, reason));
         }
     };
+    // The focal-length check and the refinement below count as calibration.
+    let t = clock.now();
     let free_focal = calibration.camera.intrinsics.fx;
     let focal_std = crate::engine::optim::abs_pose::focal_std(
         &calibration.camera,
@@ -570,6 +585,29 @@ pub fn localize(
         _ => calibration,
     };
     let focal_borrowed = calibration.camera.intrinsics.fx != free_focal;
+    // The calibrated camera and its inliers' points refined against the
+    // fixed support cameras, where those agree with their own matches
+    // (`calibrate::joint`). The focal length moves with it only when it is
+    // the calibration's own: a borrowed one was checked as it is.
+    let mut calibration = calibration;
+    if let Some(joint) = &options.calibration.joint {
+        let support: Vec<&Camera> = support_views.iter().map(|v| v.camera).collect();
+        let refined = refine_with_support_rays(
+            &calibration.camera,
+            &corr,
+            &calibration.inliers,
+            &support,
+            query.intrinsics.is_none() && !focal_borrowed,
+            joint,
+            env.deadline,
+        );
+        if let Ok(r) = &refined {
+            calibration.camera = r.camera;
+        }
+        trace.joint = Some(refined.map(|r| r.report));
+    }
+    clock.record(Stage::Calibration, t);
+    check(Stage::Calibration)?;
     trace.calibrated = Some(calibration.camera);
     trace.calibration = Some(CalibrationSummary {
         inliers: calibration.inliers.len(),

@@ -169,6 +169,28 @@ fn triangulated_points_beat_a_coarse_mesh_and_duplicates_become_one() {
         let k = &s.query_keypoints[q];
         assert_eq!(*u, Point2::new(k.x as f64, k.y as f64));
     }
+    // Each point records the support observations it was made from: a mesh
+    // lift its one support keypoint, a track every view it kept.
+    assert_eq!(mesh.support_pixels.len(), mesh.len());
+    for (i, seen) in mesh.support_pixels.iter().enumerate() {
+        let v = if i < 300 {
+            0
+        } else if i < 600 {
+            1
+        } else {
+            2
+        };
+        let k = &s.keypoints[v][mesh.query_features[i]];
+        assert_eq!(
+            seen,
+            &vec![(v, Point2::new(k.x as f64, k.y as f64))],
+            "correspondence {i}"
+        );
+    }
+    assert_eq!(tri.support_pixels.len(), tri.len());
+    let tracked = tri.support_pixels.iter().filter(|seen| seen.len() >= 2).count();
+    let lifted = tri.support_pixels.iter().filter(|seen| seen.len() == 1).count();
+    assert_eq!((tracked, lifted), (stats.triangulated, stats.lifted), "{stats:?}");
 }
 
 #[test]
@@ -195,6 +217,10 @@ fn a_wrong_view_is_dropped_and_a_point_off_the_mesh_drops_the_correspondence() {
     let missing: Vec<usize> = (0..50).filter(|f| !corr.query_features.contains(f)).collect();
     assert_eq!(stats.dropped, 1, "{stats:?} {missing:?}");
     assert!(!corr.query_features.contains(&1));
+    // The wrong view is not among the observations of point 0.
+    let i = corr.query_features.iter().position(|&q| q == 0).unwrap();
+    let views: Vec<usize> = corr.support_pixels[i].iter().map(|o| o.0).collect();
+    assert_eq!(views, vec![0, 1, 2]);
     for f in [0usize, 2] {
         let i = corr.query_features.iter().position(|&q| q == f).unwrap();
         assert!((corr.points[i] - s.truth[f]).norm() < 0.01, "feature {f}");
