@@ -73,25 +73,31 @@ fn fixed_point_camera(s: &Scene) -> Camera {
         .camera
 }
 
-fn all(s: &Scene) -> Vec<usize> {
-    (0..s.corr.len()).collect()
+/// The refinement from `start` on every correspondence, default options.
+fn refine(
+    start: &Camera,
+    corr: &Correspondences,
+    supports: &[Camera],
+    refine_focal: bool,
+) -> Result<JointRefinement, JointError> {
+    let supports: Vec<&Camera> = supports.iter().collect();
+    let inliers: Vec<usize> = (0..corr.len()).collect();
+    refine_with_support_rays(
+        start,
+        corr,
+        &inliers,
+        &supports,
+        refine_focal,
+        &JointOptions::default(),
+        &NoDeadline,
+    )
 }
 
 #[test]
 fn freeing_the_points_removes_the_mesh_error_from_the_camera() {
     let s = scene(1, 400, 0.3, 0.1);
     let start = fixed_point_camera(&s);
-    let supports: Vec<&Camera> = s.supports.iter().collect();
-    let r = refine_with_support_rays(
-        &start,
-        &s.corr,
-        &all(&s),
-        &supports,
-        false,
-        &JointOptions::default(),
-        &NoDeadline,
-    )
-    .unwrap();
+    let r = refine(&start, &s.corr, &s.supports, false).unwrap();
     let before = (start.position() - s.query.position()).norm();
     let after = (r.camera.position() - s.query.position()).norm();
     assert!(
@@ -115,18 +121,7 @@ fn the_focal_length_moves_only_when_asked() {
     let mut start = s.query;
     start.intrinsics.fx *= 1.03;
     start.intrinsics.fy *= 1.03;
-    let supports: Vec<&Camera> = s.supports.iter().collect();
-    let run = |refine_focal| {
-        refine_with_support_rays(
-            &start,
-            &s.corr,
-            &all(&s),
-            &supports,
-            refine_focal,
-            &JointOptions::default(),
-            &NoDeadline,
-        )
-    };
+    let run = |refine_focal| refine(&start, &s.corr, &s.supports, refine_focal);
     let free = run(true).unwrap();
     // A wall seen nearly head-on barely separates focal length from
     // distance; the 3 % must still mostly go.
@@ -158,18 +153,8 @@ fn support_cameras_that_disagree_with_their_matches_are_not_trusted() {
             c
         })
         .collect();
-    let supports: Vec<&Camera> = moved.iter().collect();
     let start = fixed_point_camera(&s);
-    let e = refine_with_support_rays(
-        &start,
-        &s.corr,
-        &all(&s),
-        &supports,
-        false,
-        &JointOptions::default(),
-        &NoDeadline,
-    )
-    .unwrap_err();
+    let e = refine(&start, &s.corr, &moved, false).unwrap_err();
     assert!(
         matches!(e, JointError::Inconsistent { rms_px, .. } if rms_px > 1.0),
         "{e}"
@@ -185,19 +170,9 @@ fn without_support_observations_or_inliers_nothing_is_refined() {
         refine_with_support_rays(&s.query, &s.corr, &[], &supports, false, &options, &NoDeadline),
         Err(JointError::NoInliers)
     );
-    let supports: Vec<Camera> = s.supports.clone();
-    let supports: Vec<&Camera> = supports.iter().collect();
     s.corr.support_pixels.clear();
     assert_eq!(
-        refine_with_support_rays(
-            &s.query,
-            &s.corr,
-            &all(&s),
-            &supports,
-            false,
-            &options,
-            &NoDeadline
-        ),
+        refine(&s.query, &s.corr, &s.supports, false),
         Err(JointError::NoSupportObservations)
     );
 }
@@ -218,17 +193,7 @@ fn a_feature_seen_in_several_correspondences_is_one_point() {
         s.corr.query_features.push(f);
         s.corr.support_pixels.push(v);
     }
-    let supports: Vec<&Camera> = s.supports.iter().collect();
-    let r = refine_with_support_rays(
-        &s.query,
-        &s.corr,
-        &all(&s),
-        &supports,
-        false,
-        &JointOptions::default(),
-        &NoDeadline,
-    )
-    .unwrap();
+    let r = refine(&s.query, &s.corr, &s.supports, false).unwrap();
     assert_eq!(r.report.num_points, 100);
     // One query observation and two support observations per point.
     assert_eq!(r.report.num_observations, 300);
