@@ -57,6 +57,21 @@ impl Correspondences {
     pub fn is_empty(&self) -> bool {
         self.pixels.is_empty()
     }
+
+    /// Add one correspondence with the support observations its point was
+    /// made from (keeps the four columns in step).
+    pub fn push(
+        &mut self,
+        pixel: Point2<f64>,
+        point: Point3<f64>,
+        query_feature: usize,
+        support_pixels: Vec<(usize, Point2<f64>)>,
+    ) {
+        self.pixels.push(pixel);
+        self.points.push(point);
+        self.query_features.push(query_feature);
+        self.support_pixels.push(support_pixels);
+    }
 }
 
 /// Add to `out` the correspondences of `matches` between the query's keypoints

@@ -170,11 +170,12 @@ pub fn correspondences_from_matches(
             for &(q, s) in matches.iter() {
                 match views[v].points_in_world.get(s as usize).copied().flatten() {
                     Some(point) => {
-                        corr.pixels.push(pixel(&query_keypoints[q as usize]));
-                        corr.points.push(point);
-                        corr.query_features.push(q as usize);
-                        corr.support_pixels
-                            .push(vec![(v, pixel(&views[v].keypoints[s as usize]))]);
+                        corr.push(
+                            pixel(&query_keypoints[q as usize]),
+                            point,
+                            q as usize,
+                            vec![(v, pixel(&views[v].keypoints[s as usize]))],
+                        );
                         stats.lifted += 1;
                     }
                     None => stats.unlifted += 1,
@@ -240,6 +241,9 @@ pub fn correspondences_from_matches(
             .clone()
     };
 
+    // A mesh lift is made from its one support keypoint.
+    let lifted_from = |v: usize, s: u32| vec![(v, pixel(&views[v].keypoints[s as usize]))];
+
     // Per query feature, its matches grouped by track, in first-seen order.
     let mut by_feature: Vec<(u32, Vec<(usize, u32)>)> = Vec::new();
     let mut feature_slot: HashMap<u32, usize> = HashMap::new();
@@ -275,11 +279,7 @@ pub fn correspondences_from_matches(
                         stats.dropped += 1;
                     }
                     t => {
-                        corr.pixels.push(qpx);
-                        corr.points.push(point);
-                        corr.query_features.push(*q as usize);
-                        corr.support_pixels
-                            .push(vec![(v, pixel(&views[v].keypoints[s as usize]))]);
+                        corr.push(qpx, point, *q as usize, lifted_from(v, s));
                         if t.is_some() {
                             stats.triangulated += 1;
                         } else {
@@ -304,10 +304,7 @@ pub fn correspondences_from_matches(
                         })
                     });
                     if agrees {
-                        corr.pixels.push(qpx);
-                        corr.points.push(p);
-                        corr.query_features.push(*q as usize);
-                        corr.support_pixels.push(seen);
+                        corr.push(qpx, p, *q as usize, seen);
                         stats.triangulated += 1;
                     } else {
                         stats.dropped += 1;
@@ -315,11 +312,7 @@ pub fn correspondences_from_matches(
                 }
                 None => match lift {
                     Some(point) => {
-                        corr.pixels.push(qpx);
-                        corr.points.push(point);
-                        corr.query_features.push(*q as usize);
-                        corr.support_pixels
-                            .push(vec![(v, pixel(&views[v].keypoints[s as usize]))]);
+                        corr.push(qpx, point, *q as usize, lifted_from(v, s));
                         stats.lifted += 1;
                     }
                     None => stats.unlifted += 1,
@@ -330,11 +323,10 @@ pub fn correspondences_from_matches(
     (corr, stats)
 }
 
-/// A track's point from its views and the views it was made from, or
-/// `None`: fewer than two views, two
-/// keypoints in one view (an ambiguous track), a degenerate or
-/// narrow-angle geometry, or no subset of ≥ 2 views (dropping one view at
-/// a time) within `max_px` everywhere.
+/// A track's point and the `(view, pixel)` observations it was made from,
+/// or `None`: fewer than two views, two keypoints in one view (an ambiguous
+/// track), a degenerate or narrow-angle geometry, or no subset of ≥ 2 views
+/// (dropping one view at a time) within `max_px` everywhere.
 fn triangulate_track(
     views: &[SupportView<'_>],
     members: &[(usize, u32)],
