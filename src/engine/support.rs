@@ -160,6 +160,20 @@ impl SupportSet {
 pub struct SupportOptions {
     /// SIFT on every support photo. Default [`SiftOptions::default`].
     pub sift: SiftOptions,
+    /// Extract a photo that was downscaled to the working size (its camera
+    /// is of a larger image) with SIFT's up-sampled first octave, whatever
+    /// `sift` says. Default true. Downscaling shrinks the lens's blur by the
+    /// same factor, so such an image is sharp at its working pixel and the
+    /// up-sampled octave finds real detail there; a photo kept at its own
+    /// size (fountain's 640×480 RGB-D frames) is left to `sift`. Measured
+    /// with `gail eval` (leave-one-out, seeds 1–4; the query's own SIFT is
+    /// unchanged, so its time is too): sceaux (2832 px photos at 1600) with
+    /// known intrinsics 0.0025 → 0.0022 pooled median position error and
+    /// 0.023° → 0.017° median rotation. Up-sampling fountain's frames as
+    /// well turned two borderline photos at seed 1 into wrongly accepted
+    /// ones (5.3 % and 5.8 % of their distance). The cost is at indexing:
+    /// 1.7× the support set's memory on sceaux and 2.4× the time.
+    pub upsample_downscaled: bool,
     /// Support–support matching (ratio 0.8, not mutual). Default [`MatchOptions::default`].
     pub matching: MatchOptions,
     /// Sets of at most this many photos match every pair (n(n−1)/2). Default 40.
@@ -184,6 +198,7 @@ impl Default for SupportOptions {
     fn default() -> Self {
         Self {
             sift: SiftOptions::default(),
+            upsample_downscaled: true,
             matching: MatchOptions::default(),
             all_pairs_up_to: 40,
             max_pair_candidates: 20,
@@ -194,6 +209,19 @@ impl Default for SupportOptions {
                 ..Default::default()
             },
             seed: 1,
+        }
+    }
+}
+
+impl SupportOptions {
+    /// The SIFT options for a support photo whose `camera` is of the
+    /// original image and whose working image is `width` pixels wide.
+    pub fn sift_for(&self, camera: &Camera, width: usize) -> SiftOptions {
+        let downscaled = camera.intrinsics.width as usize > width;
+        SiftOptions {
+            upsample_first_octave: self.sift.upsample_first_octave
+                || (self.upsample_downscaled && downscaled),
+            ..self.sift.clone()
         }
     }
 }
@@ -273,7 +301,7 @@ fn extract_one(
     caster: &RayCaster,
     options: &SupportOptions,
 ) -> SupportPhoto {
-    let features = extract_sift_with(scratch, &image, &options.sift);
+    let features = extract_sift_with(scratch, &image, &options.sift_for(&camera, image.width()));
     let (w, h) = (image.width(), image.height());
     drop(image);
     support_photo_from_features(name, &camera, w, h, features, caster)
@@ -594,7 +622,11 @@ pub fn add_support_photo(
     caster: &RayCaster,
     options: &SupportOptions,
 ) -> usize {
-    let features = extract_sift_with(&mut SiftScratch::new(), &image, &options.sift);
+    let features = extract_sift_with(
+        &mut SiftScratch::new(),
+        &image,
+        &options.sift_for(&camera, image.width()),
+    );
     let size = (image.width(), image.height());
     add_support_features(set, name, &camera, size, features, neighbours, caster, options)
 }

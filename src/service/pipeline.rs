@@ -259,7 +259,7 @@ impl Localizer for PipelineLocalizer {
         let features = extract_sift_with(
             &mut SiftScratch::new(),
             &decoded.image,
-            &index_options.support.sift,
+            &index_options.support.sift_for(&camera, decoded.image.width()),
         );
         drop(decoded);
 

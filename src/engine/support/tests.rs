@@ -205,6 +205,8 @@ fn a_validated_query_is_added_with_its_pairs_and_a_resized_camera() {
     let added = &set.photos[i];
     assert!((added.camera.intrinsics.fx - q.camera.intrinsics.fx).abs() < 1e-9);
     assert_eq!(added.camera.intrinsics.width, q.camera.intrinsics.width);
+    // Downscaled (its camera is of a larger image): the up-sampled octave.
+    assert!(added.features.keypoints.iter().any(|k| k.octave == -1));
     assert!(
         !set.neighbours(i as u32).is_empty(),
         "the query overlaps some support photo"
@@ -214,6 +216,35 @@ fn a_validated_query_is_added_with_its_pairs_and_a_resized_camera() {
     for p in &f.set.pairs {
         assert_eq!(set.pair(p.a, p.b).unwrap().matches, p.matches);
     }
+}
+
+#[test]
+fn only_downscaled_photos_get_the_up_sampled_octave() {
+    let f = fixture();
+    // The fixture's photos are at their cameras' size: native octaves only.
+    for p in &f.set.photos {
+        assert!(p.features.keypoints.iter().all(|k| k.octave >= 0), "{}", p.name);
+    }
+    let camera = f.site.support[0].camera;
+    let width = camera.intrinsics.width as usize;
+    let o = options();
+    assert!(!o.sift_for(&camera, width).upsample_first_octave);
+    assert!(o.sift_for(&camera, width / 2).upsample_first_octave);
+    let off = SupportOptions {
+        upsample_downscaled: false,
+        ..options()
+    };
+    assert!(!off.sift_for(&camera, width / 2).upsample_first_octave);
+    // An explicit request in `sift` holds whatever the size.
+    let on = SupportOptions {
+        sift: SiftOptions {
+            upsample_first_octave: true,
+            ..SiftOptions::default()
+        },
+        upsample_downscaled: false,
+        ..options()
+    };
+    assert!(on.sift_for(&camera, width).upsample_first_octave);
 }
 
 #[test]

@@ -149,7 +149,11 @@ fn a_validated_photo_grows_the_location_and_its_cache_stays_fresh() {
         load_or_build_support(&loc.dir, &loc, &caster, &opts, false, &quiet).unwrap();
     let (file, camera) = loc.queries().unwrap().remove(0);
     let photo = load_photo(&file, &opts.photo).unwrap();
-    let features = extract_sift_with(&mut SiftScratch::new(), &photo.image, &opts.support.sift);
+    let features = extract_sift_with(
+        &mut SiftScratch::new(),
+        &photo.image,
+        &opts.support.sift_for(&camera, photo.image.width()),
+    );
     let size = (photo.image.width(), photo.image.height());
     let i = add_validated_photo(
         &mut loc,
