@@ -509,7 +509,6 @@ mod tests {
             &mut ChaCha8Rng::seed_from_u64(4),
             &NoDeadline,
         );
-        eprintln!("NOISY {:?}", r.as_ref().map(|p| p.median_triangulation_angle_deg));
         if let Ok(rel) = r {
             assert!(
                 rel.median_triangulation_angle_deg < 0.5,
