@@ -167,12 +167,13 @@ pub struct SupportOptions {
     /// up-sampled octave finds real detail there; a photo kept at its own
     /// size (fountain's 640×480 RGB-D frames) is left to `sift`. Measured
     /// with `gail eval` (leave-one-out, seeds 1–4; the query's own SIFT is
-    /// unchanged, so its time is too): sceaux (2832 px photos at 1600) with
-    /// known intrinsics 0.0025 → 0.0022 pooled median position error and
-    /// 0.023° → 0.017° median rotation. Up-sampling fountain's frames as
-    /// well turned two borderline photos at seed 1 into wrongly accepted
-    /// ones (5.3 % and 5.8 % of their distance). The cost is at indexing:
-    /// 1.7× the support set's memory on sceaux and 2.4× the time.
+    /// unchanged, and sceaux's median time per query moved by −2 %): sceaux
+    /// (2832 px photos at 1600) with known intrinsics 0.0025 → 0.0022 pooled
+    /// median position error and 0.023° → 0.017° median rotation.
+    /// Up-sampling fountain's frames as well turned two borderline photos
+    /// at seed 1 into wrongly accepted ones (5.3 % and 5.8 % of their
+    /// distance). The cost is at indexing: 1.7× the support set's memory
+    /// on sceaux and 2.4× the time.
     pub upsample_downscaled: bool,
     /// Support–support matching (ratio 0.8, not mutual). Default [`MatchOptions::default`].
     pub matching: MatchOptions,
