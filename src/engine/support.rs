@@ -167,13 +167,15 @@ pub struct SupportOptions {
     /// up-sampled octave finds real detail there; a photo kept at its own
     /// size (fountain's 640×480 RGB-D frames) is left to `sift`. Measured
     /// with `gail eval` (leave-one-out, seeds 1–4; the query's own SIFT is
-    /// unchanged, and sceaux's median time per query moved by −2 %): sceaux
-    /// (2832 px photos at 1600) with known intrinsics 0.0025 → 0.0022 pooled
-    /// median position error and 0.023° → 0.017° median rotation.
-    /// Up-sampling fountain's frames as well turned two borderline photos
-    /// at seed 1 into wrongly accepted ones (5.3 % and 5.8 % of their
-    /// distance). The cost is at indexing: 1.7× the support set's memory
-    /// on sceaux and 2.4× the time.
+    /// unchanged): sceaux (2832 px photos at 1600) with known intrinsics
+    /// 0.0025 → 0.0022 pooled median position error and 0.023° → 0.017°
+    /// median rotation. The gain is the up-sampled octave's own features
+    /// (6 in 10 of a sceaux photo's 8,000), matched by the query's finest:
+    /// dropping them again gave 0.0027. Up-sampling fountain's frames as
+    /// well turned two borderline photos at seed 1 into wrongly accepted
+    /// ones (5.3 % and 5.8 % of their distance). The cost: at indexing,
+    /// 1.7× the support set's memory on sceaux and 2.4× the time; per
+    /// query, about 1.1× (the full matching against more support features).
     pub upsample_downscaled: bool,
     /// Support–support matching (ratio 0.8, not mutual). Default [`MatchOptions::default`].
     pub matching: MatchOptions,
