@@ -388,4 +388,4 @@ fn triangulate_track(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

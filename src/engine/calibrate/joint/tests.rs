@@ -7,8 +7,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
+use crate::engine::calibrate::points::tests::{wall_point, wall_rig};
 use crate::engine::deadline::NoDeadline;
-use crate::engine::geometry::Intrinsics;
 use crate::engine::optim::abs_pose::{AbsolutePoseRefineOptions, refine_absolute_pose};
 
 struct Scene {
@@ -24,17 +24,7 @@ struct Scene {
 /// does not average out over the points, as a reconstruction's does not).
 fn scene(seed: u64, n: usize, noise_px: f64, mesh_error: f64) -> Scene {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let k = Intrinsics::centred(800, 600, 700.0);
-    let camera_at = |x: f64| {
-        Camera::look_at(
-            k,
-            Point3::new(x, -4.0, 1.5),
-            Point3::new(0.0, 0.0, 1.5),
-            Vector3::z(),
-        )
-    };
-    let supports: Vec<Camera> = [-1.0, -0.3, 0.4, 1.0].into_iter().map(camera_at).collect();
-    let query = camera_at(0.1);
+    let (supports, query) = wall_rig();
     let mut noisy = |c: &Camera, p: &Point3<f64>| {
         let u = c.project(p).unwrap();
         Point2::new(
@@ -46,7 +36,7 @@ fn scene(seed: u64, n: usize, noise_px: f64, mesh_error: f64) -> Scene {
     let mut points = ChaCha8Rng::seed_from_u64(seed + 1);
     for f in 0..n {
         let (x, z): (f64, f64) = (points.random_range(-1.5..1.5), points.random_range(0.5..2.5));
-        let truth = Point3::new(x, 0.2 * (3.0 * x).sin() * (2.0 * z).cos(), z);
+        let truth = wall_point(x, z);
         let (a, b) = (f % 4, (f + 1 + f % 3) % 4);
         let along = (truth - supports[a].position()).normalize();
         let lift = truth + along * mesh_error * (0.6 + 0.4 * (2.0 * x).sin());

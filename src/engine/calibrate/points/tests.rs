@@ -31,8 +31,9 @@ struct Scene {
     query_keypoints: Vec<Keypoint>,
 }
 
-fn scene(seed: u64, n: usize, noise_px: f64, mesh_error: f64) -> Scene {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+/// Four support cameras 4 m before the wall, 2 m of baseline, and the query
+/// among them (also `calibrate::joint`'s tests' rig).
+pub(crate) fn wall_rig() -> (Vec<Camera>, Camera) {
     let k = Intrinsics::centred(800, 600, 700.0);
     let camera_at = |x: f64| {
         Camera::look_at(
@@ -42,12 +43,22 @@ fn scene(seed: u64, n: usize, noise_px: f64, mesh_error: f64) -> Scene {
             Vector3::z(),
         )
     };
-    let cameras: Vec<Camera> = [-1.0, -0.3, 0.4, 1.0].into_iter().map(camera_at).collect();
-    let query = camera_at(0.1);
+    let supports = [-1.0, -0.3, 0.4, 1.0].into_iter().map(camera_at).collect();
+    (supports, camera_at(0.1))
+}
+
+/// The bumpy wall's point above `(x, z)`, `x` in −1.5..1.5, `z` in 0.5..2.5.
+pub(crate) fn wall_point(x: f64, z: f64) -> Point3<f64> {
+    Point3::new(x, 0.2 * (3.0 * x).sin() * (2.0 * z).cos(), z)
+}
+
+fn scene(seed: u64, n: usize, noise_px: f64, mesh_error: f64) -> Scene {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (cameras, query) = wall_rig();
     let truth: Vec<Point3<f64>> = (0..n)
         .map(|_| {
             let (x, z): (f64, f64) = (rng.random_range(-1.5..1.5), rng.random_range(0.5..2.5));
-            Point3::new(x, 0.2 * (3.0 * x).sin() * (2.0 * z).cos(), z)
+            wall_point(x, z)
         })
         .collect();
     let noisy = |c: &Camera, p: &Point3<f64>, rng: &mut ChaCha8Rng| {
