@@ -196,8 +196,10 @@ pub struct CalibrationOptions {
     /// ([`super::joint`]; `None`: never). The pipeline does this (it holds
     /// the support cameras). Measured with `gail eval` (default otherwise):
     /// sceaux known K median 0.0032 → 0.0026 (seeds 1–4 pooled: 0.0025),
-    /// 7 parameters 0.0042 → 0.0033; fountain untouched (its adjustments
-    /// end at 1.8–2.2 px, over the bound).
+    /// 7 parameters 0.0042 → 0.0033, both before the support's up-sampled
+    /// octave ([`crate::engine::support::SupportOptions::upsample_downscaled`]
+    /// then brought known K to 0.00225); fountain untouched (its
+    /// adjustments end at 1.8–2.2 px, over the bound).
     pub joint: Option<super::joint::JointOptions>,
 }
 

@@ -13,7 +13,7 @@
 //!
 //! That is only better where the support cameras are better than the mesh.
 //! A site calibrated by a bundle adjustment of its own photos (sceaux,
-//! COLMAP) reprojects its tracks at the keypoints' noise (0.56–0.60 px in
+//! COLMAP) reprojects its tracks at the keypoints' noise (0.54–0.64 px in
 //! the adjustment here); a site whose poses came from elsewhere (fountain,
 //! RGB-D odometry, its poses 1.9 cm from the sensor depth) does not
 //! (1.8–2.2 px), and there the mesh is the better reference: freeing the
@@ -41,7 +41,7 @@ pub struct JointOptions {
     pub max_iterations: usize,
     /// The refined camera is kept only if the RMS reprojection error of
     /// every observation (query and supports) ends at or below this, pixels
-    /// (default 1.0: sceaux ends at 0.56–0.60, fountain at 1.8–2.2; see the
+    /// (default 1.0: sceaux ends at 0.54–0.64, fountain at 1.8–2.2; see the
     /// module's documentation).
     pub max_rms_px: f64,
     /// … and it moved less than this share of its distance to the points'
