@@ -171,9 +171,11 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
         ids.push(v["id"].as_str().unwrap().to_string());
     }
 
-    // Kill it while workers are inside the pipeline.
+    // Kill it while workers are inside the pipeline: at once when a job is
+    // seen running (a look at every job first took long enough, on a fast
+    // machine, for the one seen running to finish before the kill).
     let deadline = Instant::now() + Duration::from_secs(120);
-    loop {
+    let running_at_crash: Vec<String> = loop {
         let v: Value = c
             .get(first.url("/v1/localizations?state=running"))
             .send()
@@ -182,19 +184,18 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
             .json()
             .await
             .unwrap();
-        if !v["items"].as_array().unwrap().is_empty() {
-            break;
+        let running: Vec<String> = v["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j["id"].as_str().unwrap().to_string())
+            .collect();
+        if !running.is_empty() {
+            break running;
         }
         assert!(Instant::now() < deadline, "no job started running");
         tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    let mut running_at_crash = Vec::new();
-    for id in &ids {
-        let v = job(&c, &first, id).await;
-        if v["state"] == "running" {
-            running_at_crash.push(id.clone());
-        }
-    }
+    };
     first.kill();
 
     // Restart on the same data: the jobs left running are queued again, and all end.
@@ -218,12 +219,17 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
         // No job ran more than twice (once before the crash, once after).
         let attempts = v["attempts"].as_u64().unwrap();
         assert!((1..=2).contains(&attempts), "{v}");
-        if running_at_crash.contains(id) && attempts == 2 {
+        if attempts == 2 {
             rerun += 1;
         }
     }
-    // The jobs seen running just before the kill were interrupted and ran again (one
-    // of them might have finished in the instant between the look and the kill).
-    assert!(rerun >= 1, "none of {running_at_crash:?} was run again");
+    // The kill interrupted the jobs in the workers' hands (the queue was
+    // not empty, so they were busy), and those ran again. Not only the ones
+    // seen running: one of those may have finished in the instant between
+    // the look and the kill, and a worker taken the next.
+    assert!(
+        rerun >= 1,
+        "no job ran again (running just before the kill: {running_at_crash:?})"
+    );
     second.stop();
 }
