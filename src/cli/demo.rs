@@ -75,7 +75,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let pose_options = AbsolutePoseOptions::default();
     println!("query            matches  2D-3D  inliers  position error  rotation  focal error  time");
     let mut errors = Vec::new();
-    for (path, truth) in &queries {
+    for q in &queries {
+        let (path, truth) = (&q.path, &q.truth);
         let t = Instant::now();
         let photo =
             load_photo(path, &photo_options).with_context(|| format!("reading {}", path.display()))?;

@@ -13,8 +13,9 @@ use crate::engine::deadline::{NoDeadline, Stopwatch};
 use crate::engine::geometry::Camera;
 use crate::engine::pipeline::eval::{CaseKind, EvalCase, EvalReport, summarize};
 use crate::engine::pipeline::{Env, PipelineOptions, Scope, Sites, SupportRef, localize};
+use crate::engine::variant::PhotoVariant;
 use crate::io::clock::WallStopwatch;
-use crate::io::image::{PhotoOptions, load_photo};
+use crate::io::image::{PhotoOptions, decode_photo};
 use crate::io::location::Location;
 
 use super::localize::MethodArg;
@@ -63,6 +64,30 @@ pub struct EvalArgs {
     /// 0 turns the refinement off).
     #[arg(long)]
     pub support_refinement_max_rms: Option<f64>,
+    /// The query camera's lens model, in the calibration and the local SfM
+    /// (default: radial).
+    #[arg(long, value_enum)]
+    pub lens: Option<super::localize::LensArg>,
+    /// The calibration's principal point policy (default: auto).
+    #[arg(long, value_enum)]
+    pub principal_point: Option<PrincipalPointArg>,
+    /// Transform every evaluated photo, and its true camera with it, as a
+    /// camera or a phone would have sent it: `distort:K1` (radial, on
+    /// normalised coordinates), `crop:SHARE` (off-centre), `small:PX`,
+    /// `portrait` (pixels turned, EXIF orientation set), `jpeg:Q`.
+    /// Repeatable; applied in order.
+    #[arg(long = "variant")]
+    pub variants: Vec<PhotoVariant>,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum PrincipalPointArg {
+    /// At the image centre.
+    Centre,
+    /// Free with a prior at the centre.
+    Prior,
+    /// Free where the geometry pins it and the data ask for it.
+    Auto,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -79,8 +104,8 @@ struct Positive {
     name: String,
     path: PathBuf,
     truth: Camera,
-    /// The support photo to leave out, if it is one.
-    support: Option<SupportRef>,
+    /// The support photos to leave out: itself, if it is one, or a query's `exclude`.
+    exclude: Vec<SupportRef>,
 }
 
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
@@ -117,6 +142,42 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         });
     }
 
+    if let Some(lens) = args.lens {
+        lens.apply(&mut options);
+    }
+    if let Some(pp) = args.principal_point {
+        use crate::engine::calibrate::PrincipalPointPolicy;
+        let default = crate::engine::calibrate::ImprovedOptions::default().principal_point;
+        options.calibration.improved.principal_point = match (pp, default) {
+            (PrincipalPointArg::Centre, _) => PrincipalPointPolicy::Centre,
+            (PrincipalPointArg::Prior, PrincipalPointPolicy::Auto { sigma_ratio, .. }) => {
+                PrincipalPointPolicy::Prior { sigma_ratio }
+            }
+            (PrincipalPointArg::Prior, _) => PrincipalPointPolicy::Prior { sigma_ratio: 0.05 },
+            (PrincipalPointArg::Auto, d) => d,
+        };
+    }
+    // EXPERIMENT (temporary)
+    if let Ok(v) = std::env::var("GAIL_X_PP_SIGMA") {
+        let sigma_ratio: f64 = v.parse().unwrap();
+        options.calibration.improved.principal_point =
+            crate::engine::calibrate::PrincipalPointPolicy::Prior { sigma_ratio };
+    }
+    if let Ok(v) = std::env::var("GAIL_X_K_SIGMA") {
+        let s: f64 = v.parse().unwrap();
+        options.calibration.radial = crate::engine::optim::RadialMode::Prior {
+            sigma_k1: s,
+            sigma_k2: Some(s),
+        };
+    }
+    if let Ok(v) = std::env::var("GAIL_X_MIN_GAIN") {
+        let g: f64 = v.parse().unwrap();
+        options.calibration.radial_min_gain = g;
+        options.sfm.query_radial_min_gain = g;
+    }
+    if std::env::var_os("GAIL_X_NO_SFM_K1").is_some() {
+        options.sfm.query_radial = false;
+    }
     let mut positives = Vec::new();
     let cameras = location.cameras();
     let n = cameras.len();
@@ -126,25 +187,20 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     };
     for i in take {
         let name = location.meta.photos[i].image.clone();
-        let support = sites.sites[site]
-            .support
-            .photos
-            .iter()
-            .position(|p| p.name == name)
-            .map(|photo| SupportRef { site, photo });
+        let exclude = support_refs(&sites, site, std::slice::from_ref(&name));
         positives.push(Positive {
             name,
             path: location.photo_path(i),
             truth: cameras[i],
-            support,
+            exclude,
         });
     }
-    for (path, truth) in location.queries()? {
+    for q in location.queries()? {
         positives.push(Positive {
-            name: path.display().to_string(),
-            path,
-            truth,
-            support: None,
+            name: q.path.display().to_string(),
+            exclude: support_refs(&sites, site, &q.exclude),
+            path: q.path,
+            truth: q.truth,
         });
     }
     let mut negatives = location.negatives()?;
@@ -159,7 +215,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     for r in 0..args.repeat {
         let seed = args.seed.wrapping_add(r as u64);
         for p in &positives {
-            let exclude: Vec<_> = p.support.and_then(|s| sites.photo_id(s)).into_iter().collect();
+            let exclude: Vec<_> = p.exclude.iter().filter_map(|s| sites.photo_id(*s)).collect();
             let case = run_case(
                 &sites,
                 &p.path,
@@ -168,6 +224,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
                 Some(&p.truth),
                 exclude,
                 args.known_intrinsics,
+                &args.variants,
                 &options,
                 seed,
             )?;
@@ -185,6 +242,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
                 None,
                 Vec::new(),
                 false,
+                &args.variants,
                 &options,
                 seed,
             )?;
@@ -195,11 +253,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     }
     progress.finish();
     let report = summarize(&cases, args.tolerance);
+    let variants: Vec<String> = args.variants.iter().map(|v| v.to_string()).collect();
     print_table(
         location.name(),
         &location.meta.units,
         &report,
         args.known_intrinsics,
+        &variants,
     );
     if let Some(path) = &args.json {
         let json = serde_json::to_vec_pretty(&report)?;
@@ -207,6 +267,16 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         println!("report written to {}", path.display());
     }
     Ok(())
+}
+
+/// The loaded support photos of `site` named (by their `location.json` image path).
+fn support_refs(sites: &Sites, site: usize, names: &[String]) -> Vec<SupportRef> {
+    let photos = &sites.sites[site].support.photos;
+    names
+        .iter()
+        .filter_map(|n| photos.iter().position(|p| &p.name == n))
+        .map(|photo| SupportRef { site, photo })
+        .collect()
 }
 
 /// Images in `dir`: a location folder's support photos, or the images in it.
@@ -237,12 +307,32 @@ fn run_case(
     truth: Option<&Camera>,
     exclude: Vec<crate::engine::retrieval::PhotoId>,
     known_intrinsics: bool,
+    variants: &[PhotoVariant],
     options: &PipelineOptions,
     seed: u64,
 ) -> anyhow::Result<EvalCase> {
+    let mut bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut truth = truth.copied();
+    if !variants.is_empty() {
+        // A negative has no camera: a stand-in of its size carries the pixels.
+        let camera = match truth {
+            Some(t) => t,
+            None => {
+                let (w, h, _) = crate::io::image::probe_dimensions(&bytes)
+                    .with_context(|| format!("reading {}", path.display()))?;
+                let k = crate::engine::geometry::Intrinsics::centred(w, h, w.max(h) as f64);
+                Camera::new(k, Default::default())
+            }
+        };
+        let (b, c) = crate::io::variant::apply_variants(&bytes, &camera, variants)
+            .with_context(|| format!("making the variant of {}", path.display()))?;
+        bytes = b;
+        truth = truth.map(|_| c);
+    }
+    let truth = truth.as_ref();
     let stopwatch = WallStopwatch::start();
-    let photo =
-        load_photo(path, &PhotoOptions::default()).with_context(|| format!("reading {}", path.display()))?;
+    let photo = decode_photo(&bytes, &PhotoOptions::default())
+        .with_context(|| format!("reading {}", path.display()))?;
     let intrinsics = match (known_intrinsics, truth) {
         (true, Some(t)) => Some(t.intrinsics.scaled(photo.scale)),
         _ => None,
@@ -259,6 +349,14 @@ fn run_case(
     let seconds = stopwatch.elapsed_ms() / 1e3;
     let detail = localization.trace.summary();
     let calibrated = localization.trace.calibrated.map(|c| c.scaled(1.0 / photo.scale));
+    if std::env::var_os("GAIL_DEBUG_EVAL").is_some() {
+        eprintln!(
+            "DEBUG {name}: calibrated {:?}\n  truth {:?}\n  sfm {:?}",
+            calibrated.map(|c| c.intrinsics),
+            truth.map(|t| t.intrinsics),
+            localization.trace.query_in_gamma.map(|c| c.intrinsics)
+        );
+    }
     let scene_distance = truth.and_then(|t| {
         let site = localization.trace.site?;
         scene_distance(&sites.sites[site].caster, t)
@@ -291,13 +389,22 @@ fn fmt(v: Option<f64>, digits: usize) -> String {
     v.map(|x| format!("{x:.digits$}")).unwrap_or_else(|| "–".into())
 }
 
-fn print_table(name: &str, units: &str, r: &EvalReport, known: bool) {
+fn print_table(name: &str, units: &str, r: &EvalReport, known: bool, variants: &[String]) {
     let unit = if units == "m" { "m" } else { "units" };
     println!();
     println!(
-        "{name}: {} photos, {} camera model",
+        "{name}: {} photos, {} camera{}",
         r.images,
-        if known { "known-intrinsics" } else { "7-parameter" }
+        if known {
+            "known intrinsics"
+        } else {
+            "unknown intrinsics"
+        },
+        if variants.is_empty() {
+            String::new()
+        } else {
+            format!(", variant {}", variants.join(" then "))
+        }
     );
     println!(
         "| registered before validation | registered after validation | position error mean / median ({unit}) | before validation mean / median | rotation mean / median (°) | focal error median (%) | wrongly accepted | negatives accepted | s/photo median (positives) |"

@@ -54,6 +54,40 @@ impl From<MethodArg> for CalibrationMethod {
     }
 }
 
+/// The query camera's lens model.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum LensArg {
+    /// No distortion (the paper's 7-parameter camera).
+    Pinhole,
+    /// Radial k1 (COLMAP's SIMPLE_RADIAL).
+    SimpleRadial,
+    /// Radial k1 and k2 (COLMAP's RADIAL).
+    Radial,
+}
+
+impl LensArg {
+    pub fn apply(self, options: &mut PipelineOptions) {
+        use crate::engine::optim::RadialMode;
+        let default = crate::engine::calibrate::default_radial();
+        let sigma_k1 = match default {
+            RadialMode::Prior { sigma_k1, .. } => sigma_k1,
+            RadialMode::Fixed => 0.25,
+        };
+        options.calibration.radial = match self {
+            LensArg::Pinhole => RadialMode::Fixed,
+            LensArg::SimpleRadial => RadialMode::Prior {
+                sigma_k1,
+                sigma_k2: None,
+            },
+            LensArg::Radial => RadialMode::Prior {
+                sigma_k1,
+                sigma_k2: Some(sigma_k1),
+            },
+        };
+        options.sfm.query_radial = !matches!(self, LensArg::Pinhole);
+    }
+}
+
 /// Load the locations with a progress line on stderr.
 pub fn open_sites(dirs: &[PathBuf]) -> anyhow::Result<Sites> {
     let progress = super::progress::Progress::new("indexing support photos");

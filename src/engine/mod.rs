@@ -21,3 +21,4 @@ pub mod solvers;
 pub mod support;
 pub mod synth;
 pub mod validate;
+pub mod variant;

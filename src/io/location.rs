@@ -260,11 +260,40 @@ pub struct QueriesFile {
     pub format: String,
     pub version: u32,
     /// Images relative to the `queries/` folder.
-    pub photos: Vec<PhotoEntry>,
+    pub photos: Vec<QueryEntry>,
+}
+
+/// A query photo with its true camera, and the support photos (their
+/// `image` in `location.json`) to leave out while it is localized: the
+/// undistorted twin of a photo as the camera wrote it, say.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct QueryEntry {
+    #[serde(flatten)]
+    pub photo: PhotoEntry,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub exclude: Vec<String>,
+}
+
+impl From<PhotoEntry> for QueryEntry {
+    fn from(photo: PhotoEntry) -> Self {
+        Self {
+            photo,
+            exclude: Vec::new(),
+        }
+    }
+}
+
+/// A query of [`Location::queries`]: its file, true camera and exclusions.
+#[derive(Clone, Debug)]
+pub struct Query {
+    pub path: PathBuf,
+    pub truth: Camera,
+    /// Support photos (`location.json` image paths) left out of its retrieval.
+    pub exclude: Vec<String>,
 }
 
 impl QueriesFile {
-    pub fn new(photos: Vec<PhotoEntry>) -> Self {
+    pub fn new(photos: Vec<QueryEntry>) -> Self {
         Self {
             format: QUERIES_FORMAT.into(),
             version: VERSION,
@@ -308,7 +337,8 @@ pub fn read_queries(dir: &Path) -> Result<Option<QueriesFile>> {
     }
     let q: QueriesFile = read_json(&path)?;
     check_header(&path, &q.format, QUERIES_FORMAT, q.version)?;
-    check_photos(&path, &q.photos)?;
+    let photos: Vec<PhotoEntry> = q.photos.iter().map(|e| e.photo.clone()).collect();
+    check_photos(&path, &photos)?;
     Ok(Some(q))
 }
 
@@ -402,16 +432,34 @@ impl Location {
     }
 
     /// The query photos (file, true camera), if the location has any.
-    pub fn queries(&self) -> Result<Vec<(PathBuf, Camera)>> {
+    pub fn queries(&self) -> Result<Vec<Query>> {
         let folder = self.dir.join(QUERIES_DIR);
-        Ok(read_queries(&self.dir)?
-            .map(|q| {
-                q.photos
-                    .iter()
-                    .map(|p| (folder.join(&p.image), Camera::from(&p.camera)))
-                    .collect()
-            })
-            .unwrap_or_default())
+        let Some(q) = read_queries(&self.dir)? else {
+            return Ok(Vec::new());
+        };
+        let file = folder.join(QUERIES_FILE);
+        let mut out = Vec::with_capacity(q.photos.len());
+        for (i, e) in q.photos.iter().enumerate() {
+            if let Some(name) = e
+                .exclude
+                .iter()
+                .find(|n| !self.meta.photos.iter().any(|p| &p.image == *n))
+            {
+                return Err(IoError::invalid(
+                    &file,
+                    format!(
+                        "photo {i} ({}): exclude names {name:?}, which is not a photo of location.json",
+                        e.photo.image
+                    ),
+                ));
+            }
+            out.push(Query {
+                path: folder.join(&e.photo.image),
+                truth: Camera::from(&e.photo.camera),
+                exclude: e.exclude.clone(),
+            });
+        }
+        Ok(out)
     }
 
     /// The negative photos' files, if the location has any.
@@ -656,7 +704,7 @@ mod tests {
     #[test]
     fn queries_and_negatives_round_trip_and_are_checked() {
         let dir = tempfile::tempdir().unwrap();
-        let q = QueriesFile::new(sample().photos);
+        let q = QueriesFile::new(sample().photos.into_iter().map(QueryEntry::from).collect());
         write_queries(dir.path(), &q).unwrap();
         assert_eq!(read_queries(dir.path()).unwrap(), Some(q.clone()));
         let n = NegativesFile::new(vec![NegativeEntry {

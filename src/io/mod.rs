@@ -18,6 +18,7 @@ pub mod support_cache;
 pub mod synth;
 mod text;
 pub mod thumbnail;
+pub mod variant;
 
 pub use error::IoError;
 pub use mesh::{MeshFormat, read_mesh, read_mesh_bytes};

@@ -13,7 +13,7 @@ use crate::engine::synth::{SynthPhoto, SyntheticLocation};
 use crate::io::error::{IoError, Result};
 use crate::io::location::{
     LocationFile, NEGATIVES_DIR, NegativeEntry, NegativesFile, PhotoEntry, QUERIES_DIR, QueriesFile,
-    StagedDir, write_location_file, write_negatives, write_queries,
+    QueryEntry, StagedDir, write_location_file, write_negatives, write_queries,
 };
 use crate::io::ply::write_ply_file;
 
@@ -54,9 +54,11 @@ pub fn write_synthetic_location(
     let queries = QueriesFile::new(
         loc.queries
             .iter()
-            .map(|p| PhotoEntry {
-                image: format!("{}.png", p.name),
-                camera: CameraJson::from(&p.camera),
+            .map(|p| {
+                QueryEntry::from(PhotoEntry {
+                    image: format!("{}.png", p.name),
+                    camera: CameraJson::from(&p.camera),
+                })
             })
             .collect(),
     );
@@ -136,8 +138,8 @@ mod tests {
         assert_eq!(png, loc.support[2].image);
         let queries = opened.queries().unwrap();
         assert_eq!(queries.len(), 1);
-        assert_eq!(queries[0].1, loc.queries[0].camera);
-        assert!(queries[0].0.is_file());
+        assert_eq!(queries[0].truth, loc.queries[0].camera);
+        assert!(queries[0].path.is_file());
         assert_eq!(opened.negatives().unwrap().len(), 1);
         assert!(read_queries(&a).unwrap().is_some() && read_negatives(&a).unwrap().is_some());
 

@@ -63,7 +63,13 @@ fn run_on(sites: &Sites, path: &Path, options: &PipelineOptions, scope: &Scope) 
 }
 
 fn queries() -> Vec<(PathBuf, Camera)> {
-    Location::open(&fixture().location).unwrap().queries().unwrap()
+    Location::open(&fixture().location)
+        .unwrap()
+        .queries()
+        .unwrap()
+        .into_iter()
+        .map(|q| (q.path, q.truth))
+        .collect()
 }
 
 #[test]

@@ -66,7 +66,7 @@ fn written_site_reads_back_and_its_cameras_see_the_mesh_where_they_should() {
     let caster = RayCaster::new(mesh, &Default::default());
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let points = surface_points(mesh, 40_000, &mut rng);
-    let queries: Vec<Camera> = location.queries().unwrap().into_iter().map(|(_, c)| c).collect();
+    let queries: Vec<Camera> = location.queries().unwrap().into_iter().map(|q| q.truth).collect();
     assert_eq!(queries.len(), options.queries);
     for (k, camera) in location.cameras().iter().chain(&queries).enumerate() {
         let (mut in_view, mut near, mut visible) = (0usize, 0usize, 0usize);

@@ -17,7 +17,7 @@ use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::mesh::RayCaster;
 use crate::engine::optim::abs_pose::principal_point_std;
 use crate::engine::optim::{
-    AbsolutePoseRefineOptions, LmOptions, PrincipalPointMode, RobustLoss, refine_absolute_pose,
+    AbsolutePoseRefineOptions, LmOptions, PrincipalPointMode, RadialMode, RobustLoss, refine_absolute_pose,
 };
 use crate::engine::ransac::RansacError;
 
@@ -108,7 +108,9 @@ pub enum PrincipalPointPolicy {
     /// at the centre otherwise. The second test is the one that decides on
     /// real data: the deviation assumes independent pixel noise, while the
     /// lifted points carry the support cameras' and the mesh's errors, so a
-    /// deviation of 1 px can come with a principal point 20 px off.
+    /// deviation of 1 px can come with a principal point 20 px off. Where
+    /// the calibration kept a lens (`CalibrationOptions::radial_min_gain`)
+    /// the principal point is always freed: it is the distortion's centre.
     Auto {
         max_std_ratio: f64,
         sigma_ratio: f64,
@@ -141,6 +143,21 @@ impl Default for ImprovedOptions {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CalibrationOptions {
     pub method: CalibrationMethod,
+    /// The query camera's radial distortion (both methods, unknown
+    /// intrinsics): `RadialMode::Prior` estimates `k1` (and `k2`) with a
+    /// zero-mean prior after the method's pinhole camera, re-selecting the
+    /// inliers with the distorted model, so that a photo as the camera wrote
+    /// it (barrel distortion kept) is not fitted by a pinhole whose focal and
+    /// centre absorb the distortion. `Fixed`: the paper's pinhole.
+    pub radial: RadialMode,
+    /// … kept only where it lowers the RMS reprojection error over the
+    /// pinhole's inliers by at least this share (default 0.25): a lens the
+    /// data do not ask for trades against the focal length and the pose.
+    /// Measured by `gail eval` (lens always kept, the gain printed): the ten
+    /// undistorted sceaux photos gain 1–14 % (keeping the lens moved their
+    /// median position error from 0.0034 to 0.0074 units), the same photos
+    /// as the camera wrote them (`k1` ≈ −0.25, `k2` ≈ 0.33) 50–56 %.
+    pub radial_min_gain: f64,
     /// The reprojection RANSAC and its final refinement (improved method and
     /// the focal range of both; default [`default_pose_options`]).
     pub pose: AbsolutePoseOptions,
@@ -207,6 +224,8 @@ impl Default for CalibrationOptions {
     fn default() -> Self {
         Self {
             method: CalibrationMethod::default(),
+            radial: default_radial(),
+            radial_min_gain: 0.25,
             pose: default_pose_options(),
             paper: PaperOptions::default(),
             improved: ImprovedOptions::default(),
@@ -217,6 +236,17 @@ impl Default for CalibrationOptions {
             focal_prior_factor: 1.5,
             joint: Some(super::joint::JointOptions::default()),
         }
+    }
+}
+
+/// The query camera's radial distortion prior: `k1` and `k2` free, each with
+/// a zero-mean prior of standard deviation 0.25 (consumer lenses reach
+/// `|k1|` ≈ 0.1–0.3 on normalised coordinates; the prior only matters where
+/// the points leave a coefficient loose, as a photo seen at its centre does).
+pub fn default_radial() -> RadialMode {
+    RadialMode::Prior {
+        sigma_k1: 0.25,
+        sigma_k2: Some(0.25),
     }
 }
 
@@ -262,6 +292,10 @@ pub struct Calibration {
     /// `1 − rms(free) / rms(centred)` on the centred fit's inliers (improved
     /// path, unknown intrinsics, `Auto` policy).
     pub principal_point_rms_gain: Option<f64>,
+    /// `1 − rms(lens) / rms(pinhole)` on the pinhole's inliers (unknown
+    /// intrinsics, radial distortion estimated): the lens was kept when it
+    /// reached `CalibrationOptions::radial_min_gain`.
+    pub radial_rms_gain: Option<f64>,
 }
 
 /// Why no camera came out.
@@ -294,6 +328,9 @@ pub fn calibrate<R: Rng + ?Sized>(
     deadline: &dyn Deadline,
 ) -> Result<Calibration, CalibrationError> {
     check_input(corr, width, height, known)?;
+    if let Some(k) = known.filter(|k| !k.distortion.is_zero()) {
+        return calibrate_undistorted(corr, caster, k, options, rng, deadline);
+    }
     let need = options.min_correspondences.max(3);
     if corr.len() < need {
         return Err(CalibrationError::TooFewCorrespondences {
@@ -312,6 +349,46 @@ pub fn calibrate<R: Rng + ?Sized>(
         CalibrationMethod::Improved => improved(corr, width, height, known, &pose, options, rng, deadline),
         CalibrationMethod::Paper => paper(corr, caster, width, height, known, &pose, options, rng, deadline),
     }
+}
+
+/// [`calibrate`] with known intrinsics that include radial distortion: the
+/// pixels undistorted with them, the pose found for the pinhole part, the
+/// distortion put back (the pose is the same: one model, two coordinates).
+fn calibrate_undistorted<R: Rng + ?Sized>(
+    corr: &Correspondences,
+    caster: &RayCaster,
+    known: &Intrinsics,
+    options: &CalibrationOptions,
+    rng: &mut R,
+    deadline: &dyn Deadline,
+) -> Result<Calibration, CalibrationError> {
+    let pinhole = Intrinsics {
+        distortion: Default::default(),
+        ..*known
+    };
+    // Same indices as `corr`; a pixel the model cannot undistort (outside
+    // where it is invertible) is put far off the image, an outlier.
+    let mut ideal = corr.clone();
+    for u in &mut ideal.pixels {
+        *u = match known.normalise(u) {
+            Some(n) => Point2::new(pinhole.fx * n.x + pinhole.cx, pinhole.fy * n.y + pinhole.cy),
+            None => Point2::new(-1e9, -1e9),
+        };
+    }
+    let mut c = calibrate(
+        &ideal,
+        caster,
+        known.width,
+        known.height,
+        Some(&pinhole),
+        None,
+        options,
+        rng,
+        deadline,
+    )?;
+    c.camera.intrinsics = *known;
+    c.reprojection_rms_px = reprojection_rms(&c.camera, &corr.pixels, &corr.points, &c.inliers);
+    Ok(c)
 }
 
 fn check_input(
@@ -333,8 +410,11 @@ fn check_input(
         return invalid(format!("image size {width}×{height}"));
     }
     if let Some(k) = known {
-        if !k.distortion.is_zero() {
-            return invalid("known intrinsics with lens distortion: undistort the pixels first".into());
+        if k.distortion.p1 != 0.0 || k.distortion.p2 != 0.0 {
+            return invalid(
+                "known intrinsics with tangential distortion (p1, p2): only radial k1, k2 are modelled"
+                    .into(),
+            );
         }
         if !(k.fx > 0.0 && k.fy > 0.0 && k.fx.is_finite() && k.fy.is_finite()) {
             return invalid(format!("known focal lengths fx {} fy {}", k.fx, k.fy));
@@ -407,6 +487,54 @@ fn reprojection_rms(
     (sum / subset.len() as f64).sqrt()
 }
 
+/// `camera` refined on `inliers` with its focal length free, the principal
+/// point as `principal_point` and the radial distortion as `radial`, the
+/// inliers re-selected from every correspondence and the camera refined
+/// again while they move (at most five rounds: a distorted photo's pinhole
+/// inliers cluster at its centre and reach outwards as the lens is found).
+/// The input back when the refinement fails or its lens is not a plausible
+/// one ([`Intrinsics::has_plausible_radial`]).
+#[allow(clippy::too_many_arguments)]
+fn refit(
+    camera: &Camera,
+    inliers: &[usize],
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    principal_point: PrincipalPointMode,
+    radial: RadialMode,
+    loss: RobustLoss,
+    max_error: f64,
+) -> (Camera, Vec<usize>) {
+    let ropts = AbsolutePoseRefineOptions {
+        loss,
+        refine_focal: true,
+        principal_point,
+        radial,
+        ..AbsolutePoseRefineOptions::default()
+    };
+    let mut cam = *camera;
+    let mut inl = inliers.to_vec();
+    for _ in 0..5 {
+        let Ok(r) = refine_absolute_pose(&cam, pixels, points, Some(&inl), &ropts) else {
+            break;
+        };
+        if !r.camera.intrinsics.has_plausible_radial() {
+            break;
+        }
+        cam = r.camera;
+        let next = reprojection_inliers(&cam, pixels, points, max_error);
+        if next == inl || next.len() < 8 {
+            break;
+        }
+        inl = next;
+    }
+    if cam == *camera {
+        return (*camera, inliers.to_vec());
+    }
+    let inl = reprojection_inliers(&cam, pixels, points, max_error);
+    (cam, inl)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn improved<R: Rng + ?Sized>(
     corr: &Correspondences,
@@ -429,38 +557,48 @@ fn improved<R: Rng + ?Sized>(
     let mut pp_std = None;
     let mut pp_free = false;
     let mut pp_gain = None;
+    let mut radial_gain = None;
     if known.is_none() {
         let size = width.max(height) as f64;
-        let free_fit = |camera: &Camera, inliers: &[usize], sigma_ratio: f64| {
-            let ropts = AbsolutePoseRefineOptions {
-                loss: options.improved.loss,
-                refine_focal: true,
-                principal_point: PrincipalPointMode::Prior {
-                    sigma_px: sigma_ratio * size,
-                },
-                ..AbsolutePoseRefineOptions::default()
-            };
-            let mut cam = *camera;
-            let mut inl = inliers.to_vec();
-            // Refine, re-select, refine again while the inlier set moves.
-            for _ in 0..3 {
-                let Ok(r) = refine_absolute_pose(&cam, pixels, points, Some(&inl), &ropts) else {
-                    break;
-                };
-                cam = r.camera;
-                let next = reprojection_inliers(&cam, pixels, points, pose.ransac.max_error);
-                if next == inl || next.len() < 8 {
-                    break;
-                }
-                inl = next;
+        let fit_with = |camera: &Camera, inliers: &[usize], principal_point: PrincipalPointMode, radial| {
+            refit(
+                camera,
+                inliers,
+                pixels,
+                points,
+                principal_point,
+                radial,
+                options.improved.loss,
+                pose.ransac.max_error,
+            )
+        };
+        let fit = |camera: &Camera, inliers: &[usize], principal_point: PrincipalPointMode| {
+            fit_with(camera, inliers, principal_point, options.radial)
+        };
+        // The pinhole RANSAC's camera with its lens (principal point at the
+        // centre): a distorted photo's inliers then reach its edges. The
+        // pinhole is the reference: the lens is kept where the data ask for it.
+        let mut lens = RadialMode::Fixed;
+        if options.radial != RadialMode::Fixed {
+            let pinhole = fit_with(&camera, &inliers, PrincipalPointMode::Fixed, RadialMode::Fixed);
+            let with_lens = fit(&pinhole.0, &pinhole.1, PrincipalPointMode::Fixed);
+            let gain = 1.0
+                - reprojection_rms(&with_lens.0, pixels, points, &pinhole.1)
+                    / reprojection_rms(&pinhole.0, pixels, points, &pinhole.1).max(1e-12);
+            radial_gain = Some(gain);
+            // Below the gain the RANSAC's camera goes on as it came.
+            if gain >= options.radial_min_gain {
+                (camera, inliers) = with_lens;
+                lens = options.radial;
             }
-            let inl = reprojection_inliers(&cam, pixels, points, pose.ransac.max_error);
-            (cam, inl)
+        }
+        let pp_prior = |sigma_ratio: f64| PrincipalPointMode::Prior {
+            sigma_px: sigma_ratio * size,
         };
         match options.improved.principal_point {
             PrincipalPointPolicy::Centre => {}
             PrincipalPointPolicy::Prior { sigma_ratio } => {
-                (camera, inliers) = free_fit(&camera, &inliers, sigma_ratio);
+                (camera, inliers) = fit_with(&camera, &inliers, pp_prior(sigma_ratio), lens);
                 pp_free = true;
             }
             PrincipalPointPolicy::Auto {
@@ -468,15 +606,19 @@ fn improved<R: Rng + ?Sized>(
                 sigma_ratio,
                 min_rms_gain,
             } => {
-                let (free, free_inliers) = free_fit(&camera, &inliers, sigma_ratio);
+                let (free, free_inliers) = fit_with(&camera, &inliers, pp_prior(sigma_ratio), lens);
                 let std = principal_point_std(&free, pixels, points, Some(&free_inliers));
                 pp_std = std.map(|s| [s.x, s.y]);
                 let centred_rms = reprojection_rms(&camera, pixels, points, &inliers);
                 let gain = 1.0 - reprojection_rms(&free, pixels, points, &inliers) / centred_rms.max(1e-12);
                 pp_gain = Some(gain);
-                if std.is_some_and(|s| s.max() <= max_std_ratio * size)
-                    && gain >= min_rms_gain
-                    && free_inliers.len() >= 8
+                // A lens's distortion is centred on the principal point: with
+                // a lens the pattern pins it, and held at the centre it pulls
+                // the pose (sceaux as the camera wrote it: median position
+                // error 0.086 units centred, 0.022 free).
+                if free_inliers.len() >= 8
+                    && (lens != RadialMode::Fixed
+                        || (std.is_some_and(|s| s.max() <= max_std_ratio * size) && gain >= min_rms_gain))
                 {
                     (camera, inliers) = (free, free_inliers);
                     pp_free = true;
@@ -496,6 +638,7 @@ fn improved<R: Rng + ?Sized>(
         principal_point_std_px: pp_std,
         principal_point_free: pp_free,
         principal_point_rms_gain: pp_gain,
+        radial_rms_gain: radial_gain,
     })
 }
 
@@ -558,6 +701,7 @@ fn paper<R: Rng + ?Sized>(
                 },
                 refine_focal: true,
                 principal_point: PrincipalPointMode::Fixed,
+                radial: RadialMode::Fixed,
                 lm: LmOptions {
                     max_iterations: 15,
                     ..AbsolutePoseRefineOptions::default().lm
@@ -590,10 +734,54 @@ fn paper<R: Rng + ?Sized>(
             }
         ),
     })?;
-    let reprojection_rms_px = reprojection_rms(&result.camera, pixels, points, &result.score.inliers);
+    // The paper's pinhole with its lens (Tsai's model has a radial term; a
+    // photo as the camera wrote it needs it): refined on the mesh inliers,
+    // the inliers then those within the reprojection threshold; kept where
+    // it lowers their RMS by `radial_min_gain`, as on the improved path.
+    let (mut camera, mut inliers) = (result.camera, result.score.inliers);
+    let mut radial_gain = None;
+    if known.is_none() && options.radial != RadialMode::Fixed {
+        let with_lens = refit(
+            &camera,
+            &inliers,
+            pixels,
+            points,
+            PrincipalPointMode::Fixed,
+            options.radial,
+            options.improved.loss,
+            pose.ransac.max_error,
+        );
+        let gain = 1.0
+            - reprojection_rms(&with_lens.0, pixels, points, &inliers)
+                / reprojection_rms(&camera, pixels, points, &inliers).max(1e-12);
+        radial_gain = Some(gain);
+        if gain >= options.radial_min_gain {
+            // With a lens the principal point is its centre: freed, as on
+            // the improved path.
+            let sigma_ratio = match options.improved.principal_point {
+                PrincipalPointPolicy::Prior { sigma_ratio }
+                | PrincipalPointPolicy::Auto { sigma_ratio, .. } => sigma_ratio,
+                PrincipalPointPolicy::Centre => 0.05,
+            };
+            let size = width.max(height) as f64;
+            (camera, inliers) = refit(
+                &with_lens.0,
+                &with_lens.1,
+                pixels,
+                points,
+                PrincipalPointMode::Prior {
+                    sigma_px: sigma_ratio * size,
+                },
+                options.radial,
+                options.improved.loss,
+                pose.ransac.max_error,
+            );
+        }
+    }
+    let reprojection_rms_px = reprojection_rms(&camera, pixels, points, &inliers);
     Ok(Calibration {
-        camera: result.camera,
-        inliers: result.score.inliers,
+        camera,
+        inliers,
         method: CalibrationMethod::Paper,
         iterations: result.iterations,
         reprojection_rms_px,
@@ -602,6 +790,7 @@ fn paper<R: Rng + ?Sized>(
         principal_point_std_px: None,
         principal_point_free: false,
         principal_point_rms_gain: None,
+        radial_rms_gain: radial_gain,
     })
 }
 
@@ -814,6 +1003,93 @@ mod tests {
         }
     }
 
+    /// A photo as the camera wrote it: barrel distortion k1 = −0.15,
+    /// k2 = 0.05 and a principal point off the centre.
+    fn distorted_truth() -> (Intrinsics, Camera) {
+        let mut k = Intrinsics::centred(1200, 900, 1000.0);
+        k.cx += 25.0;
+        k.cy -= 20.0;
+        k.distortion.k1 = -0.15;
+        k.distortion.k2 = 0.05;
+        (k, true_camera(k))
+    }
+
+    #[test]
+    fn both_methods_find_the_lens_of_a_distorted_photo_and_a_pinhole_does_not_fit_it() {
+        let caster = RayCaster::new(&room(), &Default::default());
+        let (k, truth) = distorted_truth();
+        let corr = correspondences(&caster, &truth, 4, 800, 0.3, 0.0);
+        for method in [CalibrationMethod::Paper, CalibrationMethod::Improved] {
+            let c = run(&corr, &caster, &k, None, &options(method), &NoDeadline).unwrap();
+            let e = c.camera.error_to(&truth);
+            let d = c.camera.intrinsics.distortion;
+            assert!(
+                c.radial_rms_gain.unwrap() > 0.25,
+                "{method:?}: {:?}",
+                c.radial_rms_gain
+            );
+            assert!((d.k1 + 0.15).abs() < 0.02, "{method:?}: {d:?}");
+            assert!(
+                e.position < 0.05 && e.rotation_deg < 0.2 && e.focal_rel < 0.01,
+                "{method:?}: {e:?}"
+            );
+            assert!(
+                c.reprojection_rms_px < 1.0,
+                "{method:?}: rms {}",
+                c.reprojection_rms_px
+            );
+            // The same data fitted by a pinhole: the focal and the pose
+            // absorb the distortion, and the residuals show it.
+            let pinhole = CalibrationOptions {
+                radial: RadialMode::Fixed,
+                ..options(method)
+            };
+            let p = run(&corr, &caster, &k, None, &pinhole, &NoDeadline).unwrap();
+            assert!(p.camera.intrinsics.distortion.is_zero());
+            let pe = p.camera.error_to(&truth);
+            assert!(
+                pe.position > 3.0 * e.position.max(0.01) || pe.focal_rel > 3.0 * e.focal_rel.max(0.003),
+                "{method:?}: pinhole {pe:?} lens {e:?}"
+            );
+            assert!(p.reprojection_rms_px > 2.0 * c.reprojection_rms_px, "{method:?}");
+        }
+    }
+
+    #[test]
+    fn an_undistorted_photo_keeps_its_pinhole() {
+        let caster = RayCaster::new(&room(), &Default::default());
+        let k = Intrinsics::centred(1200, 900, 1000.0);
+        let truth = true_camera(k);
+        let corr = correspondences(&caster, &truth, 5, 500, 0.3, 0.0);
+        for method in [CalibrationMethod::Paper, CalibrationMethod::Improved] {
+            let c = run(&corr, &caster, &k, None, &options(method), &NoDeadline).unwrap();
+            assert!(
+                c.camera.intrinsics.distortion.is_zero(),
+                "{method:?}: {:?}",
+                c.camera.intrinsics
+            );
+            assert!(c.radial_rms_gain.unwrap() < 0.25, "{method:?}");
+        }
+    }
+
+    #[test]
+    fn known_intrinsics_with_radial_distortion_give_the_pose() {
+        let caster = RayCaster::new(&room(), &Default::default());
+        let (k, truth) = distorted_truth();
+        let corr = correspondences(&caster, &truth, 6, 400, 0.4, 0.0);
+        for method in [CalibrationMethod::Paper, CalibrationMethod::Improved] {
+            let c = run(&corr, &caster, &k, Some(&k), &options(method), &NoDeadline).unwrap();
+            assert_eq!(c.camera.intrinsics, k, "{method:?}");
+            let e = c.camera.error_to(&truth);
+            assert!(e.position < 0.02 && e.rotation_deg < 0.1, "{method:?}: {e:?}");
+            assert!(
+                c.reprojection_rms_px < 1.0,
+                "{method:?}: rms {}",
+                c.reprojection_rms_px
+            );
+        }
+    }
+
     #[test]
     fn candidates_with_ten_percent_misses_are_out() {
         // A wall; 15 % of the query features see points just beyond its
@@ -951,7 +1227,7 @@ mod tests {
             Err(CalibrationError::InvalidInput { .. })
         ));
         let mut distorted = k;
-        distorted.distortion.k1 = 0.1;
+        distorted.distortion.p1 = 0.01;
         let corr = correspondences(&caster, &true_camera(k), 9, 50, 0.0, 0.0);
         assert!(matches!(
             run(

@@ -89,14 +89,17 @@ pub enum JointError {
 /// points of its inliers freed: one point per query feature, observed by the
 /// query at its pixel and by every support view that made it
 /// (`corr.support_pixels`, views indexing `support_cameras`), the support
-/// cameras fixed. `refine_focal` frees the query's focal length too (its
-/// principal point and distortion stay).
+/// cameras fixed. `refine_focal` frees the query's focal length too, and
+/// `refine_k1` its radial `k1` (its principal point and other distortion
+/// terms stay).
+#[allow(clippy::too_many_arguments)]
 pub fn refine_with_support_rays(
     camera: &Camera,
     corr: &Correspondences,
     inliers: &[usize],
     support_cameras: &[&Camera],
     refine_focal: bool,
+    refine_k1: bool,
     options: &JointOptions,
     deadline: &dyn Deadline,
 ) -> Result<JointRefinement, JointError> {
@@ -107,6 +110,7 @@ pub fn refine_with_support_rays(
     let mut cameras: Vec<BundleCamera> = support_cameras.iter().map(|c| BundleCamera::fixed(**c)).collect();
     cameras.push(BundleCamera {
         refine_focal,
+        refine_k1,
         ..BundleCamera::free(*camera)
     });
     let mut points: Vec<Point3<f64>> = Vec::new();

@@ -61,6 +61,7 @@ impl PoseModel {
             translation: self.translation,
             fx: self.focal,
             c,
+            k: Vector2::zeros(),
         }
     }
 
@@ -300,6 +301,7 @@ fn lo_refine(
         aspect,
         refine_focal,
         pp_prior: None,
+        radial_prior: crate::engine::optim::abs_pose::RadialPrior::Held,
     };
     let (p, _) = levenberg_marquardt(&problem, model.params(c), &lo_options(iterations));
     (p.fx > 0.0 && p.fx.is_finite()).then(|| PoseModel::from_params(&p))

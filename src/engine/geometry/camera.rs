@@ -159,6 +159,28 @@ impl Intrinsics {
         }
     }
 
+    /// Whether the radial distortion is one a lens has over the image:
+    /// the distorted radius `r·(1 + k1 r² + k2 r⁴)` grows with `r` out to 1.2 ×
+    /// the corner's undistorted radius (so the model folds no part of the
+    /// image onto another), and no pixel moves by more than 30 % of its radius.
+    pub fn has_plausible_radial(&self) -> bool {
+        let (k, d) = (self, &self.distortion);
+        if d.k1 == 0.0 && d.k2 == 0.0 {
+            return true;
+        }
+        // The corner's normalised radius, taken without distortion (the
+        // distortion is a few tens of % at most; 1.2 × covers the difference).
+        let (hw, hh) = (k.width as f64 / k.fx, k.height as f64 / k.fy);
+        let r_max = 1.2 * 0.5 * (hw * hw + hh * hh).sqrt();
+        (0..=40).all(|i| {
+            let r = r_max * i as f64 / 40.0;
+            let r2 = r * r;
+            let slope = 1.0 + 3.0 * d.k1 * r2 + 5.0 * d.k2 * r2 * r2;
+            let factor = 1.0 + d.k1 * r2 + d.k2 * r2 * r2;
+            slope > 0.05 && (factor - 1.0).abs() <= 0.3
+        })
+    }
+
     /// Pixel of a point in the camera frame; `None` behind or on the image plane.
     pub fn project(&self, point_in_cam: &Point3<f64>) -> Option<Point2<f64>> {
         if !(point_in_cam.z > 1e-12) {

@@ -7,8 +7,10 @@
 //! the focal length `fx` (the aspect `fy/fx` is kept) and the principal point.
 //! The principal point is either fixed or free with a Gaussian prior at the
 //! image centre: the pipeline's "principal point where the geometry
-//! constrains it, held near the centre otherwise". Lens distortion is not
-//! modelled: cameras with distortion are refused.
+//! constrains it, held near the centre otherwise". Radial lens distortion
+//! (COLMAP's RADIAL: `k1`, `k2` on normalised coordinates) is either held
+//! as the camera has it or free with a Gaussian prior at zero (the same
+//! "where the data pin it" rule); tangential terms are refused.
 
 use nalgebra::{DMatrix, DVector, Point2, Point3, UnitQuaternion, Vector2, Vector3};
 
@@ -28,12 +30,23 @@ pub enum PrincipalPointMode {
     Prior { sigma_px: f64 },
 }
 
+/// How the radial distortion is treated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RadialMode {
+    /// Held where the initial camera has it (zero for a pinhole).
+    Fixed,
+    /// `k1` free with a prior residual `k1 / sigma_k1` pulling it to zero;
+    /// `k2` likewise when `sigma_k2` is `Some`, held otherwise.
+    Prior { sigma_k1: f64, sigma_k2: Option<f64> },
+}
+
 /// Options of [`refine_absolute_pose`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AbsolutePoseRefineOptions {
     pub loss: RobustLoss,
     pub refine_focal: bool,
     pub principal_point: PrincipalPointMode,
+    pub radial: RadialMode,
     pub lm: LmOptions,
 }
 
@@ -43,6 +56,7 @@ impl Default for AbsolutePoseRefineOptions {
             loss: RobustLoss::Cauchy { scale: 2.0 },
             refine_focal: false,
             principal_point: PrincipalPointMode::Fixed,
+            radial: RadialMode::Fixed,
             lm: LmOptions {
                 max_iterations: 30,
                 cost_tolerance: 1e-9,
@@ -68,7 +82,25 @@ pub(crate) struct Params {
     pub translation: Vector3<f64>,
     pub fx: f64,
     pub c: Vector2<f64>,
+    /// Radial distortion `(k1, k2)`.
+    pub k: Vector2<f64>,
 }
+
+impl Params {
+    pub(crate) fn of(camera: &Camera) -> Self {
+        let k = &camera.intrinsics;
+        Self {
+            rotation: camera.cam_from_world.rotation,
+            translation: camera.cam_from_world.translation,
+            fx: k.fx,
+            c: Vector2::new(k.cx, k.cy),
+            k: Vector2::new(k.distortion.k1, k.distortion.k2),
+        }
+    }
+}
+
+/// At most: rotation 3, translation 3, focal 1, principal point 2, radial 2.
+const MAX_PARAMS: usize = 11;
 
 pub(crate) struct AbsPoseProblem<'a> {
     pub pixels: &'a [Point2<f64>],
@@ -79,6 +111,50 @@ pub(crate) struct AbsPoseProblem<'a> {
     pub refine_focal: bool,
     /// Prior centre and 1/sigma when the principal point is free.
     pub pp_prior: Option<(Vector2<f64>, f64)>,
+    /// 1/sigma of the zero priors of the free radial coefficients: `k1`
+    /// alone (`k2` held) or both; empty when the distortion is held.
+    pub radial_prior: RadialPrior,
+}
+
+/// The free radial coefficients and their priors' 1/sigma.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum RadialPrior {
+    Held,
+    K1(f64),
+    K1K2(f64, f64),
+}
+
+impl RadialPrior {
+    fn count(self) -> usize {
+        match self {
+            RadialPrior::Held => 0,
+            RadialPrior::K1(_) => 1,
+            RadialPrior::K1K2(..) => 2,
+        }
+    }
+
+    fn inv_sigmas(self) -> [f64; 2] {
+        match self {
+            RadialPrior::Held => [0.0, 0.0],
+            RadialPrior::K1(a) => [a, 0.0],
+            RadialPrior::K1K2(a, b) => [a, b],
+        }
+    }
+
+    pub(crate) fn of(mode: RadialMode) -> Self {
+        let inv = |s: f64| 1.0 / s.max(1e-12);
+        match mode {
+            RadialMode::Fixed => RadialPrior::Held,
+            RadialMode::Prior {
+                sigma_k1,
+                sigma_k2: None,
+            } => RadialPrior::K1(inv(sigma_k1)),
+            RadialMode::Prior {
+                sigma_k1,
+                sigma_k2: Some(s2),
+            } => RadialPrior::K1K2(inv(sigma_k1), inv(s2)),
+        }
+    }
 }
 
 impl AbsPoseProblem<'_> {
@@ -90,18 +166,39 @@ impl AbsPoseProblem<'_> {
     }
 
     fn prior_cost(&self, p: &Params) -> f64 {
-        match self.pp_prior {
+        let pp = match self.pp_prior {
             Some((centre, inv_sigma)) => ((p.c - centre) * inv_sigma).norm_squared(),
             None => 0.0,
-        }
+        };
+        let inv = self.radial_prior.inv_sigmas();
+        let radial: f64 = (0..self.radial_prior.count())
+            .map(|i| (p.k[i] * inv[i]).powi(2))
+            .sum();
+        pp + radial
     }
+
+    fn pp_index(&self) -> usize {
+        6 + usize::from(self.refine_focal)
+    }
+
+    fn radial_index(&self) -> usize {
+        self.pp_index() + if self.pp_prior.is_some() { 2 } else { 0 }
+    }
+}
+
+/// Normalised coordinates after radial distortion.
+#[inline]
+fn distort(k: &Vector2<f64>, xn: f64, yn: f64) -> (f64, f64, f64) {
+    let r2 = xn * xn + yn * yn;
+    let d = 1.0 + k.x * r2 + k.y * r2 * r2;
+    (xn * d, yn * d, r2)
 }
 
 impl LeastSquaresProblem for AbsPoseProblem<'_> {
     type Params = Params;
 
     fn num_params(&self) -> usize {
-        6 + usize::from(self.refine_focal) + if self.pp_prior.is_some() { 2 } else { 0 }
+        self.radial_index() + self.radial_prior.count()
     }
 
     fn cost(&self, p: &Params) -> f64 {
@@ -111,8 +208,9 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
         self.for_each_index(|i| {
             let xc = r * self.points[i].coords + p.translation;
             let s = if xc.z > 1e-12 {
-                let u = p.fx * xc.x / xc.z + p.c.x - self.pixels[i].x;
-                let v = fy * xc.y / xc.z + p.c.y - self.pixels[i].y;
+                let (xd, yd, _) = distort(&p.k, xc.x / xc.z, xc.y / xc.z);
+                let u = p.fx * xd + p.c.x - self.pixels[i].x;
+                let v = fy * yd + p.c.y - self.pixels[i].y;
                 u * u + v * v
             } else {
                 BEHIND_SQ
@@ -127,9 +225,11 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
         let r = p.rotation.to_rotation_matrix().into_inner();
         let fx = p.fx;
         let fy = p.fx * self.aspect;
-        let pp_index = 6 + usize::from(self.refine_focal);
-        let mut a = [[0.0f64; 9]; 9];
-        let mut g = [0.0f64; 9];
+        let pp_index = self.pp_index();
+        let radial_index = self.radial_index();
+        let radial_free = self.radial_prior.count();
+        let mut a = [[0.0f64; MAX_PARAMS]; MAX_PARAMS];
+        let mut g = [0.0f64; MAX_PARAMS];
         let mut cost = 0.0;
         self.for_each_index(|i| {
             let rx = r * self.points[i].coords;
@@ -140,29 +240,45 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
             }
             let iz = 1.0 / xc.z;
             let (xn, yn) = (xc.x * iz, xc.y * iz);
-            let ru = fx * xn + p.c.x - self.pixels[i].x;
-            let rv = fy * yn + p.c.y - self.pixels[i].y;
+            let (xd, yd, r2) = distort(&p.k, xn, yn);
+            let ru = fx * xd + p.c.x - self.pixels[i].x;
+            let rv = fy * yd + p.c.y - self.pixels[i].y;
             let (rho, w) = self.loss.evaluate(ru * ru + rv * rv);
             cost += rho;
-            // d(u, v)/d xc.
-            let du = Vector3::new(fx * iz, 0.0, -fx * xn * iz);
-            let dv = Vector3::new(0.0, fy * iz, -fy * yn * iz);
+            // d(xd, yd)/d(xn, yn): the radial factor and its derivative.
+            let radial = 1.0 + p.k.x * r2 + p.k.y * r2 * r2;
+            let d_radial = 2.0 * (p.k.x + 2.0 * p.k.y * r2); // d radial / d r, over r
+            let (dxx, dxy) = (radial + d_radial * xn * xn, d_radial * xn * yn);
+            let dyy = radial + d_radial * yn * yn;
+            // d(xn, yn)/d xc, then d(u, v)/d xc.
+            let dn_x = Vector3::new(iz, 0.0, -xn * iz);
+            let dn_y = Vector3::new(0.0, iz, -yn * iz);
+            let du = (dn_x * dxx + dn_y * dxy) * fx;
+            let dv = (dn_x * dxy + dn_y * dyy) * fy;
             // d xc / d ω = −[R x]×  ⇒  du/dω = (R x) × du … written out:
             let du_w = rx.cross(&du);
             let dv_w = rx.cross(&dv);
-            let mut ju = [0.0; 9];
-            let mut jv = [0.0; 9];
+            let mut ju = [0.0; MAX_PARAMS];
+            let mut jv = [0.0; MAX_PARAMS];
             ju[..3].copy_from_slice(du_w.as_slice());
             jv[..3].copy_from_slice(dv_w.as_slice());
             ju[3..6].copy_from_slice(du.as_slice());
             jv[3..6].copy_from_slice(dv.as_slice());
             if self.refine_focal {
-                ju[6] = xn;
-                jv[6] = self.aspect * yn;
+                ju[6] = xd;
+                jv[6] = self.aspect * yd;
             }
             if self.pp_prior.is_some() {
                 ju[pp_index] = 1.0;
                 jv[pp_index + 1] = 1.0;
+            }
+            if radial_free > 0 {
+                ju[radial_index] = fx * xn * r2;
+                jv[radial_index] = fy * yn * r2;
+            }
+            if radial_free > 1 {
+                ju[radial_index + 1] = fx * xn * r2 * r2;
+                jv[radial_index + 1] = fy * yn * r2 * r2;
             }
             for k in 0..n {
                 let (wu, wv) = (w * ju[k], w * jv[k]);
@@ -180,6 +296,13 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
                 g[k] += inv_sigma * d[axis];
             }
             cost += d.norm_squared();
+        }
+        let inv = self.radial_prior.inv_sigmas();
+        for j in 0..radial_free {
+            let k = radial_index + j;
+            a[k][k] += inv[j] * inv[j];
+            g[k] += inv[j] * inv[j] * p.k[j];
+            cost += (p.k[j] * inv[j]).powi(2);
         }
         for k in 0..n {
             jtr[k] = g[k];
@@ -208,13 +331,17 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
         }
         if self.pp_prior.is_some() {
             q.c = p.c + Vector2::new(step[k], step[k + 1]);
+            k += 2;
+        }
+        for j in 0..self.radial_prior.count() {
+            q.k[j] = p.k[j] + step[k + j];
         }
         q
     }
 }
 
 /// Refine `camera` on the correspondences `pixels[i] ↔ points[i]` (all, or
-/// those in `subset`). Distortion must be zero.
+/// those in `subset`). Distortion must be radial (`p1 = p2 = 0`).
 pub fn refine_absolute_pose(
     camera: &Camera,
     pixels: &[Point2<f64>],
@@ -229,11 +356,12 @@ pub fn refine_absolute_pose(
         });
     }
     let k = &camera.intrinsics;
-    if !k.distortion.is_zero() {
+    if k.distortion.p1 != 0.0 || k.distortion.p2 != 0.0 {
         return Err(PoseError::DistortionNotSupported);
     }
     let used = subset.map_or(points.len(), <[usize]>::len);
-    let need = 3 + usize::from(options.refine_focal);
+    let radial_prior = RadialPrior::of(options.radial);
+    let need = 3 + usize::from(options.refine_focal) + radial_prior.count();
     if used < need {
         return Err(PoseError::TooFewPoints { have: used, need });
     }
@@ -255,15 +383,12 @@ pub fn refine_absolute_pose(
         aspect: k.fy / k.fx,
         refine_focal: options.refine_focal,
         pp_prior,
+        radial_prior,
     };
-    let initial = Params {
-        rotation: camera.cam_from_world.rotation,
-        translation: camera.cam_from_world.translation,
-        fx: k.fx,
-        c: Vector2::new(k.cx, k.cy),
-    };
+    let initial = Params::of(camera);
     let (p, summary) = levenberg_marquardt(&problem, initial, &options.lm);
-    if !p.fx.is_finite() || !p.translation.iter().all(|v| v.is_finite()) {
+    if !p.fx.is_finite() || !p.translation.iter().all(|v| v.is_finite()) || !p.k.iter().all(|v| v.is_finite())
+    {
         return Err(PoseError::NonFinite);
     }
     let mut intrinsics = *k;
@@ -271,6 +396,8 @@ pub fn refine_absolute_pose(
     intrinsics.fy = p.fx * problem.aspect;
     intrinsics.cx = p.c.x;
     intrinsics.cy = p.c.y;
+    intrinsics.distortion.k1 = p.k.x;
+    intrinsics.distortion.k2 = p.k.y;
     Ok(AbsolutePoseRefinement {
         camera: Camera::new(intrinsics, Rigid3::new(p.rotation, p.translation)),
         summary,
@@ -329,13 +456,10 @@ fn parameter_std(
         refine_focal: true,
         // A zero-weight prior frees the principal point without pulling it.
         pp_prior: principal_point_free.then(|| (Vector2::new(k.cx, k.cy), 0.0)),
+        // The distortion is held as the camera has it.
+        radial_prior: RadialPrior::Held,
     };
-    let params = Params {
-        rotation: camera.cam_from_world.rotation,
-        translation: camera.cam_from_world.translation,
-        fx: k.fx,
-        c: Vector2::new(k.cx, k.cy),
-    };
+    let params = Params::of(camera);
     let n = problem.num_params();
     let mut jtj = DMatrix::zeros(n, n);
     let mut jtr = DVector::zeros(n);
@@ -481,6 +605,72 @@ mod tests {
     }
 
     #[test]
+    fn radial_distortion_is_recovered_where_the_points_pin_it_and_held_at_zero_otherwise() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (cam, _, pts) = scene(&mut rng, 300, 0.0);
+        let mut truth = cam;
+        truth.intrinsics.distortion.k1 = -0.12;
+        truth.intrinsics.distortion.k2 = 0.03;
+        let px: Vec<Point2<f64>> = pts
+            .iter()
+            .map(|p| {
+                truth.project(p).unwrap()
+                    + Vector2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3))
+            })
+            .collect();
+        let run = |radial, subset: Option<&[usize]>| {
+            let opts = AbsolutePoseRefineOptions {
+                refine_focal: true,
+                radial,
+                loss: RobustLoss::Trivial,
+                ..Default::default()
+            };
+            refine_absolute_pose(&perturbed(&cam, 1.05), &px, &pts, subset, &opts)
+                .unwrap()
+                .camera
+        };
+        let free = run(
+            RadialMode::Prior {
+                sigma_k1: 0.3,
+                sigma_k2: Some(0.3),
+            },
+            None,
+        );
+        let d = free.intrinsics.distortion;
+        assert!((d.k1 + 0.12).abs() < 0.005 && (d.k2 - 0.03).abs() < 0.01, "{d:?}");
+        assert!(
+            (free.intrinsics.fx - 1400.0).abs() < 1.0,
+            "{}",
+            free.intrinsics.fx
+        );
+        assert!((free.position() - truth.position()).norm() < 0.02);
+        // A pinhole fit of the same pixels is biased (the point of the model).
+        let pinhole = run(RadialMode::Fixed, None);
+        assert!(
+            (pinhole.intrinsics.fx - 1400.0).abs() > 10.0,
+            "{}",
+            pinhole.intrinsics.fx
+        );
+        // Points near the centre only do not pin k1: the prior holds it near 0.
+        let central: Vec<usize> = (0..pts.len())
+            .filter(|&i| (px[i] - Point2::new(800.0, 600.0)).norm() < 200.0)
+            .collect();
+        assert!(central.len() >= 6, "{}", central.len());
+        let held = run(
+            RadialMode::Prior {
+                sigma_k1: 0.01,
+                sigma_k2: None,
+            },
+            Some(&central),
+        );
+        assert!(
+            held.intrinsics.distortion.k1.abs() < 0.01,
+            "{:?}",
+            held.intrinsics.distortion
+        );
+    }
+
+    #[test]
     fn principal_point_std_is_small_for_deep_scenes_and_large_for_flat_ones() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let (cam, px, pts) = scene(&mut rng, 400, 0.5);
@@ -518,7 +708,7 @@ mod tests {
     }
 
     #[test]
-    fn refuses_distortion_and_too_few_points() {
+    fn refuses_tangential_distortion_and_too_few_points() {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
         let (mut cam, px, pts) = scene(&mut rng, 10, 0.0);
         let opts = AbsolutePoseRefineOptions::default();
@@ -526,7 +716,7 @@ mod tests {
             refine_absolute_pose(&cam, &px, &pts, Some(&[0, 1]), &opts),
             Err(PoseError::TooFewPoints { .. })
         ));
-        cam.intrinsics.distortion.k1 = 0.1;
+        cam.intrinsics.distortion.p1 = 0.01;
         assert_eq!(
             refine_absolute_pose(&cam, &px, &pts, None, &opts).unwrap_err(),
             PoseError::DistortionNotSupported

@@ -10,7 +10,7 @@ pub mod loss;
 pub mod relative_pose;
 
 pub use abs_pose::{
-    AbsolutePoseRefineOptions, AbsolutePoseRefinement, PrincipalPointMode, refine_absolute_pose,
+    AbsolutePoseRefineOptions, AbsolutePoseRefinement, PrincipalPointMode, RadialMode, refine_absolute_pose,
 };
 pub use lm::{LeastSquaresProblem, LmOptions, LmSummary, LmTermination, levenberg_marquardt};
 pub use loss::RobustLoss;

@@ -47,7 +47,9 @@ use crate::engine::sfm::{
     Reconstruction, SfmOptions, SfmView, VerifiedPair, VerifyOptions, ViewPair, reconstruct_around,
     verify_pair,
 };
-use crate::engine::validate::{PoseAgreement, ValidateOptions, Validation, validate};
+use crate::engine::validate::{
+    PoseAgreement, RadialBias, RadialBiasOptions, ValidateOptions, Validation, radial_bias, validate,
+};
 
 pub use sites::{AddPhotoError, NewSupportPhoto, Site, Sites, SupportRef};
 
@@ -68,6 +70,10 @@ pub struct PipelineOptions {
     /// Support photos registered in the reconstruction below this: rejected
     /// there (the validation's similarity needs at least 3). Default 3.
     pub min_registered_support: usize,
+    /// The validation's model check ([`crate::engine::validate::model_fit`]):
+    /// a calibrated camera whose inliers' residuals keep a radial structure
+    /// is refused, whatever the range maps say (`None`: not checked).
+    pub model_fit: Option<RadialBiasOptions>,
 }
 
 impl Default for PipelineOptions {
@@ -111,6 +117,7 @@ impl Default for PipelineOptions {
             },
             min_query_features: 50,
             min_registered_support: 3,
+            model_fit: Some(RadialBiasOptions::default()),
         }
     }
 }
@@ -168,6 +175,8 @@ pub struct Trace {
     pub support_pairs: usize,
     pub registered_views: usize,
     pub reconstruction_rms_px: Option<f64>,
+    /// The reconstruction's lens test on the query (`Reconstruction::radial_rms_gain`).
+    pub reconstruction_radial_gain: Option<f64>,
     pub query_in_gamma: Option<Camera>,
     pub correspondences: usize,
     /// Where the correspondences' points came from.
@@ -181,6 +190,8 @@ pub struct Trace {
     /// calibration's camera was kept (`None`: not run).
     pub joint: Option<Result<BundleReport, JointError>>,
     pub validation: Option<ValidationSummary>,
+    /// The calibrated camera's radial residual structure over its inliers.
+    pub radial_bias: Option<RadialBias>,
 }
 
 #[derive(Clone, Debug)]
@@ -191,6 +202,8 @@ pub struct CalibrationSummary {
     /// The calibration's own focal length (working pixels) when the
     /// reconstruction's replaced it (`CalibrationOptions::reconstruction_focal_gap`).
     pub replaced_focal: Option<f64>,
+    /// The calibration's lens test (`Calibration::radial_rms_gain`).
+    pub radial_rms_gain: Option<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -220,7 +233,7 @@ impl Trace {
     pub fn summary(&self) -> String {
         let matches: usize = self.selected.iter().map(|(_, n)| n).sum();
         format!(
-            "{} features; {} selected ({} matches); {} query pairs verified ({} inliers), {} support pairs; {} views registered; {} 2D–3D{}{}{}",
+            "{} features; {} selected ({} matches); {} query pairs verified ({} inliers), {} support pairs; {} views registered; {} 2D–3D{}{}{}{}{}{}",
             self.query_features,
             self.selected.len(),
             matches,
@@ -248,6 +261,28 @@ impl Trace {
                     }
                 ))
                 .unwrap_or_default(),
+            match (&self.query_in_gamma, &self.calibrated, self.calibration.as_ref()) {
+                (Some(b), Some(c), Some(summary)) => format!(
+                    "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %)",
+                    summary.replaced_focal.unwrap_or(c.intrinsics.fx),
+                    b.intrinsics.fx,
+                    100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0)
+                ),
+                _ => String::new(),
+            },
+            {
+                let lens = |g: Option<f64>| g.map_or("–".to_string(), |g| format!("{:.0} %", 100.0 * g));
+                let cal = self.calibration.as_ref().and_then(|c| c.radial_rms_gain);
+                if cal.is_some() || self.reconstruction_radial_gain.is_some() {
+                    format!(
+                        "; lens gain: calibration {}, reconstruction {}",
+                        lens(cal),
+                        lens(self.reconstruction_radial_gain)
+                    )
+                } else {
+                    String::new()
+                }
+            },
             match &self.joint {
                 Some(Ok(r)) => format!(
                     "; refined on the support cameras, {:.2} → {:.2} px over {} points",
@@ -255,7 +290,20 @@ impl Trace {
                 ),
                 Some(Err(e)) => format!("; not refined on the support cameras: {e}"),
                 None => String::new(),
-            }
+            },
+            self.radial_bias
+                .as_ref()
+                .map(|b| format!(
+                    "; radial bias {:.2} px (ring {}; rings {})",
+                    b.worst_px,
+                    b.worst_ring + 1,
+                    b.rings
+                        .iter()
+                        .map(|(m, n)| format!("{m:+.2}/{n}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                ))
+                .unwrap_or_default()
         )
     }
 }
@@ -470,6 +518,7 @@ pub fn localize(
     };
     trace.registered_views = reconstruction.cameras.iter().flatten().count();
     trace.reconstruction_rms_px = Some(reconstruction.reprojection_rms_px);
+    trace.reconstruction_radial_gain = reconstruction.radial_rms_gain.first().copied().flatten();
     let Some(query_in_gamma) = reconstruction.cameras[0] else {
         let reason = format!(
             "the photo could not be registered in the local reconstruction of {} support photos ({} registered)",
@@ -598,6 +647,8 @@ pub fn localize(
             &calibration.inliers,
             &support,
             query.intrinsics.is_none() && !focal_borrowed,
+            // k1 moves with it where the calibration found a lens.
+            query.intrinsics.is_none() && !calibration.camera.intrinsics.distortion.is_zero(),
             joint,
             env.deadline,
         );
@@ -614,11 +665,36 @@ pub fn localize(
         iterations: calibration.iterations,
         reprojection_rms_px: calibration.reprojection_rms_px,
         replaced_focal: focal_borrowed.then_some(free_focal),
+        radial_rms_gain: calibration.radial_rms_gain,
     });
 
     // 4. Validation.
     (env.progress)(Stage::Validation);
     let t = clock.now();
+    let bias = options.model_fit.as_ref().map(|o| {
+        let b = radial_bias(
+            &calibration.camera,
+            &corr.pixels,
+            &corr.points,
+            &calibration.inliers,
+            o,
+        );
+        (b.fits(o), b)
+    });
+    trace.radial_bias = bias.as_ref().map(|(_, b)| b.clone());
+    if let Some((false, b)) = &bias {
+        clock.record(Stage::Validation, t);
+        let o = options.model_fit.as_ref().expect("checked");
+        let reason = format!(
+            "the calibrated camera's model does not explain its {} inliers: their residuals keep a radial structure ({:.2} px mean along the radius in ring {} of {}, at most {} px); a lens distortion the model lacks?",
+            calibration.inliers.len(),
+            b.rings[b.worst_ring].0,
+            b.worst_ring + 1,
+            b.rings.len(),
+            o.max_bias_px
+        );
+        return Ok(reject(clock, trace, location, Stage::Validation, reason));
+    }
     let mut rng = rng_for(seed, 4);
     let validation = validate(
         &support_cameras,
@@ -730,7 +806,12 @@ fn with_reconstruction_focal(
     if !(f_sfm.is_finite() && f_sfm > 0.0 && (f_sfm / f_cal - 1.0).abs() <= gap) {
         return calibration;
     }
-    let k = Intrinsics::centred(width, height, f_sfm);
+    // The reconstruction's focal at the centre (as measured for the
+    // default), with the calibration's lens.
+    let k = Intrinsics {
+        distortion: calibration.camera.intrinsics.distortion,
+        ..Intrinsics::centred(width, height, f_sfm)
+    };
     let mut rng = rng_for(seed, 5);
     // The mesh's correspondences must support the borrowed focal nearly as
     // well as their own: a focal they contradict is the reconstruction's error.

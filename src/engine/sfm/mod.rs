@@ -86,6 +86,11 @@ pub struct Reconstruction {
     /// RMS reprojection error over all observations of `tracks` (pixels, per
     /// observation).
     pub reprojection_rms_px: f64,
+    /// Per view without intrinsics (the query) whose adjustments found a
+    /// radial `k1`: `1 − rms(lens) / rms(pinhole)` over its final
+    /// observations, the pinhole refitted to the same points; below
+    /// `SfmOptions::query_radial_min_gain` the pinhole was kept.
+    pub radial_rms_gain: Vec<Option<f64>>,
     /// The deadline stopped the reconstruction early: fewer views may be
     /// registered than could have been.
     pub stopped_by_deadline: bool,

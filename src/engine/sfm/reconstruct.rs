@@ -13,8 +13,8 @@ use crate::engine::estimators::{
     AbsolutePoseOptions, estimate_absolute_pose, estimate_absolute_pose_unknown_focal,
 };
 use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
-use crate::engine::optim::RobustLoss;
 use crate::engine::optim::bundle::{BundleCamera, BundleObservation, BundleOptions, bundle_adjust};
+use crate::engine::optim::{AbsolutePoseRefineOptions, RobustLoss, refine_absolute_pose};
 use crate::engine::solvers::triangulation::{
     TriangulationOptions, TriangulationView, triangulate, triangulation_angle,
 };
@@ -68,6 +68,24 @@ pub struct SfmOptions {
     /// registered (default true): their focal length is then estimated from
     /// the best-constrained structure.
     pub register_unknown_focal_last: bool,
+    /// Views without intrinsics (the query) also refine their radial
+    /// distortion `k1` in the bundle adjustments, as Bundler does (default
+    /// true): a photo as the camera wrote it keeps its lens distortion, and
+    /// a pinhole would absorb it into its focal length and pose. An
+    /// adjustment that drives `k1` to an implausible lens
+    /// ([`Intrinsics::has_plausible_radial`]) is not kept for that view.
+    pub query_radial: bool,
+    /// … and keep it only where it lowers the view's RMS reprojection error
+    /// over its final observations by at least this share against a pinhole
+    /// refitted to the same points (default 0.5): a lens the data do not
+    /// ask for is noise in the focal length, which the pipeline may borrow.
+    /// The pinhole refit keeps the points the lens was adjusted with, so the
+    /// gain flatters the lens: measured by `gail eval` (lens always kept),
+    /// the undistorted sceaux photos gain 0–44 % (the reconstruction holds
+    /// their principal point at the centre, 2–3 % of the image from the
+    /// truth, and `k1` takes up some of that), fountain's 0–17 %, the sceaux
+    /// photos as the camera wrote them 67–86 %.
+    pub query_radial_min_gain: f64,
     /// With a focal prior f, P4Pf searches `[lo·f, hi·f]` (default 0.5, 2).
     pub focal_prior_range: (f64, f64),
     /// Observations reprojecting farther than this after a bundle adjustment
@@ -138,6 +156,8 @@ impl Default for SfmOptions {
             min_registration_inliers_unknown_focal: 30,
             min_registration_inlier_ratio: 0.2,
             register_unknown_focal_last: true,
+            query_radial: true,
+            query_radial_min_gain: 0.5,
             focal_prior_range: (0.5, 2.0),
             max_reprojection_error_px: 4.0,
             loss: RobustLoss::Cauchy { scale: 2.0 },
@@ -472,6 +492,7 @@ impl<'o> State<'o> {
                     cams.push(if is_free[v] {
                         BundleCamera {
                             refine_focal: self.views[v].k.is_none(),
+                            refine_k1: self.views[v].k.is_none() && self.options.query_radial,
                             ..BundleCamera::free(cam)
                         }
                     } else {
@@ -500,7 +521,7 @@ impl<'o> State<'o> {
                 // A focal length driven to nonsense (e.g. a view seen along
                 // too few points) would poison the rest: keep the old one.
                 let f = c.camera.intrinsics.fx;
-                if f.is_finite() && f > 0.0 {
+                if f.is_finite() && f > 0.0 && c.camera.intrinsics.has_plausible_radial() {
                     self.cams[v] = Some(c.camera);
                 }
             }
@@ -538,6 +559,49 @@ impl<'o> State<'o> {
             }
             self.points[p].obs = kept;
         }
+    }
+
+    /// View `v`'s radial `k1` (found by the adjustments) against a pinhole
+    /// refitted to the same final points (pose and focal, the points held):
+    /// the pinhole replaces the camera when the lens lowers the RMS
+    /// reprojection error by less than `min_gain`. Returns that gain.
+    fn choose_lens(&mut self, v: usize, min_gain: f64) -> Option<f64> {
+        let cam = self.cams[v]?;
+        if cam.intrinsics.distortion.is_zero() {
+            return None;
+        }
+        let (mut pixels, mut points) = (Vec::new(), Vec::new());
+        for p in self.points.iter().filter(|p| p.alive) {
+            for &(w, k) in &p.obs {
+                if w == v {
+                    pixels.push(self.views[v].pixels[k as usize]);
+                    points.push(p.pos);
+                }
+            }
+        }
+        let rms = |c: &Camera| {
+            let sq: f64 = pixels
+                .iter()
+                .zip(&points)
+                .map(|(u, x)| c.project(x).map_or(1e8, |p| (p - u).norm_squared()))
+                .sum();
+            (sq / pixels.len().max(1) as f64).sqrt()
+        };
+        let mut start = cam;
+        start.intrinsics.distortion = Default::default();
+        let options = AbsolutePoseRefineOptions {
+            loss: self.options.loss,
+            refine_focal: true,
+            ..AbsolutePoseRefineOptions::default()
+        };
+        let pinhole = refine_absolute_pose(&start, &pixels, &points, None, &options)
+            .ok()?
+            .camera;
+        let gain = 1.0 - rms(&cam) / rms(&pinhole).max(1e-12);
+        if gain < min_gain {
+            self.cams[v] = Some(pinhole);
+        }
+        Some(gain)
     }
 
     fn alive_points(&self) -> Vec<usize> {
@@ -965,6 +1029,14 @@ fn reconstruct_impl<R: Rng + ?Sized>(
     }
     let all = st.alive_points();
     st.filter(&all, true);
+    let radial_rms_gain: Vec<Option<f64>> = (0..n)
+        .map(|v| {
+            if !options.query_radial || st.views[v].k.is_some() {
+                return None;
+            }
+            st.choose_lens(v, options.query_radial_min_gain)
+        })
+        .collect();
     let stopped = stopped || deadline.expired();
 
     // Output: the given intrinsics for calibrated views, alive points compacted.
@@ -996,6 +1068,7 @@ fn reconstruct_impl<R: Rng + ?Sized>(
         cameras,
         points_in_gamma,
         tracks: out_tracks,
+        radial_rms_gain,
         reprojection_rms_px: if count > 0 {
             (sq / count as f64).sqrt()
         } else {

@@ -28,8 +28,10 @@
 //! caller can tell a bad similarity from a bad calibration.
 
 mod maps;
+pub mod model_fit;
 
 pub use maps::{ValidationMetrics, ValidationOptions, compare_range_maps};
+pub use model_fit::{RadialBias, RadialBiasOptions, radial_bias};
 
 use nalgebra::Point3;
 use rand::Rng;

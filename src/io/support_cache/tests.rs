@@ -147,7 +147,8 @@ fn a_validated_photo_grows_the_location_and_its_cache_stays_fresh() {
     let opts = options();
     let (mut set, mut index, _) =
         load_or_build_support(&loc.dir, &loc, &caster, &opts, false, &quiet).unwrap();
-    let (file, camera) = loc.queries().unwrap().remove(0);
+    let query = loc.queries().unwrap().remove(0);
+    let (file, camera) = (query.path, query.truth);
     let photo = load_photo(&file, &opts.photo).unwrap();
     let features = extract_sift_with(
         &mut SiftScratch::new(),
@@ -191,7 +192,8 @@ fn a_validated_photo_is_stored_whole_or_not_at_all_and_stale_caches_are_not_writ
     let caster = RayCaster::new(&loc.mesh, &Default::default());
     let opts = options();
     let (set, index, _) = load_or_build_support(&loc.dir, &loc, &caster, &opts, false, &quiet).unwrap();
-    let (file, camera) = loc.queries().unwrap().remove(0);
+    let query = loc.queries().unwrap().remove(0);
+    let (file, camera) = (query.path, query.truth);
     let bytes = std::fs::read(&file).unwrap();
     let mut meta = loc.meta.clone();
 

@@ -158,7 +158,7 @@ async fn an_accepted_photo_is_promoted_into_the_support_set() {
 
     // The first query the pipeline accepts (the default site accepts them all).
     let mut accepted = None;
-    for (file, _) in &queries {
+    for file in queries.iter().map(|q| &q.path) {
         let photo = std::fs::read(file).unwrap();
         let id = submit(&srv, &photo).await;
         let v = wait_done(&srv, &id).await;

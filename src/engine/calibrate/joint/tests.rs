@@ -78,6 +78,7 @@ fn refine(
         &inliers,
         &supports,
         refine_focal,
+        false,
         &JointOptions::default(),
         &NoDeadline,
     )
@@ -157,7 +158,16 @@ fn without_support_observations_or_inliers_nothing_is_refined() {
     let supports: Vec<&Camera> = s.supports.iter().collect();
     let options = JointOptions::default();
     assert_eq!(
-        refine_with_support_rays(&s.query, &s.corr, &[], &supports, false, &options, &NoDeadline),
+        refine_with_support_rays(
+            &s.query,
+            &s.corr,
+            &[],
+            &supports,
+            false,
+            false,
+            &options,
+            &NoDeadline
+        ),
         Err(JointError::NoInliers)
     );
     s.corr.support_pixels.clear();
