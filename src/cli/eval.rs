@@ -157,27 +157,6 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             (PrincipalPointArg::Auto, d) => d,
         };
     }
-    // EXPERIMENT (temporary)
-    if let Ok(v) = std::env::var("GAIL_X_PP_SIGMA") {
-        let sigma_ratio: f64 = v.parse().unwrap();
-        options.calibration.improved.principal_point =
-            crate::engine::calibrate::PrincipalPointPolicy::Prior { sigma_ratio };
-    }
-    if let Ok(v) = std::env::var("GAIL_X_K_SIGMA") {
-        let s: f64 = v.parse().unwrap();
-        options.calibration.radial = crate::engine::optim::RadialMode::Prior {
-            sigma_k1: s,
-            sigma_k2: Some(s),
-        };
-    }
-    if let Ok(v) = std::env::var("GAIL_X_MIN_GAIN") {
-        let g: f64 = v.parse().unwrap();
-        options.calibration.radial_min_gain = g;
-        options.sfm.query_radial_min_gain = g;
-    }
-    if std::env::var_os("GAIL_X_NO_SFM_K1").is_some() {
-        options.sfm.query_radial = false;
-    }
     let mut positives = Vec::new();
     let cameras = location.cameras();
     let n = cameras.len();
@@ -349,14 +328,6 @@ fn run_case(
     let seconds = stopwatch.elapsed_ms() / 1e3;
     let detail = localization.trace.summary();
     let calibrated = localization.trace.calibrated.map(|c| c.scaled(1.0 / photo.scale));
-    if std::env::var_os("GAIL_DEBUG_EVAL").is_some() {
-        eprintln!(
-            "DEBUG {name}: calibrated {:?}\n  truth {:?}\n  sfm {:?}",
-            calibrated.map(|c| c.intrinsics),
-            truth.map(|t| t.intrinsics),
-            localization.trace.query_in_gamma.map(|c| c.intrinsics)
-        );
-    }
     let scene_distance = truth.and_then(|t| {
         let site = localization.trace.site?;
         scene_distance(&sites.sites[site].caster, t)

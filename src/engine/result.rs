@@ -83,6 +83,40 @@ pub struct CameraResult {
     /// reported).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub focal_source: Option<FocalSource>,
+    /// The whole camera model (COLMAP's RADIAL with separate fx, fy): what
+    /// `focal_px` and `principal_point` summarise, plus the lens, each part
+    /// with where it came from. Pixels of the reported `width × height`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intrinsics: Option<IntrinsicsResult>,
+}
+
+/// The camera model of a result: project a point in the camera frame to
+/// `(x/z, y/z)`, distort it by `1 + k1 r² + k2 r⁴` (`r²` = x² + y²), then
+/// `u = fx·x_d + cx`, `v = fy·y_d + cy` (pixel (0, 0) the top-left corner).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct IntrinsicsResult {
+    pub fx: f64,
+    pub fy: f64,
+    pub cx: f64,
+    pub cy: f64,
+    /// Radial distortion on normalised coordinates (0, 0: none).
+    pub k1: f64,
+    pub k2: f64,
+    pub principal_point_source: ParameterSource,
+    pub distortion_source: ParameterSource,
+}
+
+/// Where a part of the camera model comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ParameterSource {
+    /// The caller's intrinsics, used as given.
+    Known,
+    /// Estimated by the calibration, where the correspondences pinned it.
+    Calibration,
+    /// Held at its prior (the image centre; no distortion) because the data
+    /// did not ask for more.
+    Prior,
 }
 
 /// Where a result's focal length comes from.
@@ -222,6 +256,7 @@ mod tests {
                 },
                 position: [1.2, -3.4, 7.9],
                 focal_source: Some(FocalSource::Calibration),
+                intrinsics: None,
             }),
             validation: Some(ValidationResult {
                 e_xor: 0.03,

@@ -365,6 +365,7 @@ mod tests {
                 },
                 position: [0.0, 0.0, -5.0],
                 focal_source: None,
+                intrinsics: None,
             }),
             validation: None,
             timings_ms: Timings::default(),

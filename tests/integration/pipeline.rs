@@ -311,3 +311,145 @@ fn sceaux_photos_are_relocalized_leave_one_out() {
         rotations[rotations.len() / 2]
     );
 }
+
+/// The sceaux photos as the Kodak Z612 wrote them (`originals/`: lens
+/// distortion kept, k1 ≈ −0.25 and k2 ≈ 0.33 as the calibration finds it),
+/// each localized with its undistorted twin left out (the twin's pose is
+/// the truth): issue 17's failure was 8 of 10 accepted, 7 of them 8–14 %
+/// of their distance off. Now the lens is modelled in both branches, and a
+/// pinhole that ignores it is refused by the validation's model check.
+#[test]
+fn sceaux_photos_as_the_camera_wrote_them_are_localized_and_a_pinhole_is_refused() {
+    let Some(s) = sceaux() else { return };
+    let Some(originals) = crate::data::shared_data("sceaux/originals") else {
+        return;
+    };
+    let mut pinhole = PipelineOptions::default();
+    pinhole.calibration.radial = gail::engine::optim::RadialMode::Fixed;
+    pinhole.sfm.query_radial = false;
+    let (mut errors, mut refused_pinholes) = (Vec::new(), 0);
+    for i in 0..s.photos.len() {
+        let path = originals.join(format!("100_71{i:02}.JPG"));
+        let exclude = vec![
+            s.sites
+                .photo_id(gail::engine::pipeline::SupportRef { site: 0, photo: i })
+                .unwrap(),
+        ];
+        let scope = Scope { site: None, exclude };
+        let (l, _) = run_on(&s.sites, &path, &PipelineOptions::default(), &scope);
+        let r = &l.result;
+        eprintln!(
+            "original {i}: {:?} {:?} {}",
+            r.status,
+            r.reason,
+            l.trace.summary()
+        );
+        if r.is_accepted() {
+            let c = r.camera.as_ref().unwrap();
+            let m = c.intrinsics.as_ref().expect("the whole model is reported");
+            assert!(m.k1 < -0.1, "original {i}: the lens was not found: {m:?}");
+            assert_eq!(
+                m.distortion_source,
+                gail::engine::result::ParameterSource::Calibration
+            );
+            let e = gail::engine::pipeline::camera_from_result(c).error_to(&s.cameras[i]);
+            // 1 % of the 7–9 units to the façade (the issue's wrong ones: 8–14 %).
+            assert!(
+                e.position < 0.08,
+                "original {i} accepted {} units off",
+                e.position
+            );
+            errors.push(e.position);
+        }
+        let (p, _) = run_on(&s.sites, &path, &pinhole, &scope);
+        if !p.result.is_accepted() {
+            refused_pinholes += 1;
+        } else {
+            let c = gail::engine::pipeline::camera_from_result(p.result.camera.as_ref().unwrap());
+            let e = c.error_to(&s.cameras[i]);
+            assert!(
+                e.position < 0.35,
+                "original {i}: a pinhole accepted {} units off",
+                e.position
+            );
+        }
+    }
+    assert!(errors.len() >= 9, "only {} of 10 accepted", errors.len());
+    errors.sort_by(f64::total_cmp);
+    assert!(
+        errors[errors.len() / 2] < 0.035,
+        "median {}",
+        errors[errors.len() / 2]
+    );
+    assert!(
+        refused_pinholes >= 9,
+        "a pinhole camera was refused for only {refused_pinholes} of 10"
+    );
+}
+
+/// Queries of the generated site with barrel distortion put back
+/// (`distort:-0.15`): localized with their lens, within 1 % of their
+/// distance, none wrong; and the same photos through a pipeline whose
+/// query camera is a pinhole are refused, never accepted far off.
+#[test]
+fn synthetic_queries_with_lens_distortion_are_localized_with_their_lens() {
+    use gail::engine::variant::PhotoVariant;
+    let distort: PhotoVariant = "distort:-0.15".parse().unwrap();
+    let mut pinhole = PipelineOptions::default();
+    pinhole.calibration.radial = gail::engine::optim::RadialMode::Fixed;
+    pinhole.sfm.query_radial = false;
+    let dir = tempfile::tempdir().unwrap();
+    let (mut accepted, mut pinholes_accepted) = (0, 0);
+    let queries = queries();
+    for (i, (path, truth)) in queries.iter().enumerate() {
+        let bytes = std::fs::read(path).unwrap();
+        let (bytes, truth) = gail::io::variant::apply_variants(&bytes, truth, &[distort]).unwrap();
+        let file = dir.path().join(format!("{i}.jpg"));
+        std::fs::write(&file, bytes).unwrap();
+        let distance = (truth.position() - fixture().sites.sites[0].caster.mesh().bounds().centre()).norm();
+        for (options, lens) in [(PipelineOptions::default(), true), (pinhole.clone(), false)] {
+            let (l, _) = run(&file, &options, &Scope::default());
+            let r = &l.result;
+            eprintln!(
+                "distorted query {i} (lens {lens}): {:?} {:?} {}",
+                r.status,
+                r.reason,
+                l.trace.summary()
+            );
+            if !r.is_accepted() {
+                continue;
+            }
+            let c = gail::engine::pipeline::camera_from_result(r.camera.as_ref().unwrap());
+            let e = c.error_to(&truth);
+            if lens {
+                assert!(
+                    e.position < 0.01 * distance,
+                    "query {i}: {} off at {distance}",
+                    e.position
+                );
+                assert!(
+                    (c.intrinsics.distortion.k1 + 0.15).abs() < 0.05,
+                    "query {i}: {:?}",
+                    c.intrinsics
+                );
+                accepted += 1;
+            } else {
+                assert!(
+                    e.position < 0.05 * distance,
+                    "query {i}: a pinhole {} off at {distance}",
+                    e.position
+                );
+                pinholes_accepted += 1;
+            }
+        }
+    }
+    assert!(
+        accepted + 2 >= queries.len(),
+        "only {accepted} of {} accepted",
+        queries.len()
+    );
+    assert!(
+        pinholes_accepted < accepted,
+        "pinholes {pinholes_accepted}, lens {accepted}"
+    );
+}

@@ -487,6 +487,26 @@ fn reprojection_rms(
     (sum / subset.len() as f64).sqrt()
 }
 
+/// Whether the data ask for a lens: the RMS gain of `with_lens` over
+/// `pinhole` on the pinhole's inliers, and whether it reaches
+/// `radial_min_gain`. (The pinhole's radial residual structure,
+/// [`crate::engine::validate::radial_bias`], was tried as a second trigger
+/// for mild lenses: on sceaux the plain photos' centred pinholes, 2–3 % of
+/// the image from their true principal point, show as much of it.)
+fn lens_asked_for(
+    pinhole: &(Camera, Vec<usize>),
+    with_lens: &(Camera, Vec<usize>),
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    options: &CalibrationOptions,
+) -> (f64, bool) {
+    let gain = 1.0
+        - reprojection_rms(&with_lens.0, pixels, points, &pinhole.1)
+            / reprojection_rms(&pinhole.0, pixels, points, &pinhole.1).max(1e-12);
+    let asks = with_lens.0 != pinhole.0 && gain >= options.radial_min_gain;
+    (gain, asks)
+}
+
 /// `camera` refined on `inliers` with its focal length free, the principal
 /// point as `principal_point` and the radial distortion as `radial`, the
 /// inliers re-selected from every correspondence and the camera refined
@@ -582,12 +602,10 @@ fn improved<R: Rng + ?Sized>(
         if options.radial != RadialMode::Fixed {
             let pinhole = fit_with(&camera, &inliers, PrincipalPointMode::Fixed, RadialMode::Fixed);
             let with_lens = fit(&pinhole.0, &pinhole.1, PrincipalPointMode::Fixed);
-            let gain = 1.0
-                - reprojection_rms(&with_lens.0, pixels, points, &pinhole.1)
-                    / reprojection_rms(&pinhole.0, pixels, points, &pinhole.1).max(1e-12);
+            let (gain, asks) = lens_asked_for(&pinhole, &with_lens, pixels, points, options);
             radial_gain = Some(gain);
-            // Below the gain the RANSAC's camera goes on as it came.
-            if gain >= options.radial_min_gain {
+            // Otherwise the RANSAC's camera goes on as it came.
+            if asks {
                 (camera, inliers) = with_lens;
                 lens = options.radial;
             }
@@ -740,6 +758,7 @@ fn paper<R: Rng + ?Sized>(
     // it lowers their RMS by `radial_min_gain`, as on the improved path.
     let (mut camera, mut inliers) = (result.camera, result.score.inliers);
     let mut radial_gain = None;
+    let mut pp_free = false;
     if known.is_none() && options.radial != RadialMode::Fixed {
         let with_lens = refit(
             &camera,
@@ -751,11 +770,9 @@ fn paper<R: Rng + ?Sized>(
             options.improved.loss,
             pose.ransac.max_error,
         );
-        let gain = 1.0
-            - reprojection_rms(&with_lens.0, pixels, points, &inliers)
-                / reprojection_rms(&camera, pixels, points, &inliers).max(1e-12);
+        let (gain, asks) = lens_asked_for(&(camera, inliers.clone()), &with_lens, pixels, points, options);
         radial_gain = Some(gain);
-        if gain >= options.radial_min_gain {
+        if asks {
             // With a lens the principal point is its centre: freed, as on
             // the improved path.
             let sigma_ratio = match options.improved.principal_point {
@@ -764,6 +781,7 @@ fn paper<R: Rng + ?Sized>(
                 PrincipalPointPolicy::Centre => 0.05,
             };
             let size = width.max(height) as f64;
+            pp_free = true;
             (camera, inliers) = refit(
                 &with_lens.0,
                 &with_lens.1,
@@ -788,7 +806,7 @@ fn paper<R: Rng + ?Sized>(
         mean_mesh_distance: Some(result.score.mean_inlier_distance),
         stopped_by_deadline: result.stopped_by_deadline,
         principal_point_std_px: None,
-        principal_point_free: false,
+        principal_point_free: pp_free,
         principal_point_rms_gain: None,
         radial_rms_gain: radial_gain,
     })

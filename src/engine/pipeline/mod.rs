@@ -40,7 +40,8 @@ use crate::engine::geometry::geo::geopose;
 use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::optim::bundle::BundleReport;
 use crate::engine::result::{
-    CameraResult, FocalSource, LocalizationResult, PoseJson, Stage, Status, Timings, ValidationResult,
+    CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson, Stage,
+    Status, Timings, ValidationResult,
 };
 use crate::engine::retrieval::{MatchRerankOptions, PhotoId, SelectionOptions};
 use crate::engine::sfm::{
@@ -294,8 +295,9 @@ impl Trace {
             self.radial_bias
                 .as_ref()
                 .map(|b| format!(
-                    "; radial bias {:.2} px (ring {}; rings {})",
+                    "; radial bias {:.2} px, {:.0} % of the RMS (ring {}; rings {})",
                     b.worst_px,
+                    100.0 * b.share(),
                     b.worst_ring + 1,
                     b.rings
                         .iter()
@@ -686,12 +688,14 @@ pub fn localize(
         clock.record(Stage::Validation, t);
         let o = options.model_fit.as_ref().expect("checked");
         let reason = format!(
-            "the calibrated camera's model does not explain its {} inliers: their residuals keep a radial structure ({:.2} px mean along the radius in ring {} of {}, at most {} px); a lens distortion the model lacks?",
+            "the calibrated camera's model does not explain its {} inliers: their residuals keep a radial structure ({:+.2} px mean along the radius in ring {} of {}, {:.0} % of their {:.2} px RMS, at most {:.0} %); a lens distortion the model lacks?",
             calibration.inliers.len(),
             b.rings[b.worst_ring].0,
             b.worst_ring + 1,
             b.rings.len(),
-            o.max_bias_px
+            100.0 * b.share(),
+            b.rms_px,
+            100.0 * o.max_bias_share
         );
         return Ok(reject(clock, trace, location, Stage::Validation, reason));
     }
@@ -727,7 +731,17 @@ pub fn localize(
     } else {
         FocalSource::Calibration
     };
-    let camera_result = camera_result(&camera, Some(focal_source));
+    let known = query.intrinsics.is_some();
+    let from_calibration = |free: bool| match (known, free) {
+        (true, _) => ParameterSource::Known,
+        (false, true) => ParameterSource::Calibration,
+        (false, false) => ParameterSource::Prior,
+    };
+    let sources = ModelSources {
+        principal_point: from_calibration(calibration.principal_point_free),
+        distortion: from_calibration(!calibration.camera.intrinsics.distortion.is_zero()),
+    };
+    let camera_result = camera_result(&camera, Some(focal_source), Some(sources));
     let validation_result = ValidationResult {
         e_xor: metrics.e_xor,
         e_ssd: metrics.e_ssd,
@@ -841,8 +855,19 @@ fn match_descriptors_serial(query: &Features, support: &Features, options: &Matc
     crate::engine::features::match_descriptors(&query.descriptors, &support.descriptors, &options)
 }
 
-/// The JSON camera of DESIGN.md §4.
-pub fn camera_result(camera: &Camera, focal_source: Option<FocalSource>) -> CameraResult {
+/// Where the principal point and the lens of a result came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ModelSources {
+    pub principal_point: ParameterSource,
+    pub distortion: ParameterSource,
+}
+
+/// The JSON camera of the result contract (README, "Results").
+pub fn camera_result(
+    camera: &Camera,
+    focal_source: Option<FocalSource>,
+    sources: Option<ModelSources>,
+) -> CameraResult {
     let k = &camera.intrinsics;
     let (rotation_wxyz, t) = (
         camera.cam_from_world.rotation_wxyz(),
@@ -860,16 +885,41 @@ pub fn camera_result(camera: &Camera, focal_source: Option<FocalSource>) -> Came
         },
         position: [c.x, c.y, c.z],
         focal_source,
+        intrinsics: sources.map(|s| IntrinsicsResult {
+            fx: k.fx,
+            fy: k.fy,
+            cx: k.cx,
+            cy: k.cy,
+            k1: k.distortion.k1,
+            k2: k.distortion.k2,
+            principal_point_source: s.principal_point,
+            distortion_source: s.distortion,
+        }),
     }
 }
 
-/// The camera of a JSON result (the inverse of [`camera_result`]; square
-/// pixels, no distortion, as the pipeline reports).
+/// The camera of a JSON result (the inverse of [`camera_result`]): its
+/// whole model where the result has it, else square pixels of `focal_px`
+/// and no distortion (results stored before the model was reported).
 pub fn camera_from_result(c: &CameraResult) -> Camera {
-    let k = Intrinsics {
-        cx: c.principal_point[0],
-        cy: c.principal_point[1],
-        ..Intrinsics::centred(c.width, c.height, c.focal_px)
+    let k = match &c.intrinsics {
+        Some(m) => Intrinsics {
+            fx: m.fx,
+            fy: m.fy,
+            cx: m.cx,
+            cy: m.cy,
+            distortion: crate::engine::geometry::Distortion {
+                k1: m.k1,
+                k2: m.k2,
+                ..Default::default()
+            },
+            ..Intrinsics::centred(c.width, c.height, c.focal_px)
+        },
+        None => Intrinsics {
+            cx: c.principal_point[0],
+            cy: c.principal_point[1],
+            ..Intrinsics::centred(c.width, c.height, c.focal_px)
+        },
     };
     let t = c.cam_from_world.translation;
     let pose = crate::engine::geometry::Rigid3::from_wxyz(

@@ -24,10 +24,14 @@ pub struct RadialBiasOptions {
     pub rings: usize,
     /// Rings with fewer inliers than this are not judged (default 30).
     pub min_per_ring: usize,
-    /// A ring's mean radial residual beyond this (pixels at the working
-    /// resolution) is a model that does not fit (default 0.8; see
-    /// `PipelineOptions::model_fit`).
-    pub max_bias_px: f64,
+    /// A ring's mean radial residual beyond this share of the inliers' RMS
+    /// residual is a model that does not fit (default 0.4). Relative, as the
+    /// residuals' scale is the site's: sceaux's inliers fit to about 1 px,
+    /// fountain's (poses from RGB-D odometry) to 2–5 px. Measured by `gail
+    /// eval`: the calibrations of the plain photos reach 0.09 (sceaux) and
+    /// 0.37 (fountain: two good cameras at 0.35 and 0.37 that 0.3 refused);
+    /// sceaux with `distort:-0.05` fitted by a pinhole 0.39–0.71.
+    pub max_bias_share: f64,
 }
 
 impl Default for RadialBiasOptions {
@@ -35,7 +39,7 @@ impl Default for RadialBiasOptions {
         Self {
             rings: 5,
             min_per_ring: 30,
-            max_bias_px: 0.8,
+            max_bias_share: 0.4,
         }
     }
 }
@@ -50,12 +54,23 @@ pub struct RadialBias {
     pub worst_px: f64,
     /// The ring it is in (0 innermost).
     pub worst_ring: usize,
+    /// RMS residual over the inliers, pixels.
+    pub rms_px: f64,
 }
 
 impl RadialBias {
-    /// Whether the worst ring stays within `options.max_bias_px`.
+    /// `worst_px / rms_px` (0 without residuals).
+    pub fn share(&self) -> f64 {
+        if self.rms_px > 0.0 {
+            self.worst_px / self.rms_px
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the worst ring stays within `options.max_bias_share` of the RMS.
     pub fn fits(&self, options: &RadialBiasOptions) -> bool {
-        self.worst_px <= options.max_bias_px
+        self.share() <= options.max_bias_share
     }
 }
 
@@ -84,6 +99,7 @@ pub fn radial_bias(
     let rings = options.rings.max(1);
     let mut sum = vec![0.0; rings];
     let mut count = vec![0usize; rings];
+    let (mut sq, mut all) = (0.0, 0usize);
     for &i in inliers {
         let (Some(u), Some(x)) = (pixels.get(i), points.get(i)) else {
             continue;
@@ -99,6 +115,8 @@ pub fn radial_bias(
         let ring = ((r / r_max * rings as f64) as usize).min(rings - 1);
         sum[ring] += (p - u).dot(&radius) / r;
         count[ring] += 1;
+        sq += (p - u).norm_squared();
+        all += 1;
     }
     let rings: Vec<(f64, usize)> = sum
         .iter()
@@ -115,6 +133,7 @@ pub fn radial_bias(
         rings,
         worst_px,
         worst_ring,
+        rms_px: if all > 0 { (sq / all as f64).sqrt() } else { 0.0 },
     }
 }
 
@@ -164,7 +183,7 @@ mod tests {
         let all: Vec<usize> = (0..px.len()).collect();
         let fitted = radial_bias(&truth, &px, &pts, &all, &options);
         assert!(fitted.fits(&options), "{fitted:?}");
-        assert!(fitted.worst_px < 0.1, "{fitted:?}");
+        assert!(fitted.worst_px < 0.1 && fitted.share() < 0.3, "{fitted:?}");
         // The same camera without its lens: residuals grow outwards.
         let pinhole = camera(0.0);
         let bias = radial_bias(&pinhole, &px, &pts, &all, &options);

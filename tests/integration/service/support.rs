@@ -147,6 +147,7 @@ pub fn accepted(location: &str, width: u32, height: u32) -> LocalizationResult {
             },
             position: [0.0, 0.0, -5.0],
             focal_source: None,
+            intrinsics: None,
         }),
         validation: Some(ValidationResult {
             e_xor: 0.02,
