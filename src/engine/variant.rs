@@ -282,7 +282,9 @@ mod tests {
             same += usize::from((a.0[0] as i32 - b.0[0] as i32).abs() < 60);
         }
         assert!(total > 300 * 200, "{total}");
-        assert!(same as f64 > 0.97 * total as f64, "{same} of {total}");
+        // Pixels on the checkers' edges are mixed by the bilinear sampling
+        // (about 5 %); a wrong mapping (the lens inverted) matches about half.
+        assert!(same as f64 > 0.9 * total as f64, "{same} of {total}");
         // Barrel distortion shows more at the corners than the input had: black there.
         assert_eq!(out.get_pixel(0, 0).0, [0, 0, 0]);
     }

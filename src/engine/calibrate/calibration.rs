@@ -296,6 +296,11 @@ pub struct Calibration {
     /// intrinsics, radial distortion estimated): the lens was kept when it
     /// reached `CalibrationOptions::radial_min_gain`.
     pub radial_rms_gain: Option<f64>,
+    /// How far the camera centre moves between the centred and the freed
+    /// principal point fits, as a share of the inliers' mean distance
+    /// (improved path, unknown intrinsics, `Auto` policy): large where the
+    /// pose hangs on a principal point the geometry does not pin.
+    pub principal_point_shift: Option<f64>,
 }
 
 /// Why no camera came out.
@@ -487,6 +492,13 @@ fn reprojection_rms(
     (sum / subset.len() as f64).sqrt()
 }
 
+/// `|a.centre − b.centre|` over the mean distance from `a` to the points `subset`.
+fn centre_shift(a: &Camera, b: &Camera, points: &[Point3<f64>], subset: &[usize]) -> f64 {
+    let c = a.position();
+    let mean = subset.iter().map(|&i| (points[i] - c).norm()).sum::<f64>() / subset.len().max(1) as f64;
+    (b.position() - c).norm() / mean.max(1e-12)
+}
+
 /// Whether the data ask for a lens: the RMS gain of `with_lens` over
 /// `pinhole` on the pinhole's inliers, and whether it reaches
 /// `radial_min_gain`. (The pinhole's radial residual structure,
@@ -578,6 +590,7 @@ fn improved<R: Rng + ?Sized>(
     let mut pp_free = false;
     let mut pp_gain = None;
     let mut radial_gain = None;
+    let mut pp_shift = None;
     if known.is_none() {
         let size = width.max(height) as f64;
         let fit_with = |camera: &Camera, inliers: &[usize], principal_point: PrincipalPointMode, radial| {
@@ -625,6 +638,7 @@ fn improved<R: Rng + ?Sized>(
                 min_rms_gain,
             } => {
                 let (free, free_inliers) = fit_with(&camera, &inliers, pp_prior(sigma_ratio), lens);
+                pp_shift = Some(centre_shift(&camera, &free, points, &inliers));
                 let std = principal_point_std(&free, pixels, points, Some(&free_inliers));
                 pp_std = std.map(|s| [s.x, s.y]);
                 let centred_rms = reprojection_rms(&camera, pixels, points, &inliers);
@@ -657,6 +671,7 @@ fn improved<R: Rng + ?Sized>(
         principal_point_free: pp_free,
         principal_point_rms_gain: pp_gain,
         radial_rms_gain: radial_gain,
+        principal_point_shift: pp_shift,
     })
 }
 
@@ -809,6 +824,7 @@ fn paper<R: Rng + ?Sized>(
         principal_point_free: pp_free,
         principal_point_rms_gain: None,
         radial_rms_gain: radial_gain,
+        principal_point_shift: None,
     })
 }
 

@@ -205,6 +205,8 @@ pub struct CalibrationSummary {
     pub replaced_focal: Option<f64>,
     /// The calibration's lens test (`Calibration::radial_rms_gain`).
     pub radial_rms_gain: Option<f64>,
+    /// `Calibration::principal_point_shift`.
+    pub principal_point_shift: Option<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -264,10 +266,11 @@ impl Trace {
                 .unwrap_or_default(),
             match (&self.query_in_gamma, &self.calibrated, self.calibration.as_ref()) {
                 (Some(b), Some(c), Some(summary)) => format!(
-                    "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %)",
+                    "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %); principal point shift {:.2} %",
                     summary.replaced_focal.unwrap_or(c.intrinsics.fx),
                     b.intrinsics.fx,
-                    100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0)
+                    100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0),
+                    100.0 * summary.principal_point_shift.unwrap_or(f64::NAN)
                 ),
                 _ => String::new(),
             },
@@ -609,6 +612,7 @@ pub fn localize(
     // The focal-length check and the refinement below count as calibration.
     let t = clock.now();
     let free_focal = calibration.camera.intrinsics.fx;
+    let principal_point_shift = calibration.principal_point_shift;
     let focal_std = crate::engine::optim::abs_pose::focal_std(
         &calibration.camera,
         &corr.pixels,
@@ -668,6 +672,7 @@ pub fn localize(
         reprojection_rms_px: calibration.reprojection_rms_px,
         replaced_focal: focal_borrowed.then_some(free_focal),
         radial_rms_gain: calibration.radial_rms_gain,
+        principal_point_shift,
     });
 
     // 4. Validation.
