@@ -7,7 +7,7 @@ use anyhow::Context;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::engine::synth::{Antialias, SynthOptions, generate};
+use crate::engine::synth::{Antialias, RealQueries, SynthOptions, generate};
 use crate::io::synth::write_synthetic_location;
 
 /// Generate a synthetic location: a procedural site, support photos with
@@ -45,6 +45,19 @@ pub struct SynthArgs {
     /// Render without cast shadows (faster).
     #[arg(long)]
     pub no_shadows: bool,
+    /// Every N-th query keeps a lens distortion, as a camera writes it (0:
+    /// none, the default; 3 with `--crop-every 4` is `RealQueries::default()`).
+    #[arg(long, default_value_t = 0)]
+    pub lens_every: usize,
+    /// … of this radial coefficient k1 (negative: barrel).
+    #[arg(long, default_value_t = RealQueries::default().lens_k1, allow_hyphen_values = true)]
+    pub lens_k1: f64,
+    /// Every N-th query is cropped off-centre, as an editor crops (0: none, the default).
+    #[arg(long, default_value_t = 0)]
+    pub crop_every: usize,
+    /// … keeping this share of each side.
+    #[arg(long, default_value_t = RealQueries::default().crop_share)]
+    pub crop_share: f64,
     /// Replace OUT if it exists.
     #[arg(long)]
     pub overwrite: bool,
@@ -56,10 +69,26 @@ pub fn run(args: SynthArgs) -> anyhow::Result<()> {
         "images must be at least 16 × 16 pixels"
     );
     anyhow::ensure!(args.photos >= 1, "a location needs at least one support photo");
+    anyhow::ensure!(
+        args.lens_k1.is_finite() && args.lens_k1.abs() <= 0.5,
+        "--lens-k1 {} is not a lens (|k1| ≤ 0.5)",
+        args.lens_k1
+    );
+    anyhow::ensure!(
+        args.crop_share > 0.2 && args.crop_share <= 1.0,
+        "--crop-share {} must be in (0.2, 1]",
+        args.crop_share
+    );
     let mut options = SynthOptions {
         support: args.photos,
         queries: args.queries,
         negatives: args.negatives,
+        real_queries: RealQueries {
+            lens_every: args.lens_every,
+            lens_k1: args.lens_k1,
+            crop_every: args.crop_every,
+            crop_share: args.crop_share,
+        },
         ..Default::default()
     };
     options.site.triangles = args.triangles;

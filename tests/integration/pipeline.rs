@@ -30,7 +30,11 @@ fn fixture() -> &'static Fixture {
         // The default site (`gail synth --seed 5`): 32 support photos at
         // 640×480 on 150k triangles; smaller sites register too few photos
         // in the local SfM (issue 7's note).
-        let options = SynthOptions::default();
+        // Its queries as rendered: the lens and crop variants have their own tests.
+        let options = SynthOptions {
+            real_queries: gail::engine::synth::RealQueries::NONE,
+            ..SynthOptions::default()
+        };
         let site = generate(&options, &mut ChaCha8Rng::seed_from_u64(5));
         let location =
             gail::io::synth::write_synthetic_location(&site, "plaza", &dir.path().join("plaza"), false)

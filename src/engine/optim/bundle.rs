@@ -2,16 +2,17 @@
 //! with the relative-pose refinement.
 //!
 //! Model: the project's camera (`Camera`: `cam_from_world`, pinhole with
-//! Brown–Conrady distortion, COLMAP pixel convention). Per camera up to eight
+//! Brown–Conrady distortion, COLMAP pixel convention). Per camera up to ten
 //! parameters: a rotation increment `ω` (`R ← exp([ω]×)·R`), the translation,
-//! the focal length (`fx`, `fy` scaled together) and `k1`; each can be held
+//! the focal length (`fx`, `fy` scaled together), `k1` and the principal
+//! point (with a Gaussian prior at the image centre); each can be held
 //! fixed. Points are free. Residuals are reprojection errors in pixels,
 //! weighted by a robust loss (iteratively reweighted: `√ρ'` on residual and
 //! Jacobian), analytic Jacobians.
 //!
 //! Solver: Levenberg–Marquardt with Marquardt's diagonal scaling. Points are
 //! eliminated (Schur complement); the reduced camera matrix is accumulated
-//! block-sparse (8×8 blocks only for camera pairs that share a point) and
+//! block-sparse (10×10 blocks only for camera pairs that share a point) and
 //! solved by dense Cholesky for up to 150 free cameras, or by block-Jacobi
 //! preconditioned conjugate gradients beyond (or on request). Gauge: see
 //! [`Gauge`].
@@ -48,8 +49,9 @@ use nalgebra::{
 use crate::engine::deadline::Deadline;
 use crate::engine::geometry::Camera;
 
-/// Parameters per camera: rotation increment (3), translation (3), focal, k1.
-const CP: usize = 8;
+/// Parameters per camera: rotation increment (3), translation (3), focal, k1,
+/// principal point (2).
+const CP: usize = 10;
 type CamBlock = SMatrix<f64, CP, CP>;
 type CamVec = SVector<f64, CP>;
 type CamPoint = SMatrix<f64, CP, 3>;
@@ -64,6 +66,11 @@ pub struct BundleCamera {
     pub refine_focal: bool,
     /// Optimise the radial coefficient `k1` (other distortion terms stay as given).
     pub refine_k1: bool,
+    /// Optimise the principal point, with a Gaussian prior of this standard
+    /// deviation (pixels, per axis) at the image centre (`width / 2`,
+    /// `height / 2` of the intrinsics): where the points pin it (a cropped
+    /// photo) it moves, elsewhere it stays near the centre.
+    pub principal_point_sigma_px: Option<f64>,
 }
 
 impl BundleCamera {
@@ -74,6 +81,7 @@ impl BundleCamera {
             fix_pose: false,
             refine_focal: false,
             refine_k1: false,
+            principal_point_sigma_px: None,
         }
     }
 
@@ -239,10 +247,12 @@ fn project_with_jacobians(
     jc[(1, 6)] = aspect * d.y;
     jc[(0, 7)] = k.fx * x * r2;
     jc[(1, 7)] = k.fy * y * r2;
+    jc[(0, 8)] = 1.0;
+    jc[(1, 9)] = 1.0;
     Some((residual, jc, a * r))
 }
 
-/// Apply a camera step (rotation increment, translation, focal, k1).
+/// Apply a camera step (rotation increment, translation, focal, k1, principal point).
 fn update_camera(camera: &Camera, aspect: f64, delta: &CamVec) -> Camera {
     let mut c = *camera;
     let rot = UnitQuaternion::from_scaled_axis(Vector3::new(delta[0], delta[1], delta[2]));
@@ -253,7 +263,32 @@ fn update_camera(camera: &Camera, aspect: f64, delta: &CamVec) -> Camera {
         c.intrinsics.fy = c.intrinsics.fx * aspect;
     }
     c.intrinsics.distortion.k1 += delta[7];
+    c.intrinsics.cx += delta[8];
+    c.intrinsics.cy += delta[9];
     c
+}
+
+/// The principal point prior of a camera: its centre and 1/sigma.
+fn principal_point_prior(c: &BundleCamera) -> Option<(Vector2<f64>, f64)> {
+    let sigma = c.principal_point_sigma_px?;
+    let k = &c.camera.intrinsics;
+    Some((
+        Vector2::new(k.width as f64 / 2.0, k.height as f64 / 2.0),
+        1.0 / sigma.max(1e-9),
+    ))
+}
+
+/// The prior's cost `½ Σ ((c − centre) / sigma)²` over the cameras that have one.
+fn prior_cost(cameras: &[Camera], priors: &[Option<(Vector2<f64>, f64)>]) -> f64 {
+    cameras
+        .iter()
+        .zip(priors)
+        .filter_map(|(c, p)| {
+            let (centre, inv_sigma) = (*p)?;
+            let d = (Vector2::new(c.intrinsics.cx, c.intrinsics.cy) - centre) * inv_sigma;
+            Some(0.5 * d.norm_squared())
+        })
+        .sum()
 }
 
 struct Structure {
@@ -281,7 +316,8 @@ fn gauge_masks(
         .iter()
         .map(|c| {
             let p = !c.fix_pose;
-            [p, p, p, p, p, p, c.refine_focal, c.refine_k1]
+            let pp = c.principal_point_sigma_px.is_some();
+            [p, p, p, p, p, p, c.refine_focal, c.refine_k1, pp, pp]
         })
         .collect();
     if gauge == Gauge::AsGiven {
@@ -532,7 +568,9 @@ pub fn bundle_adjust(
     let mut cams: Vec<Camera> = cameras.iter().map(|c| c.camera).collect();
     let n_slots = st.mask.len();
     let n_obs = observations.len();
+    let priors: Vec<Option<(Vector2<f64>, f64)>> = cameras.iter().map(principal_point_prior).collect();
     let (mut cost, sq) = evaluate(&cams, &aspects, points, observations, &options.loss);
+    cost += prior_cost(&cams, &priors);
     let rms = |sq: f64| {
         if n_obs > 0 {
             (sq / n_obs as f64).sqrt()
@@ -615,6 +653,17 @@ pub fn bundle_adjust(
                 gc[s] += jc.transpose() * r;
                 w_obs[k] = jc.transpose() * jp;
             }
+        }
+        for (i, prior) in priors.iter().enumerate() {
+            let (Some((centre, inv_sigma)), Some(s)) = (*prior, st.slot[i]) else {
+                continue;
+            };
+            let w = inv_sigma * inv_sigma;
+            let k = &cams[i].intrinsics;
+            u[s][(8, 8)] += w;
+            u[s][(9, 9)] += w;
+            gc[s][8] += (k.cx - centre.x) * w;
+            gc[s][9] += (k.cy - centre.y) * w;
         }
         let gmax = gc
             .iter()
@@ -713,6 +762,7 @@ pub fn bundle_adjust(
                 .collect();
             let new_points: Vec<Point3<f64>> = points.iter().zip(&dp).map(|(p, d)| p + d).collect();
             let (new_cost, new_sq) = evaluate(&new_cams, &aspects, &new_points, observations, &options.loss);
+            let new_cost = new_cost + prior_cost(&new_cams, &priors);
             let step_sq: f64 = dc.iter().map(|d| d.norm_squared()).sum::<f64>()
                 + dp.iter().map(|d| d.norm_squared()).sum::<f64>();
             let param_sq: f64 = cams
@@ -1020,6 +1070,80 @@ pub(crate) mod tests {
             assert!((k.distortion.k1 + 0.05).abs() < 0.005, "k1 {}", k.distortion.k1);
             assert!((b.camera.position() - truth.position()).norm() < 0.05);
         }
+    }
+
+    #[test]
+    fn an_off_centre_principal_point_is_recovered_and_a_tight_prior_holds_it() {
+        // Camera 3 is a cropped photo: its principal point is 80 px and
+        // −60 px from its image's centre. Cameras 0–2 are known.
+        let mut s = scene(6, 300, 0.3, 11);
+        s.cameras[3].intrinsics.cx += 80.0;
+        s.cameras[3].intrinsics.cy -= 60.0;
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        s.observations.clear();
+        for (p, x) in s.points.iter().enumerate() {
+            for (c, cam) in s.cameras.iter().enumerate() {
+                if let Some(px) = cam.project(x).filter(|px| cam.intrinsics.contains(px)) {
+                    s.observations.push(BundleObservation {
+                        camera: c,
+                        point: p,
+                        pixel: Point2::new(px.x + 0.3 * gaussian(&mut rng), px.y + 0.3 * gaussian(&mut rng)),
+                    });
+                }
+            }
+        }
+        let run = |sigma_px: f64| {
+            let (mut cams, pts) = perturbed(&s, 5, &[0, 1, 2]);
+            cams[3].intrinsics.cx = 500.0;
+            cams[3].intrinsics.cy = 400.0;
+            let mut bc: Vec<BundleCamera> = cams
+                .iter()
+                .enumerate()
+                .map(|(i, c)| match i {
+                    0..=2 => BundleCamera::fixed(*c),
+                    3 => BundleCamera {
+                        refine_focal: true,
+                        principal_point_sigma_px: Some(sigma_px),
+                        ..BundleCamera::free(*c)
+                    },
+                    _ => BundleCamera::free(*c),
+                })
+                .collect();
+            let mut points = pts;
+            let options = BundleOptions {
+                max_iterations: 100,
+                ..Default::default()
+            };
+            let report = bundle_adjust(&mut bc, &mut points, &s.observations, &options, &NoDeadline).unwrap();
+            (bc[3].camera, report)
+        };
+        let truth = &s.cameras[3];
+        let (loose, report) = run(100.0);
+        assert!(report.final_rms_px < 0.3 * 2f64.sqrt() * 1.1, "{report:?}");
+        assert!(
+            (loose.intrinsics.cx - truth.intrinsics.cx).abs() < 3.0,
+            "cx {}",
+            loose.intrinsics.cx
+        );
+        assert!(
+            (loose.intrinsics.cy - truth.intrinsics.cy).abs() < 3.0,
+            "cy {}",
+            loose.intrinsics.cy
+        );
+        assert!((loose.position() - truth.position()).norm() < 0.05);
+        // A prior of 0.01 px (its weight against some 300 observations of
+        // unit weight) keeps it at the centre, whatever the points say.
+        let (tight, _) = run(0.01);
+        assert!(
+            (tight.intrinsics.cx - 500.0).abs() < 3.0,
+            "cx {}",
+            tight.intrinsics.cx
+        );
+        assert!(
+            (tight.intrinsics.cy - 400.0).abs() < 3.0,
+            "cy {}",
+            tight.intrinsics.cy
+        );
     }
 
     #[test]

@@ -265,13 +265,27 @@ impl Trace {
                 ))
                 .unwrap_or_default(),
             match (&self.query_in_gamma, &self.calibrated, self.calibration.as_ref()) {
-                (Some(b), Some(c), Some(summary)) => format!(
-                    "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %); principal point shift {:.2} %",
-                    summary.replaced_focal.unwrap_or(c.intrinsics.fx),
-                    b.intrinsics.fx,
-                    100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0),
-                    100.0 * summary.principal_point_shift.unwrap_or(f64::NAN)
-                ),
+                (Some(b), Some(c), Some(summary)) => {
+                    // Principal points as offsets from the image centre, in
+                    // per cent of the longer side.
+                    let offset = |k: &crate::engine::geometry::Intrinsics| {
+                        let size = k.width.max(k.height).max(1) as f64 / 100.0;
+                        format!(
+                            "({:+.1}, {:+.1}) %",
+                            (k.cx - k.width as f64 / 2.0) / size,
+                            (k.cy - k.height as f64 / 2.0) / size
+                        )
+                    };
+                    format!(
+                        "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %); principal point: calibration {}, reconstruction {}, shift {:.2} %",
+                        summary.replaced_focal.unwrap_or(c.intrinsics.fx),
+                        b.intrinsics.fx,
+                        100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0),
+                        offset(&c.intrinsics),
+                        offset(&b.intrinsics),
+                        100.0 * summary.principal_point_shift.unwrap_or(f64::NAN)
+                    )
+                }
                 _ => String::new(),
             },
             {
@@ -742,8 +756,16 @@ pub fn localize(
         (false, true) => ParameterSource::Calibration,
         (false, false) => ParameterSource::Prior,
     };
+    let centred = |k: &Intrinsics| k.cx == k.width as f64 / 2.0 && k.cy == k.height as f64 / 2.0;
     let sources = ModelSources {
-        principal_point: from_calibration(calibration.principal_point_free),
+        principal_point: if focal_borrowed
+            && !calibration.principal_point_free
+            && !centred(&calibration.camera.intrinsics)
+        {
+            ParameterSource::Reconstruction
+        } else {
+            from_calibration(calibration.principal_point_free)
+        },
         distortion: from_calibration(!calibration.camera.intrinsics.distortion.is_zero()),
     };
     let camera_result = camera_result(&camera, Some(focal_source), Some(sources));
@@ -825,10 +847,23 @@ fn with_reconstruction_focal(
     if !(f_sfm.is_finite() && f_sfm > 0.0 && (f_sfm / f_cal - 1.0).abs() <= gap) {
         return calibration;
     }
-    // The reconstruction's focal at the centre (as measured for the
-    // default), with the calibration's lens.
+    // The reconstruction's focal with the calibration's lens, and the
+    // principal point the calibration freed (a lens's centre) or else the
+    // reconstruction's: a cropped photo's principal point is far from its
+    // centre, and the reconstruction, adjusted against support photos of
+    // known intrinsics, pins it where the mesh correspondences do not
+    // (fountain at crop:0.7: within 1–2 % of the image of the truth).
+    let own = &calibration.camera.intrinsics;
+    let borrowed = &query_in_gamma.intrinsics;
+    let (cx, cy) = if calibration.principal_point_free {
+        (own.cx, own.cy)
+    } else {
+        (borrowed.cx, borrowed.cy)
+    };
     let k = Intrinsics {
-        distortion: calibration.camera.intrinsics.distortion,
+        distortion: own.distortion,
+        cx,
+        cy,
         ..Intrinsics::centred(width, height, f_sfm)
     };
     let mut rng = rng_for(seed, 5);
@@ -845,7 +880,11 @@ fn with_reconstruction_focal(
         &mut rng,
         deadline,
     ) {
-        Ok(known) if 10 * known.inliers.len() >= 9 * calibration.inliers.len() => known,
+        Ok(mut known) if 10 * known.inliers.len() >= 9 * calibration.inliers.len() => {
+            // Its principal point is the calibration's where that freed it.
+            known.principal_point_free = calibration.principal_point_free;
+            known
+        }
         _ => calibration,
     }
 }

@@ -86,6 +86,27 @@ pub struct SfmOptions {
     /// truth, and `k1` takes up some of that), fountain's 0–17 %, the sceaux
     /// photos as the camera wrote them 67–86 %.
     pub query_radial_min_gain: f64,
+    /// Views without intrinsics (the query) also refine their principal
+    /// point in the bundle adjustments, with a Gaussian prior at the image
+    /// centre of this share of the longer side per axis (default 0.1;
+    /// `None`: held at the centre). A cropped photo's principal point is far
+    /// from its centre; held there, the view's rotation and position absorb
+    /// it, and the validation refused every sceaux photo at `crop:0.7`.
+    /// Measured by `gail eval` (0.05 against 0.1): fountain at `crop:0.7`
+    /// gets 6 wrongly accepted against 4; the plain figures are the same. A
+    /// final resection alone (the adjustments held at the centre) does not
+    /// find it: sceaux at `crop:0.7` stays at 0 % accepted.
+    pub query_principal_point_sigma: Option<f64>,
+    /// … and keep it only where it ends at least this share of the longer
+    /// side from the centre (default 0.04); nearer, the view is refitted
+    /// with its principal point at the centre against the final points.
+    /// Measured by `gail eval`: the freed principal point of fountain's
+    /// photos (true principal point at the centre) ends 0–2 % from it, and
+    /// that noise moved the reconstruction's focal length, which the
+    /// pipeline may borrow (median position error 0.0170 → 0.0228 m; with
+    /// this refit 0.0184); at `crop:0.7` (truth 10.8 % and 7.9 % off) it
+    /// ends 8–14 % off in most photos.
+    pub query_principal_point_min_offset: f64,
     /// With a focal prior f, P4Pf searches `[lo·f, hi·f]` (default 0.5, 2).
     pub focal_prior_range: (f64, f64),
     /// Observations reprojecting farther than this after a bundle adjustment
@@ -158,6 +179,8 @@ impl Default for SfmOptions {
             register_unknown_focal_last: true,
             query_radial: true,
             query_radial_min_gain: 0.5,
+            query_principal_point_sigma: Some(0.1),
+            query_principal_point_min_offset: 0.04,
             focal_prior_range: (0.5, 2.0),
             max_reprojection_error_px: 4.0,
             loss: RobustLoss::Cauchy { scale: 2.0 },
@@ -493,6 +516,11 @@ impl<'o> State<'o> {
                         BundleCamera {
                             refine_focal: self.views[v].k.is_none(),
                             refine_k1: self.views[v].k.is_none() && self.options.query_radial,
+                            principal_point_sigma_px: self
+                                .options
+                                .query_principal_point_sigma
+                                .filter(|_| self.views[v].k.is_none())
+                                .map(|s| s * self.views[v].width.max(self.views[v].height) as f64),
                             ..BundleCamera::free(cam)
                         }
                     } else {
@@ -565,11 +593,8 @@ impl<'o> State<'o> {
     /// refitted to the same final points (pose and focal, the points held):
     /// the pinhole replaces the camera when the lens lowers the RMS
     /// reprojection error by less than `min_gain`. Returns that gain.
-    fn choose_lens(&mut self, v: usize, min_gain: f64) -> Option<f64> {
-        let cam = self.cams[v]?;
-        if cam.intrinsics.distortion.is_zero() {
-            return None;
-        }
+    /// The query view's observations: (pixels, points).
+    fn observations_of(&self, v: usize) -> (Vec<Point2<f64>>, Vec<Point3<f64>>) {
         let (mut pixels, mut points) = (Vec::new(), Vec::new());
         for p in self.points.iter().filter(|p| p.alive) {
             for &(w, k) in &p.obs {
@@ -579,6 +604,45 @@ impl<'o> State<'o> {
                 }
             }
         }
+        (pixels, points)
+    }
+
+    /// A view whose freed principal point ended within `min_offset` (share
+    /// of the longer side) of its image centre is refitted with it at the
+    /// centre (pose and focal length, lens held). Returns the offset.
+    fn choose_principal_point(&mut self, v: usize, min_offset: f64) -> Option<f64> {
+        let cam = self.cams[v]?;
+
+        let k = cam.intrinsics;
+        let (w, h) = (k.width as f64, k.height as f64);
+        let offset = (k.cx - w / 2.0).hypot(k.cy - h / 2.0) / w.max(h).max(1.0);
+        if offset >= min_offset || offset == 0.0 {
+            return Some(offset);
+        }
+        let (pixels, points) = self.observations_of(v);
+        let mut start = cam;
+        start.intrinsics.cx = w / 2.0;
+        start.intrinsics.cy = h / 2.0;
+        let options = AbsolutePoseRefineOptions {
+            loss: self.options.loss,
+            refine_focal: true,
+            ..AbsolutePoseRefineOptions::default()
+        };
+        if let Ok(r) = refine_absolute_pose(&start, &pixels, &points, None, &options)
+            && r.camera.intrinsics.fx.is_finite()
+            && r.camera.intrinsics.fx > 0.0
+        {
+            self.cams[v] = Some(r.camera);
+        }
+        Some(offset)
+    }
+
+    fn choose_lens(&mut self, v: usize, min_gain: f64) -> Option<f64> {
+        let cam = self.cams[v]?;
+        if cam.intrinsics.distortion.is_zero() {
+            return None;
+        }
+        let (pixels, points) = self.observations_of(v);
         let rms = |c: &Camera| {
             let sq: f64 = pixels
                 .iter()
@@ -1029,6 +1093,13 @@ fn reconstruct_impl<R: Rng + ?Sized>(
     }
     let all = st.alive_points();
     st.filter(&all, true);
+    if options.query_principal_point_sigma.is_some() {
+        for v in 0..n {
+            if st.views[v].k.is_none() {
+                st.choose_principal_point(v, options.query_principal_point_min_offset);
+            }
+        }
+    }
     let radial_rms_gain: Vec<Option<f64>> = (0..n)
         .map(|v| {
             if !options.query_radial || st.views[v].k.is_some() {

@@ -44,6 +44,55 @@ pub struct SynthOptions {
     pub views: ViewOptions,
     pub render: RenderOptions,
     pub caster: RayCasterOptions,
+    /// Queries as cameras write them (their true cameras moved with the
+    /// pixels, [`crate::engine::variant`]).
+    pub real_queries: RealQueries,
+}
+
+/// Which queries of a synthetic site keep a lens distortion or are cropped
+/// off-centre, as photos straight from a camera or an editor are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RealQueries {
+    /// Every this-many-th query (the last of each run: queries `n−1`,
+    /// `2n−1`, …) gets the radial distortion `lens_k1` (0: none).
+    pub lens_every: usize,
+    pub lens_k1: f64,
+    /// Every this-many-th query is cropped off-centre to `crop_share` of
+    /// each side (0: none); a query may get both.
+    pub crop_every: usize,
+    pub crop_share: f64,
+}
+
+impl RealQueries {
+    /// No lens, no crop: every query as rendered.
+    pub const NONE: Self = Self {
+        lens_every: 0,
+        lens_k1: 0.0,
+        crop_every: 0,
+        crop_share: 1.0,
+    };
+
+    /// The variants of query `i`.
+    pub fn of(&self, i: usize) -> (Option<f64>, Option<f64>) {
+        let hit = |every: usize| every > 0 && i % every == every - 1;
+        (
+            hit(self.lens_every).then_some(self.lens_k1),
+            hit(self.crop_every).then_some(self.crop_share),
+        )
+    }
+}
+
+impl Default for RealQueries {
+    /// The mix `gail synth --lens-every 3 --crop-every 4` asks for: every third query with a barrel distortion of `k1 = −0.12` (a phone's
+    /// wide lens, uncorrected), every fourth cropped to 80 % off-centre.
+    fn default() -> Self {
+        Self {
+            lens_every: 3,
+            lens_k1: -0.12,
+            crop_every: 4,
+            crop_share: 0.8,
+        }
+    }
 }
 
 impl Default for SynthOptions {
@@ -56,6 +105,7 @@ impl Default for SynthOptions {
             views: ViewOptions::default(),
             render: RenderOptions::default(),
             caster: RayCasterOptions::default(),
+            real_queries: RealQueries::NONE,
         }
     }
 }
@@ -77,6 +127,7 @@ impl SynthOptions {
                 height: 144,
                 ..Default::default()
             },
+            real_queries: RealQueries::NONE,
             ..Default::default()
         }
     }
@@ -209,7 +260,20 @@ pub fn generate(options: &SynthOptions, rng: &mut impl Rng) -> SyntheticLocation
         options.queries,
         Coverage::Near(&tour, QUERY_JITTER),
         query_seed,
-    );
+    )
+    .into_iter()
+    .enumerate()
+    .map(|(i, mut photo)| {
+        let (lens, crop) = options.real_queries.of(i);
+        if let Some(k1) = lens {
+            (photo.image, photo.camera) = crate::engine::variant::distort(&photo.image, &photo.camera, k1);
+        }
+        if let Some(share) = crop {
+            (photo.image, photo.camera) = crate::engine::variant::crop(&photo.image, &photo.camera, share);
+        }
+        photo
+    })
+    .collect();
     drop(caster);
     let (negative_scene, negatives) = if options.negatives > 0 {
         let other = build_scene(&options.site, &mut ChaCha8Rng::seed_from_u64(negative_site_seed));
@@ -272,6 +336,38 @@ mod tests {
 
     fn tiny(seed: u64) -> SyntheticLocation {
         generate(&SynthOptions::tiny(), &mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    #[test]
+    fn real_queries_keep_a_lens_or_an_off_centre_crop_with_their_true_cameras() {
+        let mix = RealQueries::default();
+        assert_eq!(mix.of(0), (None, None));
+        assert_eq!(mix.of(2), (Some(-0.12), None));
+        assert_eq!(mix.of(3), (None, Some(0.8)));
+        assert_eq!(mix.of(11), (Some(-0.12), Some(0.8)));
+        assert_eq!(RealQueries::NONE.of(11), (None, None));
+        let options = SynthOptions {
+            queries: 4,
+            real_queries: mix,
+            ..SynthOptions::tiny()
+        };
+        let site = generate(&options, &mut ChaCha8Rng::seed_from_u64(4));
+        let plain = generate(
+            &SynthOptions {
+                real_queries: RealQueries::NONE,
+                ..options
+            },
+            &mut ChaCha8Rng::seed_from_u64(4),
+        );
+        let (q, p) = (&site.queries, &plain.queries);
+        assert_eq!(q[0], p[0]);
+        assert_eq!(q[2].camera.intrinsics.distortion.k1, -0.12);
+        assert_eq!(q[2].camera.cam_from_world, p[2].camera.cam_from_world);
+        assert_ne!(q[2].image, p[2].image);
+        let k = &q[3].camera.intrinsics;
+        assert_eq!((q[3].image.width(), q[3].image.height()), (k.width, k.height));
+        assert!(k.width < p[3].camera.intrinsics.width);
+        assert!((k.cx - k.width as f64 / 2.0).abs() > 0.05 * k.width as f64);
     }
 
     #[test]
