@@ -214,12 +214,20 @@ def main():
           f"OpenCV {verified['opencv']} of {raw['opencv']} (ratio {qual:.3f})")
     print(f"matching {len(q)}x{len(t)} with the ratio test, one thread: ours {m_ours['cpu_ms']:.1f} ms CPU "
           f"({m_ours['time_ms']:.1f} ms wall), OpenCV BFMatcher knn {best:.1f} ms wall")
+    # Each kernel asked for, side by side in the same run (ISA of this CPU).
+    kernels = m_ours.get("kernels", [])
+    print(f"matcher kernels on {m_ours.get('isa', '?')}:")
+    for k in kernels:
+        print(f"  {k['kernel']} (ran {k['ran']}): {k['cpu_ms']:.1f} ms CPU ({k['time_ms']:.1f} ms wall)")
+    avx2 = next((k for k in kernels if k["ran"] == "avx2"), None)
     ratio = our_cpu / cv_cpu_t
     goals = [
         ("sift_time_ratio_vs_opencv", ratio, 0.5, ratio <= 0.5),
         ("verified_matches_ratio_vs_opencv", qual, 1.0, qual >= 1.0),
         ("match_8000x8000_ms", m_ours["cpu_ms"], 60, m_ours["cpu_ms"] <= 60),
     ]
+    if avx2 is not None:
+        goals.append(("match_8000x8000_avx2_ms", avx2["cpu_ms"], 60, avx2["cpu_ms"] <= 60))
     for name, value, target, met in goals:
         print(f"goal {name} {value:.3f} {target} {'met' if met else 'missed'}")
 

@@ -3,6 +3,11 @@
 //! exact pixels both sides get), our keypoints and descriptors, and a JSON
 //! summary into `--out`.
 //!
+//! `--kernels auto,avx2` (the default) times the matcher with each kernel
+//! side by side (`MatchKernel::parse` names; a kernel the CPU lacks falls
+//! back, and the summary says which ran), checks that all give the same
+//! matches, and records the CPU's vector extensions.
+//!
 //! `cargo run --release --example bench_features -- --data DIR --out DIR`
 
 use std::io::Write;
@@ -11,7 +16,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use gail::engine::features::{
-    GrayImage, MatchOptions, SiftOptions, SiftScratch, extract_sift_with, match_descriptors,
+    GrayImage, MatchKernel, MatchOptions, SiftOptions, SiftScratch, extract_sift_with, match_descriptors_with,
 };
 use gail::io::image::{PhotoOptions, load_photo};
 
@@ -25,6 +30,7 @@ struct Args {
     contrast: f32,
     tag: String,
     skip_match: bool,
+    kernels: Vec<MatchKernel>,
 }
 
 fn parse() -> Result<Args> {
@@ -38,6 +44,7 @@ fn parse() -> Result<Args> {
         contrast: SiftOptions::default().contrast_threshold,
         tag: "ours".into(),
         skip_match: false,
+        kernels: vec![MatchKernel::Auto, MatchKernel::Avx2],
     };
     let mut it = std::env::args().skip(1);
     while let Some(k) = it.next() {
@@ -53,6 +60,12 @@ fn parse() -> Result<Args> {
             "--no-upsample" => a.upsample = false,
             "--upsample" => a.upsample = true,
             "--skip-match" => a.skip_match = true,
+            "--kernels" => {
+                a.kernels = v()?
+                    .split(',')
+                    .map(|k| MatchKernel::parse(k).with_context(|| format!("unknown kernel {k}")))
+                    .collect::<Result<_>>()?
+            }
             other => bail!("unknown argument {other}"),
         }
     }
@@ -69,6 +82,32 @@ fn thread_cpu_ms() -> f64 {
     // SAFETY: a valid pointer to a timespec.
     unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 * 1e-6
+}
+
+/// The vector extensions the matcher's kernels care about.
+fn isa() -> String {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let mut have = Vec::new();
+        if is_x86_feature_detected!("avx2") {
+            have.push("avx2");
+        }
+        if is_x86_feature_detected!("avx512bw") {
+            have.push("avx512bw");
+        }
+        if is_x86_feature_detected!("avx512vnni") {
+            have.push("avx512vnni");
+        }
+        if have.is_empty() {
+            "x86_64".into()
+        } else {
+            have.join("+")
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        std::env::consts::ARCH.into()
+    }
 }
 
 fn write_pgm(path: &std::path::Path, img: &GrayImage) -> Result<()> {
@@ -164,28 +203,56 @@ fn main() -> Result<()> {
         q.truncate(8000);
         t.truncate(8000);
         let mo = MatchOptions::default();
-        let mut times = Vec::new();
-        let mut cpu = Vec::new();
-        let mut n = 0;
-        for _ in 0..5 {
-            let s = Instant::now();
-            let c = thread_cpu_ms();
-            n = match_descriptors(&q, &t, &mo).len();
-            cpu.push(thread_cpu_ms() - c);
-            times.push(s.elapsed().as_secs_f64() * 1e3);
+        let mut runs = Vec::new();
+        let mut reference = None;
+        for &kernel in &args.kernels {
+            let mut times = Vec::new();
+            let mut cpu = Vec::new();
+            let mut matches = Vec::new();
+            for _ in 0..5 {
+                let s = Instant::now();
+                let c = thread_cpu_ms();
+                matches = match_descriptors_with(kernel, &q, &t, &mo);
+                cpu.push(thread_cpu_ms() - c);
+                times.push(s.elapsed().as_secs_f64() * 1e3);
+            }
+            let best = times.iter().cloned().fold(f64::INFINITY, f64::min);
+            let best_cpu = cpu.iter().cloned().fold(f64::INFINITY, f64::min);
+            let ran = kernel.resolve();
+            eprintln!(
+                "match {}x{} with {} (ran {}): {} ratio-test matches, {best:.1} ms wall, {best_cpu:.1} ms CPU (CPU runs {:?})",
+                q.len(),
+                t.len(),
+                kernel.name(),
+                ran.name(),
+                matches.len(),
+                cpu.iter().map(|t| t.round()).collect::<Vec<_>>()
+            );
+            match &reference {
+                None => reference = Some(matches.clone()),
+                Some(r) if *r != matches => bail!(
+                    "kernel {} disagrees with {}",
+                    kernel.name(),
+                    args.kernels[0].name()
+                ),
+                Some(_) => {}
+            }
+            runs.push(serde_json::json!({
+                "kernel": kernel.name(), "ran": ran.name(), "matches": matches.len(),
+                "time_ms": best, "cpu_ms": best_cpu,
+            }));
         }
-        let best = times.iter().cloned().fold(f64::INFINITY, f64::min);
-        let best_cpu = cpu.iter().cloned().fold(f64::INFINITY, f64::min);
-        eprintln!(
-            "match {}x{}: {n} ratio-test matches, {best:.1} ms wall, {best_cpu:.1} ms CPU",
-            q.len(),
-            t.len()
-        );
+        if let Some(first) = runs.first().cloned() {
+            summary["match"] = serde_json::json!({
+                "queries": q.len(), "trains": t.len(), "matches": first["matches"],
+                "time_ms": first["time_ms"], "cpu_ms": first["cpu_ms"], "kernels": runs,
+                "isa": isa(),
+            });
+        }
         let qd: Vec<u8> = q.iter().flatten().copied().collect();
         let td: Vec<u8> = t.iter().flatten().copied().collect();
         std::fs::write(args.out.join("match_query.desc"), qd)?;
         std::fs::write(args.out.join("match_train.desc"), td)?;
-        summary["match"] = serde_json::json!({ "queries": q.len(), "trains": t.len(), "matches": n, "time_ms": best, "cpu_ms": best_cpu });
     }
     std::fs::write(
         args.out.join(format!("{}.json", args.tag)),

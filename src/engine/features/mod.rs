@@ -16,8 +16,8 @@ mod simd;
 
 pub use image::GrayImage;
 pub use matching::{
-    Descriptor, GuidedOptions, Match, MatchOptions, NearestTwo, match_descriptors, match_guided, nearest_two,
-    sampson_distance,
+    Descriptor, GuidedOptions, Match, MatchKernel, MatchOptions, NearestTwo, match_descriptors,
+    match_descriptors_with, match_guided, nearest_two, nearest_two_with, sampson_distance,
 };
 pub use sift::{
     DESCRIPTOR_LEN, Features, Keypoint, SiftOptions, SiftScratch, extract_sift, extract_sift_with,
