@@ -1,7 +1,9 @@
 // The GAIL web page: upload a photo, follow its localization stage by stage,
 // see the result (overlay, camera, validation or the reason for a refusal) and
 // the location in 3D. Talks only to this server's /v1 API.
-import { Viewer, viewDirection } from './viewer.js';
+import { intrinsicsOf, viewDirection } from './camera.js';
+import { cameraModelRows, deg, fmt } from './camera_words.js';
+import { Viewer } from './viewer.js';
 
 const $ = (id) => document.getElementById(id);
 const POLL_MS = 500;
@@ -95,16 +97,6 @@ function showError(err, context) {
   box.dataset.code = code || '';
   box.hidden = false;
 }
-
-// Where the focal length came from (CameraResult::focal_source).
-const FOCAL_SOURCES = {
-  known: 'as given with the photo',
-  calibration: 'the model, and checked against the photo\'s reconstruction',
-  reconstruction: 'the photo\'s reconstruction with its neighbours (the model left it loose; not checked independently)',
-};
-
-const fmt = (x, digits = 2) => (Number.isFinite(x) ? x.toFixed(digits) : '—');
-const deg = (rad) => (rad * 180) / Math.PI;
 
 // ------------------------------------------------------------------ pages
 
@@ -476,16 +468,14 @@ async function showResult(job, file) {
     const up = scene ? scene.up : [0, 0, 1];
     const { heading, tilt } = headingAndTilt(viewDirection(cam.cam_from_world), up);
     const diag = Math.hypot(cam.width, cam.height);
+    const m = intrinsicsOf(cam);
     const rows = [
       ['Position', `x ${fmt(cam.position[0])}, y ${fmt(cam.position[1])}, z ${fmt(cam.position[2])} (${units})`],
       ['Heading', `${fmt(heading, 1)}° (0° = the model's +y axis${scene && scene.up_source === 'location' ? '' : ', up guessed from the photos'})`],
       ['Tilt', `${fmt(tilt, 1)}° ${tilt >= 0 ? 'up' : 'down'}`],
-      ['Focal length', `${fmt(cam.focal_px, 1)} px (about ${fmt((cam.focal_px * 43.27) / diag, 0)} mm in 35 mm terms)`],
-      ['Field of view', `${fmt(deg(2 * Math.atan(cam.width / (2 * cam.focal_px))), 1)}° across`],
+      ...cameraModelRows(cam, m, diag),
       ['Image size', `${cam.width} × ${cam.height} px`],
     ];
-    const focalSource = FOCAL_SOURCES[cam.focal_source];
-    if (focalSource) rows.splice(rows.findIndex((row) => row[0] === 'Field of view'), 0, ['Focal length from', focalSource]);
     if (r.geopose) {
       const g = r.geopose.position;
       rows.splice(1, 0, ['Latitude, longitude', `${g.lat.toFixed(6)}°, ${g.lon.toFixed(6)}°, height ${fmt(g.h, 1)} m`]);

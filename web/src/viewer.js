@@ -1,60 +1,21 @@
 // The 3D view of a location: its decimated mesh, the support photos' cameras as
-// frusta, and the localized photo drawn on the far face of its own frustum.
+// frusta, and the localized photo drawn on the far face of its own frustum,
+// through its lens (camera.js has the maths).
 //
-// Frames: the service's cameras are cam_from_world (x_cam = R·x_world + t; the
-// camera looks down +z, x right, y down, pixel (0, 0) the top-left corner). The
+// Frames: the service's cameras are cam_from_world (see camera.js). The
 // mesh arrives recentred (x_world − origin) so that f32 on the GPU stays precise;
 // everything drawn here is in that recentred frame.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { PLYLoader } from 'three/addons/loaders/PLYLoader.js';
+import { frustumCorners, imageSurface, intrinsicsOf, outlineBow, viewDirection } from './camera.js';
 
 const BACKGROUND = 0xeef1f4;
 const SUPPORT_COLOUR = 0x2a6fb0;
 const QUERY_COLOUR = 0xd9480f;
-
-/** Row-major 3×3 rotation of a unit quaternion [w, x, y, z]. */
-export function rotationFromWxyz([w, x, y, z]) {
-  const n = Math.hypot(w, x, y, z) || 1;
-  [w, x, y, z] = [w / n, x / n, y / n, z / n];
-  return [
-    [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-    [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-    [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-  ];
-}
-
-/** Rᵀ·v for a row-major R. */
-function transposeTimes(r, v) {
-  return [0, 1, 2].map((j) => r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2]);
-}
-
-/** The viewing direction (camera +z) in the world. */
-export function viewDirection(camFromWorld) {
-  return transposeTimes(rotationFromWxyz(camFromWorld.rotation_wxyz), [0, 0, 1]);
-}
-
-/**
- * Corners of a camera's image at `depth` in front of it (world frame): top-left,
- * top-right, bottom-right, bottom-left, and the centre.
- * `k` = {width, height, fx, fy, cx, cy}; `pose` = {rotation_wxyz, translation}.
- */
-export function frustumCorners(k, pose, depth) {
-  const r = rotationFromWxyz(pose.rotation_wxyz);
-  const t = pose.translation;
-  const centre = transposeTimes(r, t).map((c) => -c);
-  const corners = [
-    [0, 0],
-    [k.width, 0],
-    [k.width, k.height],
-    [0, k.height],
-  ].map(([u, v]) => {
-    const inCam = [((u - k.cx) / k.fx) * depth, ((v - k.cy) / k.fy) * depth, depth];
-    const d = transposeTimes(r, inCam);
-    return [d[0] + centre[0], d[1] + centre[1], d[2] + centre[2]];
-  });
-  return { centre, corners };
-}
+// Border samples per side of the localized photo: enough for a lens's curve
+// to look smooth, few enough to cost nothing (17² vertices).
+const QUERY_SAMPLES_PER_SIDE = 16;
 
 export class Viewer {
   constructor(container) {
@@ -68,7 +29,7 @@ export class Viewer {
     this.site = null;
     this.query = null;
     this.controls = null;
-    this.stats = { meshTriangles: 0, frusta: 0, query: false, renders: 0 };
+    this.stats = { meshTriangles: 0, frusta: 0, query: false, queryLens: null, queryGrid: null, renders: 0 };
     new ResizeObserver(() => this.resize()).observe(container);
     container.addEventListener('keydown', (e) => this.onKey(e));
     this.resize();
@@ -187,25 +148,23 @@ export class Viewer {
 
   /**
    * Draw the localized photo: `camera` is the result's CameraResult, `imageUrl`
-   * the photo (an object URL of the upload). Resolves once the texture is drawn.
+   * the photo (an object URL of the upload). The photo is a grid whose vertices
+   * sit on the rays of its pixels through the camera's own model (its lens
+   * undistorted, fx and fy apart), so the outline curves as the lens bends it
+   * and the picture lands straight on the model. Resolves once the texture is drawn.
    */
   setQuery(camera, imageUrl) {
     if (!this.site) return Promise.resolve();
     this.clearQuery();
     const s = this.site;
-    const k = {
-      width: camera.width,
-      height: camera.height,
-      fx: camera.focal_px,
-      fy: camera.focal_px,
-      cx: camera.principal_point[0],
-      cy: camera.principal_point[1],
-    };
-    const { centre, corners } = frustumCorners(k, camera.cam_from_world, s.diagonal * 0.12);
-    const a = s.local(centre);
-    const q = corners.map(s.local);
+    const k = intrinsicsOf(camera);
+    const surface = imageSurface(k, camera.cam_from_world, s.diagonal * 0.12, QUERY_SAMPLES_PER_SIDE);
+    const a = s.local(surface.centre);
+    const outline = surface.outline.map(s.local);
     const points = [];
-    for (let i = 0; i < 4; i++) points.push(a, q[i], q[i], q[(i + 1) % 4]);
+    // Rays to the corners, then the image's border as the lens bends it.
+    for (const c of surface.corners) points.push(a, s.local(c));
+    for (let i = 0; i < outline.length; i++) points.push(outline[i], outline[(i + 1) % outline.length]);
     const group = new THREE.Group();
     group.add(
       new THREE.LineSegments(
@@ -213,16 +172,23 @@ export class Viewer {
         new THREE.LineBasicMaterial({ color: QUERY_COLOUR, linewidth: 2 }),
       ),
     );
-    // The far quad, textured: the image's top-left corner is uv (0, 1).
-    const quad = new THREE.BufferGeometry();
-    quad.setAttribute('position', new THREE.Float32BufferAttribute(q.flatMap((p) => [p.x, p.y, p.z]), 3));
-    quad.setAttribute('uv', new THREE.Float32BufferAttribute([0, 1, 1, 1, 1, 0, 0, 0], 2));
-    quad.setIndex([0, 3, 2, 0, 2, 1]);
+    // The photo on the grid of undistorted rays: each vertex carries its own pixel as uv.
+    const grid = new THREE.BufferGeometry();
+    grid.setAttribute('position', new THREE.Float32BufferAttribute(surface.points.flatMap((p) => s.local(p).toArray()), 3));
+    grid.setAttribute('uv', new THREE.Float32BufferAttribute(surface.uvs.flat(), 2));
+    grid.setIndex(surface.triangles);
     const material = new THREE.MeshBasicMaterial({ color: 0xffffff, side: THREE.DoubleSide, transparent: true, opacity: 0.92 });
-    group.add(new THREE.Mesh(quad, material));
+    group.add(new THREE.Mesh(grid, material));
     this.scene.add(group);
     this.query = { group, material };
     this.stats.query = true;
+    this.stats.queryLens = { k1: k.k1, k2: k.k2, fx: k.fx, fy: k.fy };
+    this.stats.queryGrid = {
+      vertices: surface.points.length,
+      outline: surface.outline.length,
+      unresolved: surface.unresolved,
+      bow: outlineBow(surface.outlineNormalised, QUERY_SAMPLES_PER_SIDE),
+    };
     this.frame();
     return new Promise((resolve) => {
       new THREE.TextureLoader().load(
@@ -259,6 +225,8 @@ export class Viewer {
     if (this.query.material.map) this.query.material.map.dispose();
     this.query = null;
     this.stats.query = false;
+    this.stats.queryLens = null;
+    this.stats.queryGrid = null;
   }
 
   clear() {

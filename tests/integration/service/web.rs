@@ -137,3 +137,42 @@ async fn page_assets_and_location_data() {
     }
     srv.stop().await;
 }
+
+/// The page undistorts the query's pixels itself (web/src/camera.js) to draw
+/// the photo through its lens; its unit test (web/test/camera.test.mjs) checks
+/// it against these pairs, and this checks the pairs against the engine.
+#[test]
+fn the_pages_undistortion_pairs_are_the_engines() {
+    use gail::engine::geometry::camera::{Distortion, Intrinsics};
+    use nalgebra::Point2;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("web/test/radial-pairs.json");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let k = &doc["intrinsics"];
+    let f = |name: &str| k[name].as_f64().unwrap();
+    let intrinsics = Intrinsics {
+        width: k["width"].as_u64().unwrap() as u32,
+        height: k["height"].as_u64().unwrap() as u32,
+        fx: f("fx"),
+        fy: f("fy"),
+        cx: f("cx"),
+        cy: f("cy"),
+        distortion: Distortion {
+            k1: f("k1"),
+            k2: f("k2"),
+            ..Default::default()
+        },
+    };
+    assert!(intrinsics.fx != intrinsics.fy && intrinsics.distortion.k1 == -0.12);
+    let pairs = doc["pairs"].as_array().unwrap();
+    assert!(pairs.len() >= 8);
+    for pair in pairs {
+        let xy = |key: &str, i: usize| pair[key][i].as_f64().unwrap();
+        let pixel = Point2::new(xy("pixel", 0), xy("pixel", 1));
+        let n = intrinsics.normalise(&pixel).unwrap();
+        assert!(
+            (n.x - xy("normalised", 0)).abs() < 1e-12 && (n.y - xy("normalised", 1)).abs() < 1e-12,
+            "{pixel}: the engine gives {n:?}, the page's pairs {:?}",
+            pair["normalised"]
+        );
+    }
+}
