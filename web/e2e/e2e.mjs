@@ -3,13 +3,18 @@
 // a label; a query photo is uploaded to the chosen location; the outcome shows
 // (with a pipeline: the result — overlay, camera figures, validation — or the
 // rejection in words; without one: the 503 explained); the 3D view draws the
-// mesh and frusta and answers the keyboard; the locations page shows counts and
+// mesh and frusta and answers the keyboard; the photo is drawn through the
+// camera's lens (its own, then a strong barrel one put on the same camera);
+// the same photo with barrel distortion (k1 = −0.15, made here) is localized
+// with its lens and drawn through it; the locations page shows counts and
 // a thumbnail; a 360 px phone screen does not scroll sideways. Screenshots go to
 // --out. The last line is "web e2e: N passed, M failed".
 import { readFileSync } from 'node:fs';
-import { join } from 'node:path';
+import { basename, join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { chromium } from 'playwright-core';
+import { imageSurface, intrinsicsOf, outlineBow } from '../src/camera.js';
+import { decodePng, distortPhoto, encodePng } from './lens.mjs';
 
 const { values: args } = parseArgs({
   options: {
@@ -110,7 +115,12 @@ try {
     await page.fill('#opacity', '80');
     assert((await page.textContent('#opacity-value')) === '80 %', 'the slider does not answer');
     const cam = await page.textContent('#camera-figures');
-    for (const w of ['Position', 'Heading', 'Focal length', 'Focal length from']) assert(cam.includes(w), `no ${w} in ${cam}`);
+    for (const w of ['Position', 'Heading', 'Focal length', 'Focal length from', 'Principal point', 'Principal point from', 'Lens distortion', 'Lens distortion from']) {
+      assert(cam.includes(w), `no ${w} in ${cam}`);
+    }
+    const figure = (name) =>
+      page.evaluate((n) => [...document.querySelectorAll('#camera-figures dt')].find((d) => d.textContent === n)?.nextElementSibling.textContent, name);
+    for (const w of ['Principal point', 'Lens distortion', 'Lens distortion from']) console.log(`     ${w}: ${await figure(w)}`);
     const val = await page.textContent('#validation-figures');
     assert(/E_XOR/.test(val), `validation: ${val}`);
     await page.waitForFunction(() => window.gail.queryDrawn, null, { timeout: TIMEOUT });
@@ -133,6 +143,79 @@ try {
     await page.keyboard.press('0');
     await page.screenshot({ path: join(args.out, 'screenshot.png'), fullPage: true });
   });
+
+  if (await page.evaluate(() => window.gail.queryDrawn)) {
+    await check('the photo is drawn through its camera\'s lens, and through a barrel lens put on it', async () => {
+      const job = await page.evaluate(async (id) => (await fetch(`/v1/localizations/${id}`)).json(), await page.evaluate(() => window.gail.jobId));
+      const cam = job.result.camera;
+      assert(cam.intrinsics, 'the result has no intrinsics');
+      // The page's drawing against the same maths run here, for the real camera and for a lensed copy.
+      const expect = (c) => {
+        const s = imageSurface(intrinsicsOf(c), c.cam_from_world, 1, 16);
+        return { vertices: s.points.length, outline: s.outline.length, unresolved: s.unresolved, bow: outlineBow(s.outlineNormalised, 16) };
+      };
+      const drawnGrid = () => page.evaluate(() => window.gail.viewer.stats.queryGrid);
+      const own = await drawnGrid();
+      const want = expect(cam);
+      assert(own.vertices === 289 && own.outline === 64 && own.unresolved === 0, `grid ${JSON.stringify(own)}`);
+      assert(Math.abs(own.bow - want.bow) < 1e-9, `bow ${own.bow}, expected ${want.bow}`);
+      const lensed = { ...cam, intrinsics: { ...cam.intrinsics, k1: -0.12, k2: 0.03 } };
+      await page.evaluate(async (c) => {
+        await window.gail.viewer.setQuery(c, document.getElementById('photo-preview').src);
+        window.gail.viewer.lookThroughQuery(c);
+      }, lensed);
+      const bent = await drawnGrid();
+      const wantBent = expect(lensed);
+      console.log(`     outline bow: own lens ${(own.bow * 100).toFixed(2)} %, with k1 = -0.12, k2 = 0.03 ${(bent.bow * 100).toFixed(2)} %`);
+      assert(bent.unresolved === 0 && Math.abs(bent.bow - wantBent.bow) < 1e-9 && bent.bow > 0.005, `grid ${JSON.stringify(bent)}, expected ${JSON.stringify(wantBent)}`);
+      const drawn = await page.evaluate(() => window.gail.viewer.drawnFraction());
+      assert(drawn > 0.05, `the canvas is blank (${drawn})`);
+      await page.locator('#viewer').screenshot({ path: join(args.out, 'lens.png') });
+      await page.evaluate(async (c) => {
+        await window.gail.viewer.setQuery(c, document.getElementById('photo-preview').src);
+        window.gail.viewer.home();
+      }, cam);
+      assert(Math.abs((await drawnGrid()).bow - want.bow) < 1e-9, 'the own camera was not drawn again');
+    });
+  }
+
+  if (await page.evaluate(() => window.gail.queryDrawn)) {
+    await check('a photo taken through a barrel lens is localized with its lens, shown and drawn through it', async () => {
+      // The query's true camera, and its photo as a lens with k1 = −0.15 would have taken it.
+      const queries = JSON.parse(readFileSync(join(args['location-dir'], 'queries', 'queries.json'), 'utf8'));
+      const entry = queries.photos.find((q) => basename(q.image) === basename(args.photo));
+      assert(entry, `${args.photo} is not in queries.json`);
+      const { image } = distortPhoto(decodePng(readFileSync(args.photo)), entry.camera.intrinsics ?? entry.camera, -0.15);
+      await page.evaluate(() => {
+        window.gail.outcome = null;
+        window.gail.queryDrawn = false;
+      });
+      await page.setInputFiles('#photo', { name: 'barrel.png', mimeType: 'image/png', buffer: encodePng(image) });
+      await page.click('#submit');
+      await page.waitForFunction(() => window.gail.outcome, null, { timeout: TIMEOUT });
+      const outcome = await page.evaluate(() => window.gail.outcome);
+      console.log(`     outcome: ${outcome}`);
+      if (outcome !== 'accepted') {
+        assert(!requireAccepted, `GAIL_E2E_REQUIRE_ACCEPTED=1 but the distorted photo was ${outcome}: ${await page.textContent('#verdict')}`);
+        return;
+      }
+      await page.waitForFunction(() => window.gail.queryDrawn, null, { timeout: TIMEOUT });
+      const job = await page.evaluate(async (id) => (await fetch(`/v1/localizations/${id}`)).json(), await page.evaluate(() => window.gail.jobId));
+      const m = job.result.camera.intrinsics;
+      console.log(`     lens found: k1 ${m.k1.toFixed(4)}, k2 ${m.k2.toFixed(4)} (${m.distortion_source})`);
+      assert(m.distortion_source === 'calibration' && Math.abs(m.k1 + 0.15) < 0.05, `lens ${JSON.stringify(m)}`);
+      const cam = await page.textContent('#camera-figures');
+      assert(/Lens distortion.*barrel/.test(cam) && cam.includes('fit a lens clearly better'), `the table says ${cam}`);
+      const grid = await page.evaluate(() => window.gail.viewer.stats.queryGrid);
+      const c = job.result.camera;
+      const s = imageSurface(intrinsicsOf(c), c.cam_from_world, 1, 16);
+      const want = outlineBow(s.outlineNormalised, 16);
+      console.log(`     outline bow: ${(grid.bow * 100).toFixed(2)} %`);
+      assert(grid.unresolved === 0 && Math.abs(grid.bow - want) < 1e-9 && grid.bow > 0.005, `grid ${JSON.stringify(grid)}, bow expected ${want}`);
+      await page.evaluate((cam) => window.gail.viewer.lookThroughQuery(cam), c);
+      await page.locator('#viewer').screenshot({ path: join(args.out, 'barrel.png') });
+    });
+  }
 
   await check('the locations page shows photo count, mesh size and a thumbnail', async () => {
     await page.click('#nav-locations');

@@ -3,7 +3,8 @@
 # (/usr/bin/chromium, driven headless by playwright-core from the npm registry;
 # no browser is downloaded) against the real `gail serve` on a free port, with
 # a generated site. Artifacts: target/e2e/screenshot.png (desktop, after the
-# result), target/e2e/phone.png (360 px wide), target/e2e/server.log.
+# result), target/e2e/lens.png and barrel.png (the 3D view of the photo drawn
+# through a lens), target/e2e/phone.png (360 px wide), target/e2e/server.log.
 #
 #   web/e2e/run.sh            uses target/debug/gail (built if missing)
 #   GAIL_BIN=path web/e2e/run.sh
@@ -19,11 +20,13 @@ if [ ! -x "$CHROMIUM" ]; then
   exit 1
 fi
 
-# Front-end packages (lock file) and the check that the embedded bundle is current.
+# Front-end packages (lock file), the check that the embedded bundle is
+# current, and the page's unit tests (camera maths and wording; node's own runner).
 if [ ! -d web/node_modules/playwright-core ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
   npm --prefix web ci --no-audit --no-fund
 fi
 node web/build.mjs --check
+node --test web/test/
 
 BIN="${GAIL_BIN:-target/debug/gail}"
 if [ -z "${GAIL_BIN:-}" ]; then
@@ -47,7 +50,9 @@ trap cleanup EXIT
 "$BIN" serve --listen 127.0.0.1:0 --data-dir "$WORK/data" --location "$WORK/site" 2>"$OUT/server.log" &
 SERVER=$!
 BASE=""
-for _ in $(seq 1 300); do
+# The server listens once it has loaded the site (SIFT of every support photo,
+# pairs, index): a minute alone, several on a machine busy with builds.
+for _ in $(seq 1 3000); do
   BASE="$(sed -n 's/.*listening on \(http:\/\/[0-9.:]*\).*/\1/p' "$OUT/server.log" | head -1)"
   [ -n "$BASE" ] && break
   if ! kill -0 "$SERVER" 2>/dev/null; then cat "$OUT/server.log" >&2; echo "e2e: the server did not start" >&2; exit 1; fi
