@@ -38,6 +38,14 @@ pub struct ArchiveOptions {
     pub max_entries: u64,
     /// Longest entry path in bytes (default 1,024).
     pub max_path_bytes: usize,
+    /// Most bytes of files per byte of the archive as received (default 50): photos
+    /// and binary meshes hardly compress, while a gzip bomb expands about 1000 times.
+    /// Sizes come from the entries' headers, so a bomb is refused before its content
+    /// is decompressed, let alone written.
+    pub max_expansion: u64,
+    /// Bytes of files always allowed, whatever the expansion (default 64 MiB): small
+    /// archives of very compressible text (ASCII PLY) stay accepted.
+    pub expansion_floor_bytes: u64,
 }
 
 impl Default for ArchiveOptions {
@@ -46,6 +54,8 @@ impl Default for ArchiveOptions {
             max_total_bytes: 8 << 30,
             max_entries: 200_000,
             max_path_bytes: 1024,
+            max_expansion: 50,
+            expansion_floor_bytes: 64 << 20,
         }
     }
 }
@@ -66,6 +76,10 @@ pub enum ArchiveError {
     Duplicate { path: String },
     #[error("the archive holds more than {limit} {what}")]
     TooLarge { what: &'static str, limit: u64 },
+    #[error(
+        "the archive's {body} bytes unpack to more than {limit} bytes of files ({ratio} times its size at most): a compression bomb?"
+    )]
+    Expands { body: u64, limit: u64, ratio: u64 },
     #[error("not a location: {0}")]
     NotALocation(String),
     #[error(
@@ -94,9 +108,23 @@ struct Scan {
     meta: LocationFile,
 }
 
+/// A path as an error message shows it: its first 200 bytes (an archive's paths are
+/// the client's, and an error must stay short whatever they are).
+fn shown_path(raw: &[u8]) -> String {
+    const SHOWN: usize = 200;
+    if raw.len() <= SHOWN {
+        return String::from_utf8_lossy(raw).into_owned();
+    }
+    format!(
+        "{}… ({} bytes)",
+        String::from_utf8_lossy(&raw[..SHOWN]),
+        raw.len()
+    )
+}
+
 /// An entry's path, checked and split into plain names ("./" parts dropped).
 fn entry_path(raw: &[u8], opts: &ArchiveOptions) -> Result<Vec<String>, ArchiveError> {
-    let shown = String::from_utf8_lossy(raw).into_owned();
+    let shown = shown_path(raw);
     let unsafe_path = |why| ArchiveError::UnsafePath {
         path: shown.clone(),
         why,
@@ -109,6 +137,11 @@ fn entry_path(raw: &[u8], opts: &ArchiveOptions) -> Result<Vec<String>, ArchiveE
     let mut parts = Vec::new();
     for c in p.components() {
         match c {
+            // The file system's own limit (NAME_MAX): past it writing fails on the
+            // server, which is the archive's fault, not the server's.
+            Component::Normal(n) if n.len() > 255 => {
+                return Err(unsafe_path("a name in the path is longer than 255 bytes"));
+            }
             Component::Normal(n) => parts.push(n.to_string_lossy().into_owned()),
             Component::CurDir => {}
             Component::ParentDir => return Err(unsafe_path("the path climbs out with \"..\"")),
@@ -122,8 +155,6 @@ fn entry_path(raw: &[u8], opts: &ArchiveOptions) -> Result<Vec<String>, ArchiveE
 enum Kind {
     File,
     Dir,
-    /// Metadata the tar format carries as entries (PAX global headers): no content.
-    Skip,
 }
 
 fn entry_kind(t: tar::EntryType, path: &str) -> Result<Kind, ArchiveError> {
@@ -131,7 +162,6 @@ fn entry_kind(t: tar::EntryType, path: &str) -> Result<Kind, ArchiveError> {
     match t {
         E::Regular | E::Continuous => Ok(Kind::File),
         E::Directory => Ok(Kind::Dir),
-        E::XGlobalHeader => Ok(Kind::Skip),
         other => {
             let kind = match other {
                 E::Symlink => "symbolic link",
@@ -189,17 +219,64 @@ fn read_error(e: std::io::Error, entries: u64) -> ArchiveError {
     }
 }
 
+/// Most bytes of one PAX extended header (`x` or `g` entry). Real ones hold a path,
+/// times and a few attributes; the `tar` crate would read any size into memory.
+const MAX_PAX_BYTES: u64 = 64 << 10;
+
+/// Path and size taken from the extension entries (GNU long name, PAX `x`) before the
+/// entry they describe.
+#[derive(Default)]
+struct Pending {
+    long_name: Option<Vec<u8>>,
+    pax_path: Option<Vec<u8>>,
+    headers: u32,
+}
+
+/// An extension entry's content, read only when it is within `limit` bytes: the `tar`
+/// crate's own handling reads GNU long names and PAX records into memory whatever their
+/// size (a 60 MB name is a 60 MB allocation, repeated in the error message).
+fn read_extension(
+    entry: &mut dyn Read,
+    size: u64,
+    limit: u64,
+    what: &'static str,
+) -> Result<Vec<u8>, ArchiveError> {
+    if size > limit {
+        return Err(ArchiveError::TooLarge { what, limit });
+    }
+    let mut buf = Vec::with_capacity(size as usize);
+    entry
+        .take(size)
+        .read_to_end(&mut buf)
+        .map_err(|e| ArchiveError::Damaged(e.to_string()))?;
+    if buf.len() as u64 != size {
+        return Err(ArchiveError::Damaged(format!("{what}: cut short")));
+    }
+    Ok(buf)
+}
+
 /// Walk every entry, checking it; `visit` gets the checked entries to unpack (with
 /// their path split into names, and the content's size from the header) and may read them.
+///
+/// Entries are read raw: GNU long names and PAX records are this function's to read,
+/// bounded by `max_path_bytes` and [`MAX_PAX_BYTES`].
 fn walk(
     archive: &Path,
     opts: &ArchiveOptions,
     mut visit: impl FnMut(&[String], Kind, u64, &mut dyn Read) -> Result<(), ArchiveError>,
 ) -> Result<(), ArchiveError> {
+    use tar::EntryType as E;
     let mut a = open(archive)?;
     let mut entries = 0u64;
     let mut total = 0u64;
-    let iter = a.entries().map_err(|e| read_error(e, 0))?;
+    let mut pending = Pending::default();
+    let body = std::fs::metadata(archive)
+        .map_err(|e| IoError::file(archive, e))?
+        .len();
+    let expansion_limit = body
+        .saturating_mul(opts.max_expansion)
+        .max(opts.expansion_floor_bytes);
+    let iter = a.entries().map_err(|e| read_error(e, 0))?.raw(true);
     for entry in iter {
         let mut entry = entry.map_err(|e| read_error(e, entries))?;
         entries += 1;
@@ -209,24 +286,104 @@ fn walk(
                 limit: opts.max_entries,
             });
         }
-        let raw = entry.path_bytes().into_owned();
+        let t = entry.header().entry_type();
+        let size = entry.size();
+        match t {
+            E::GNULongName | E::XHeader => {
+                pending.headers += 1;
+                // An extension header describes the next entry; a chain of them is a
+                // way of growing memory or hiding a path.
+                if pending.headers > 2 {
+                    return Err(ArchiveError::Damaged(
+                        "more than two extension headers describe one entry".into(),
+                    ));
+                }
+                if t == E::GNULongName {
+                    // NUL-terminated name, at most max_path_bytes long.
+                    let limit = opts.max_path_bytes as u64 + 1;
+                    let mut name = read_extension(&mut entry, size, limit, "bytes of a long entry path")?;
+                    while name.last() == Some(&0) {
+                        name.pop();
+                    }
+                    pending.long_name = Some(name);
+                } else {
+                    let records = read_extension(&mut entry, size, MAX_PAX_BYTES, "bytes of a PAX header")?;
+                    for record in tar::PaxExtensions::new(&records) {
+                        let record = record.map_err(|e| ArchiveError::Damaged(format!("PAX header: {e}")))?;
+                        match record.key_bytes() {
+                            b"path" => pending.pax_path = Some(record.value_bytes().to_vec()),
+                            // Raw reading takes the size from the header; a PAX size
+                            // (files over 8 GiB) would make the two disagree.
+                            b"size" => {
+                                return Err(ArchiveError::UnsupportedEntry {
+                                    path: "(PAX header)".into(),
+                                    kind: "file with a PAX size record".into(),
+                                });
+                            }
+                            k if k.starts_with(b"GNU.sparse.") => {
+                                return Err(ArchiveError::UnsupportedEntry {
+                                    path: "(PAX header)".into(),
+                                    kind: "sparse file".into(),
+                                });
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+                continue;
+            }
+            E::XGlobalHeader => {
+                // Applies to the whole archive; nothing in it is used: only its size is bounded.
+                if size > MAX_PAX_BYTES {
+                    return Err(ArchiveError::TooLarge {
+                        what: "bytes of a PAX header",
+                        limit: MAX_PAX_BYTES,
+                    });
+                }
+                continue;
+            }
+            E::GNULongLink => {
+                // Only links have link names, and links are refused.
+                return Err(ArchiveError::UnsupportedEntry {
+                    path: "(GNU long link name)".into(),
+                    kind: "link".into(),
+                });
+            }
+            _ => {}
+        }
+        let described = std::mem::take(&mut pending);
+        let raw = match (described.pax_path, described.long_name) {
+            (Some(p), _) | (None, Some(p)) => p,
+            (None, None) => entry.header().path_bytes().into_owned(),
+        };
         let parts = entry_path(&raw, opts)?;
         let shown = parts.join("/");
-        let kind = entry_kind(entry.header().entry_type(), &shown)?;
-        if matches!(kind, Kind::Skip) || parts.is_empty() {
+        let kind = entry_kind(t, &shown)?;
+        if parts.is_empty() {
             continue;
         }
         if matches!(kind, Kind::File) {
-            total = total.saturating_add(entry.size());
+            total = total.saturating_add(size);
             if total > opts.max_total_bytes {
                 return Err(ArchiveError::TooLarge {
                     what: "bytes of files",
                     limit: opts.max_total_bytes,
                 });
             }
+            if total > expansion_limit {
+                return Err(ArchiveError::Expands {
+                    body,
+                    limit: expansion_limit,
+                    ratio: opts.max_expansion,
+                });
+            }
         }
-        let size = entry.size();
         visit(&parts, kind, size, &mut entry)?;
+    }
+    if pending.headers > 0 {
+        return Err(ArchiveError::Damaged(
+            "the archive ends with an extension header and no entry".into(),
+        ));
     }
     if entries == 0 {
         return Err(ArchiveError::NotAnArchive("no entries".into()));
@@ -269,7 +426,6 @@ fn scan(archive: &Path, opts: &ArchiveOptions) -> Result<Scan, ArchiveError> {
                     metas.push((prefix, buf));
                 }
             }
-            Kind::Skip => {}
         }
         Ok(())
     })?;
@@ -292,6 +448,18 @@ fn scan(archive: &Path, opts: &ArchiveOptions) -> Result<Scan, ArchiveError> {
     if !is_folder_name(&meta.name) {
         return Err(ArchiveError::BadName { name: meta.name });
     }
+    // The files location.json names must be in the archive before anything is written
+    // (the staged folder is checked again after unpacking).
+    let held = |rel: &str| {
+        let mut parts: Vec<String> = prefix.iter().cloned().collect();
+        parts.extend(Path::new(rel).components().filter_map(|c| match c {
+            Component::Normal(n) => Some(n.to_string_lossy().into_owned()),
+            _ => None,
+        }));
+        files.contains(&parts)
+    };
+    let named = std::iter::once(meta.mesh.as_str()).chain(meta.photos.iter().map(|p| p.image.as_str()));
+    missing_files(named.filter(|rel| !held(rel)).collect())?;
     Ok(Scan { prefix, meta })
 }
 
@@ -462,7 +630,6 @@ pub fn unpack_location(
                 files += 1;
                 bytes += n;
             }
-            Kind::Skip => {}
         }
         Ok(())
     })?;
@@ -499,18 +666,19 @@ fn copy(r: &mut dyn Read, out: &mut File, path: &Path, shown: &str) -> Result<u6
 fn check_location(dir: &Path) -> Result<(), ArchiveError> {
     let meta =
         location::read_location_file(dir).map_err(|e| ArchiveError::NotALocation(relative(&e, dir)))?;
-    let mut missing: Vec<&str> = Vec::new();
-    if !dir.join(&meta.mesh).is_file() {
-        missing.push(&meta.mesh);
-    }
-    for p in &meta.photos {
-        if !dir.join(&p.image).is_file() {
-            missing.push(&p.image);
-        }
-    }
+    let named = std::iter::once(meta.mesh.as_str()).chain(meta.photos.iter().map(|p| p.image.as_str()));
+    missing_files(named.filter(|rel| !dir.join(rel).is_file()).collect())
+}
+
+/// Refuse a location whose `location.json` names files that are not there.
+fn missing_files(missing: Vec<&str>) -> Result<(), ArchiveError> {
     if !missing.is_empty() {
         let n = missing.len();
-        let shown: Vec<&str> = missing.into_iter().take(5).collect();
+        let shown: Vec<String> = missing
+            .into_iter()
+            .take(5)
+            .map(|m| shown_path(m.as_bytes()))
+            .collect();
         return Err(ArchiveError::NotALocation(format!(
             "{META_FILE} names {n} file(s) the archive does not hold: {}{}",
             shown.join(", "),
@@ -830,6 +998,168 @@ mod tests {
         let (_e, r) = unpack(&tar_of(&files));
         let dir = r.unwrap().install(false).unwrap().keep().unwrap();
         assert!(!dir.join(".gail-cache").exists());
+    }
+
+    /// A tar of `entries` after one raw extension entry (`L` or `x`) of `content`.
+    fn tar_with_extension(kind: tar::EntryType, content: &[u8], entries: &[(String, Vec<u8>)]) -> Vec<u8> {
+        let mut b = tar::Builder::new(Vec::new());
+        let h = raw_header("././@LongLink", content.len() as u64, kind);
+        b.append(&h, content).unwrap();
+        for (p, data) in entries {
+            b.append(
+                &raw_header(p, data.len() as u64, tar::EntryType::Regular),
+                data.as_slice(),
+            )
+            .unwrap();
+        }
+        b.into_inner().unwrap()
+    }
+
+    fn pax_record(key: &str, value: &[u8]) -> Vec<u8> {
+        // "LEN key=value\n", LEN counting itself.
+        let rest = key.len() + value.len() + 3;
+        let mut len = rest + 1;
+        while len != rest + len.to_string().len() {
+            len = rest + len.to_string().len();
+        }
+        let mut r = format!("{len} {key}=").into_bytes();
+        r.extend_from_slice(value);
+        r.push(b'\n');
+        r
+    }
+
+    #[test]
+    fn long_names_and_pax_records_are_bounded_before_they_are_read() {
+        let files = location_files("plaza");
+        // An 8 MB GNU long name and an 8 MB PAX path: refused by their size, with a
+        // short message (the tar crate alone reads both whole, and the path ended up
+        // in the error).
+        let huge = vec![b'a'; 8 << 20];
+        for bytes in [
+            tar_with_extension(tar::EntryType::GNULongName, &huge, &files),
+            tar_with_extension(tar::EntryType::XHeader, &pax_record("path", &huge), &files),
+            tar_with_extension(
+                tar::EntryType::XGlobalHeader,
+                &pax_record("comment", &huge),
+                &files,
+            ),
+        ] {
+            let (e, r) = unpack(&bytes);
+            let err = r.err().expect("refused");
+            assert!(matches!(err, ArchiveError::TooLarge { .. }), "{err:?}");
+            assert!(err.to_string().len() < 200, "{}", err.to_string().len());
+            assert!(root_is_empty(&e.root));
+        }
+        // A PAX path just over the path limit: refused, the message still short.
+        let long = vec![b'b'; 5000];
+        let bytes = tar_with_extension(tar::EntryType::XHeader, &pax_record("path", &long), &files);
+        let err = unpack(&bytes).1.err().expect("refused");
+        assert!(matches!(err, ArchiveError::UnsafePath { .. }), "{err:?}");
+        assert!(err.to_string().len() < 400, "{err}");
+        // A name longer than the file system takes is the archive's fault.
+        let long_part = format!("images/{}.png", "n".repeat(300));
+        let bytes = tar_with_extension(tar::EntryType::GNULongName, long_part.as_bytes(), &files);
+        let err = unpack(&bytes).1.err().expect("refused");
+        assert!(matches!(err, ArchiveError::UnsafePath { .. }), "{err:?}");
+        // A PAX size record would make raw reading and the header disagree.
+        let bytes = tar_with_extension(tar::EntryType::XHeader, &pax_record("size", b"4"), &files);
+        assert!(matches!(
+            unpack(&bytes).1.err(),
+            Some(ArchiveError::UnsupportedEntry { .. })
+        ));
+        // Extension headers with nothing after them.
+        let mut cut = tar_with_extension(tar::EntryType::GNULongName, b"x\0", &[]);
+        cut.extend_from_slice(&[0; 1024]);
+        assert!(matches!(unpack(&cut).1.err(), Some(ArchiveError::Damaged(_))));
+    }
+
+    #[test]
+    fn long_names_and_pax_paths_within_the_limits_are_unpacked() {
+        let files = location_files("plaza");
+        let deep = format!("extra/{}/notes.txt", "d".repeat(180));
+        let pax = format!("extra/{}/{}/pax.txt", "p".repeat(150), "q".repeat(150));
+        // tar::Builder writes a GNU long-name entry for a path over 100 bytes.
+        let mut b = tar::Builder::new(Vec::new());
+        for (p, d) in &files {
+            b.append(
+                &raw_header(p, d.len() as u64, tar::EntryType::Regular),
+                d.as_slice(),
+            )
+            .unwrap();
+        }
+        let mut h = tar::Header::new_gnu();
+        h.set_size(4);
+        h.set_mode(0o644);
+        h.set_entry_type(tar::EntryType::Regular);
+        b.append_data(&mut h, &deep, &b"deep"[..]).unwrap();
+        // A PAX record naming the next entry (as bsdtar and Python write them).
+        let record = pax_record("path", pax.as_bytes());
+        b.append(
+            &raw_header("PaxHeaders/x", record.len() as u64, tar::EntryType::XHeader),
+            record.as_slice(),
+        )
+        .unwrap();
+        b.append(&raw_header("short-name", 3, tar::EntryType::Regular), &b"pax"[..])
+            .unwrap();
+        let bytes = b.into_inner().unwrap();
+        let (_e, r) = unpack(&bytes);
+        let dir = r.unwrap().install(false).unwrap().keep().unwrap();
+        assert_eq!(std::fs::read(dir.join(&deep)).unwrap(), b"deep");
+        assert_eq!(std::fs::read(dir.join(&pax)).unwrap(), b"pax");
+        assert!(!dir.join("short-name").exists());
+    }
+
+    /// A gzip bomb: a valid location whose mesh is 100 MB of zeros (about 100 KB
+    /// compressed), streamed to a file.
+    #[test]
+    fn gzip_bomb_is_refused_from_its_headers_before_anything_is_written() {
+        use std::io::Write;
+        let e = env(b"");
+        let files = location_files("plaza");
+        let out = File::create(&e.file).unwrap();
+        let gz = flate2::write::GzEncoder::new(out, flate2::Compression::fast());
+        let mut b = tar::Builder::new(gz);
+        for (p, d) in &files {
+            let d: Box<dyn Read> = if p == "mesh.ply" {
+                Box::new(std::io::repeat(0).take(100 << 20))
+            } else {
+                Box::new(d.as_slice())
+            };
+            let size = if p == "mesh.ply" {
+                100 << 20
+            } else {
+                files.iter().find(|f| &f.0 == p).unwrap().1.len() as u64
+            };
+            b.append(&raw_header(p, size, tar::EntryType::Regular), d)
+                .unwrap();
+        }
+        b.into_inner().unwrap().finish().unwrap().flush().unwrap();
+        let body = std::fs::metadata(&e.file).unwrap().len();
+        assert!(body < 1 << 20, "{body}");
+        let err = unpack_location(&e.file, &e.root, &ArchiveOptions::default())
+            .err()
+            .expect("refused");
+        assert!(matches!(err, ArchiveError::Expands { .. }), "{err:?}");
+        assert!(root_is_empty(&e.root));
+        // The same archive is accepted where the expansion is allowed.
+        let lax = ArchiveOptions {
+            max_expansion: 10_000,
+            ..ArchiveOptions::default()
+        };
+        assert!(unpack_location(&e.file, &e.root, &lax).is_ok());
+    }
+
+    #[test]
+    fn named_files_are_checked_before_anything_is_unpacked() {
+        let files = location_files("plaza");
+        // The photo is missing; the mesh comes first and must not be written.
+        let bytes = tar_of(&files[..2]);
+        let e = env(&bytes);
+        let err = scan(&e.file, &ArchiveOptions::default()).err().expect("refused");
+        assert!(
+            matches!(&err, ArchiveError::NotALocation(m) if m.contains("images/0000.png")),
+            "{err:?}"
+        );
     }
 
     #[test]

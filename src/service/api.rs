@@ -118,7 +118,10 @@ pub struct Health {
 #[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Readiness {
     pub ready: bool,
+    /// The database answers and takes writes.
     pub database: bool,
+    /// The photo store (under the data directory) takes writes.
+    pub storage: bool,
     pub locations: usize,
     /// Whether this build can localize (false until the pipeline, issue 7, is wired in).
     pub pipeline: bool,

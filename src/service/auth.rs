@@ -5,7 +5,9 @@
 //! with every configured key's hash in constant time (`subtle`), all keys
 //! always, so timing says nothing about which key or prefix matched. With no
 //! keys configured every caller is the admin `anonymous` (the server then
-//! listens on loopback only; see `config.rs`).
+//! listens on loopback only; see `config.rs`), and a loopback address alone does
+//! not prove a local caller, so [`check_anonymous_request`] also refuses what a
+//! web page or a proxy can send to it.
 
 use axum::extract::FromRequestParts;
 use axum::http::HeaderMap;
@@ -109,6 +111,72 @@ impl Auth {
     }
 }
 
+/// Whether a `Host` (or an origin's host), port left out, names this machine's
+/// loopback: `localhost`, 127.0.0.0/8 or `[::1]`.
+fn is_loopback_host(host_port: &str) -> bool {
+    let host = if let Some(rest) = host_port.strip_prefix('[') {
+        match rest.split_once(']') {
+            Some((h, port)) if port.is_empty() || port.starts_with(':') => h,
+            _ => return false,
+        }
+    } else {
+        match host_port.rsplit_once(':') {
+            Some((h, port)) if port.bytes().all(|b| b.is_ascii_digit()) => h,
+            _ => host_port,
+        }
+    };
+    host.eq_ignore_ascii_case("localhost")
+        || host.parse::<std::net::IpAddr>().is_ok_and(|ip| ip.is_loopback())
+}
+
+/// Whether an `Origin` is a page served from this machine's loopback (any port).
+fn is_loopback_origin(origin: &str) -> bool {
+    origin
+        .strip_prefix("http://")
+        .or_else(|| origin.strip_prefix("https://"))
+        .is_some_and(|host| !host.contains('/') && is_loopback_host(host))
+}
+
+/// In anonymous mode (every caller is the admin, on a loopback address) refuse, with
+/// 403, what does not come straight from a local program:
+/// - a `Host` that is not a loopback name: a page on another site whose name was made
+///   to resolve to 127.0.0.1 (DNS rebinding) sends its own name;
+/// - an `Origin` other than a loopback page or one of `allowed_origins`, or
+///   `Sec-Fetch-Site: cross-site`: a cross-site request from a browser (CSRF);
+/// - `Forwarded` or `X-Forwarded-For`: a proxy on this machine relays callers from
+///   anywhere (configure API keys to serve behind one).
+pub fn check_anonymous_request(headers: &HeaderMap, allowed_origins: &[String]) -> Result<(), Problem> {
+    let text = |name: &str| headers.get(name).map(|v| v.to_str().unwrap_or("\u{fffd}"));
+    if let Some(host) = text("host") {
+        if !is_loopback_host(host.trim()) {
+            return Err(Problem::forbidden(
+                "anonymous mode answers only requests addressed to a loopback name \
+                 (localhost, 127.0.0.1, [::1]); configure API keys to serve other names",
+            ));
+        }
+    }
+    if let Some(origin) = text("origin") {
+        let origin = origin.trim();
+        if !is_loopback_origin(origin) && !allowed_origins.iter().any(|o| o == origin) {
+            return Err(Problem::forbidden(
+                "anonymous mode refuses requests from pages of other sites (Origin); \
+                 configure API keys or cors.allowed_origins",
+            ));
+        }
+    } else if text("sec-fetch-site").is_some_and(|s| s.eq_ignore_ascii_case("cross-site")) {
+        return Err(Problem::forbidden(
+            "anonymous mode refuses cross-site requests (Sec-Fetch-Site)",
+        ));
+    }
+    if headers.contains_key("forwarded") || headers.contains_key("x-forwarded-for") {
+        return Err(Problem::forbidden(
+            "anonymous mode serves local callers only, not requests relayed by a proxy; \
+             configure API keys to serve behind one",
+        ));
+    }
+    Ok(())
+}
+
 impl FromRequestParts<AppState> for Caller {
     type Rejection = Problem;
 
@@ -146,5 +214,45 @@ mod tests {
         h.insert("x-api-key", "admin-key-012345678".parse().unwrap());
         assert!(auth.authenticate(&h).is_err());
         assert!(Auth::new(&[]).authenticate(&HeaderMap::new()).unwrap().is_admin());
+    }
+
+    #[test]
+    fn anonymous_requests_must_come_from_a_local_program() {
+        let check = |pairs: &[(&str, &str)]| {
+            let mut h = HeaderMap::new();
+            for (k, v) in pairs {
+                h.insert(
+                    axum::http::HeaderName::from_bytes(k.as_bytes()).unwrap(),
+                    v.parse().unwrap(),
+                );
+            }
+            check_anonymous_request(&h, &["https://app.example".to_string()])
+        };
+        for ok in [
+            vec![],
+            vec![("host", "127.0.0.1:8080")],
+            vec![("host", "localhost")],
+            vec![("host", "[::1]:80"), ("origin", "http://[::1]:80")],
+            vec![("host", "127.0.0.2:1"), ("origin", "http://localhost:5173")],
+            vec![("host", "localhost:8080"), ("origin", "https://app.example")],
+            vec![("host", "127.0.0.1:8080"), ("sec-fetch-site", "same-origin")],
+        ] {
+            assert!(check(&ok).is_ok(), "{ok:?}");
+        }
+        for bad in [
+            vec![("host", "evil.example")],
+            vec![("host", "evil.example:8080")],
+            vec![("host", "127.0.0.1.evil.example")],
+            vec![("host", "[::2]:80")],
+            vec![("host", "localhost"), ("origin", "https://evil.example")],
+            vec![("host", "localhost"), ("origin", "null")],
+            vec![("host", "localhost"), ("origin", "http://localhost.evil.example")],
+            vec![("host", "localhost"), ("sec-fetch-site", "cross-site")],
+            vec![("host", "localhost"), ("x-forwarded-for", "203.0.113.9")],
+            vec![("host", "localhost"), ("forwarded", "for=203.0.113.9")],
+        ] {
+            let e = check(&bad).expect_err(&format!("{bad:?}"));
+            assert_eq!(e.status.as_u16(), 403, "{bad:?}");
+        }
     }
 }

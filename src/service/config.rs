@@ -34,6 +34,8 @@ pub struct ServerSettings {
     pub request_timeout_seconds: u64,
     pub max_body_bytes: usize,
     pub shutdown_grace_seconds: u64,
+    pub header_read_timeout_seconds: u64,
+    pub max_connections: usize,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -141,6 +143,9 @@ pub struct WebhookSettings {
     pub initial_backoff_ms: u64,
     pub max_backoff_seconds: u64,
     pub poll_interval_ms: u64,
+    pub allowed_ports: Vec<u16>,
+    pub allow_private_addresses: bool,
+    pub concurrency: usize,
 }
 
 impl std::fmt::Debug for WebhookSettings {
@@ -226,6 +231,11 @@ impl Settings {
         }
         if self.api.default_page_size == 0 || self.api.default_page_size > self.api.max_page_size {
             return bad("api.default_page_size must be between 1 and api.max_page_size".into());
+        }
+        if self.server.header_read_timeout_seconds == 0 || self.server.max_connections == 0 {
+            return bad(
+                "server.header_read_timeout_seconds and server.max_connections must be at least 1".into(),
+            );
         }
         if self.jobs.lease_seconds < 3 || self.jobs.max_attempts == 0 {
             return bad("jobs.lease_seconds must be at least 3 and jobs.max_attempts at least 1".into());

@@ -1,6 +1,7 @@
 //! The HTTP service (`gail serve`): a thin shell around a [`Localizer`].
 //!
 //! - [`config`]: layered settings; [`startup`]: binding, start, graceful stop;
+//!   [`http`]: the listener (header read timeout, connection cap);
 //! - [`routes`]: the `/v1` API, health, metrics, OpenAPI; [`problem`]: RFC 9457 errors;
 //! - [`jobs`]: worker pool and queue housekeeping; [`db`]: SQLite / PostgreSQL job store;
 //! - [`photo`]: upload checks and the content-addressed photo store;
@@ -16,6 +17,7 @@ pub mod catalog;
 pub mod config;
 pub mod db;
 pub mod error;
+pub mod http;
 pub mod jobs;
 pub mod localizer;
 pub mod photo;

@@ -245,6 +245,20 @@ impl PhotoStore {
         Ok(sha)
     }
 
+    /// Write, sync and remove a small file in the store: whether photos can be stored
+    /// now (a full or read-only disk cannot). `tag` keeps servers sharing the store apart.
+    pub fn probe_write(&self, tag: &str) -> Result<(), ServiceError> {
+        let path = self.root.join(format!(".write-probe-{tag}"));
+        let write = || -> std::io::Result<()> {
+            let mut f = std::fs::File::create(&path)?;
+            f.write_all(&[0u8; 4096])?;
+            f.sync_all()
+        };
+        let written = write();
+        let _ = std::fs::remove_file(&path);
+        written.map_err(|e| ServiceError::file(&path, e))
+    }
+
     pub fn get(&self, sha: &str) -> Result<Vec<u8>, ServiceError> {
         let path = self.path(sha);
         std::fs::read(&path).map_err(|e| ServiceError::file(&path, e))

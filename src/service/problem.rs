@@ -158,14 +158,158 @@ impl IntoResponse for Problem {
     }
 }
 
+/// Retry-After of a storage failure the operator must fix (a full disk): a minute.
+const FULL_RETRY_SECONDS: u64 = 60;
+/// Retry-After of a storage failure that may pass by itself (a read-only remount, a
+/// database restarting or busy).
+const UNAVAILABLE_RETRY_SECONDS: u64 = 10;
+
+impl Problem {
+    /// 507 insufficient-storage, with Retry-After: the request was fine, the server's
+    /// disk is full.
+    pub fn insufficient_storage() -> Self {
+        Self::new(
+            StatusCode::INSUFFICIENT_STORAGE,
+            "insufficient-storage",
+            "Insufficient storage",
+            "the server's storage is full; retry later",
+        )
+        .retry_after(FULL_RETRY_SECONDS)
+    }
+
+    /// 503 storage-unavailable, with Retry-After: the data directory or the database
+    /// cannot be written now (read-only, unreachable, restarting).
+    pub fn storage_unavailable() -> Self {
+        Self::unavailable(
+            "storage-unavailable",
+            "the server cannot store data right now (its storage is read-only or its database unreachable); retry later",
+        )
+        .retry_after(UNAVAILABLE_RETRY_SECONDS)
+    }
+
+    /// The answer to a failed file operation: 507 or 503 when the storage is at fault
+    /// (logged), `None` for anything else.
+    pub fn for_io(e: &std::io::Error) -> Option<Self> {
+        // ENOSPC, EDQUOT: full. EROFS: read-only. EIO: the device failing.
+        let p = match e.raw_os_error()? {
+            28 | 122 => Self::insufficient_storage(),
+            30 | 5 => Self::storage_unavailable(),
+            _ => return None,
+        };
+        tracing::error!(error = %e, status = p.status.as_u16(), "storage failure");
+        Some(p)
+    }
+
+    /// The answer to a failed database operation: 507 when its disk is full, 503 when
+    /// it is read-only, busy, restarting or unreachable, `None` for anything else.
+    pub fn for_database(e: &sqlx::Error) -> Option<Self> {
+        let p = match e {
+            sqlx::Error::PoolTimedOut | sqlx::Error::PoolClosed | sqlx::Error::WorkerCrashed => {
+                Self::storage_unavailable()
+            }
+            sqlx::Error::Io(io) => Self::for_io(io).unwrap_or_else(Self::storage_unavailable),
+            sqlx::Error::Database(db) => {
+                let code = db.code().unwrap_or_default();
+                if db.try_downcast_ref::<sqlx::sqlite::SqliteError>().is_some() {
+                    // Extended result codes: the primary code is the low byte.
+                    match code.parse::<u32>().map(|c| c & 0xff) {
+                        Ok(13) => Self::insufficient_storage(), // SQLITE_FULL
+                        // READONLY, IOERR, BUSY, LOCKED, CANTOPEN
+                        Ok(8 | 10 | 5 | 6 | 14) => Self::storage_unavailable(),
+                        _ => return None,
+                    }
+                } else {
+                    // PostgreSQL SQLSTATE: disk full; other insufficient resources,
+                    // read-only transaction, operator intervention, connection exception.
+                    match &*code {
+                        "53100" => Self::insufficient_storage(),
+                        c if c.starts_with("53") || c.starts_with("57P") || c.starts_with("08") => {
+                            Self::storage_unavailable()
+                        }
+                        "25006" => Self::storage_unavailable(),
+                        _ => return None,
+                    }
+                }
+            }
+            _ => return None,
+        };
+        tracing::error!(error = %e, status = p.status.as_u16(), "database storage failure");
+        Some(p)
+    }
+}
+
 impl From<super::error::ServiceError> for Problem {
     fn from(e: super::error::ServiceError) -> Self {
-        Problem::internal(e)
+        use super::error::ServiceError as E;
+        let storage = match &e {
+            E::File { source, .. } => Problem::for_io(source),
+            E::Database(db) => Problem::for_database(db),
+            _ => None,
+        };
+        storage.unwrap_or_else(|| Problem::internal(e))
     }
 }
 
 impl From<sqlx::Error> for Problem {
     fn from(e: sqlx::Error) -> Self {
-        Problem::internal(e)
+        Problem::for_database(&e).unwrap_or_else(|| Problem::internal(e))
+    }
+}
+
+#[cfg(test)]
+mod storage_tests {
+    use super::*;
+
+    #[test]
+    fn a_full_or_read_only_disk_is_507_or_503_with_retry_after() {
+        use std::io::Write;
+        // /dev/full: every write fails with ENOSPC.
+        let err = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .and_then(|mut f| f.write_all(b"x").and_then(|_| f.flush()))
+            .expect_err("/dev/full is full");
+        let p = Problem::from(super::super::error::ServiceError::file("/dev/full", err));
+        assert_eq!(
+            (p.status.as_u16(), p.code, p.retry_after),
+            (507, "insufficient-storage", Some(60))
+        );
+        let ro = std::io::Error::from_raw_os_error(30);
+        let p = Problem::from(super::super::error::ServiceError::file("/x", ro));
+        assert_eq!((p.status.as_u16(), p.code), (503, "storage-unavailable"));
+        assert!(p.retry_after.is_some());
+        let other = std::io::Error::from_raw_os_error(2);
+        let p = Problem::from(super::super::error::ServiceError::file("/x", other));
+        assert_eq!(
+            p.status.as_u16(),
+            500,
+            "a missing file is not the storage's fault"
+        );
+    }
+
+    #[tokio::test]
+    async fn a_read_only_sqlite_database_is_503() {
+        use sqlx::Connection;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("db.sqlite");
+        let mut rw = sqlx::SqliteConnection::connect(&format!("sqlite://{}?mode=rwc", path.display()))
+            .await
+            .unwrap();
+        sqlx::query("CREATE TABLE t (x INTEGER)")
+            .execute(&mut rw)
+            .await
+            .unwrap();
+        rw.close().await.unwrap();
+        let mut ro = sqlx::SqliteConnection::connect(&format!("sqlite://{}?mode=ro", path.display()))
+            .await
+            .unwrap();
+        let err = sqlx::query("INSERT INTO t VALUES (1)")
+            .execute(&mut ro)
+            .await
+            .expect_err("read-only");
+        let p = Problem::from(err);
+        assert_eq!((p.status.as_u16(), p.code), (503, "storage-unavailable"), "{p}");
+        assert_eq!(Problem::from(sqlx::Error::PoolTimedOut).status.as_u16(), 503);
+        assert_eq!(Problem::from(sqlx::Error::RowNotFound).status.as_u16(), 500);
     }
 }

@@ -43,8 +43,8 @@ impl Application {
         let listener = TcpListener::bind(listen)
             .await
             .map_err(|source| ServiceError::Bind { addr: listen, source })?;
-        let http =
-            super::webhook::http_client().map_err(|e| ServiceError::Config(format!("HTTP client: {e}")))?;
+        let http = super::webhook::http_client(&settings.webhooks)
+            .map_err(|e| ServiceError::Config(format!("HTTP client: {e}")))?;
         let state = AppState::new(Inner {
             auth: Auth::new(&settings.auth.keys),
             db,
@@ -53,6 +53,7 @@ impl Application {
             instance_id: format!("{:016x}", rand::random::<u64>()),
             work_queued: Notify::new(),
             job_ended: Notify::new(),
+            leased_jobs: Mutex::new(Default::default()),
             stopping: AtomicBool::new(false),
             interrupt: Arc::new(AtomicBool::new(false)),
             location_dirs: Mutex::new(BTreeMap::new()),
@@ -117,11 +118,11 @@ impl Application {
         let stop = Arc::new(Notify::new());
         let stop_http = stop.clone();
         let app = routes::router(state.clone());
-        let server = tokio::spawn(async move {
-            axum::serve(listener, app)
-                .with_graceful_shutdown(async move { stop_http.notified().await })
-                .await
-        });
+        let limits = super::http::ConnectionLimits {
+            header_read_timeout: Duration::from_secs(state.settings.server.header_read_timeout_seconds),
+            max_connections: state.settings.server.max_connections,
+        };
+        let server = tokio::spawn(super::http::serve(listener, app, limits, stop_http));
         shutdown.await;
         tracing::info!("shutting down: no new requests or jobs");
         state.stopping.store(true, Ordering::SeqCst);

@@ -1,6 +1,6 @@
 //! What every handler and background task shares.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -30,6 +30,10 @@ pub struct Inner {
     pub work_queued: Notify,
     /// Signalled when any job of this instance ends (wakes `?wait=` requests, webhooks).
     pub job_ended: Notify,
+    /// Jobs this instance is running whose pipeline has not ended yet: the only leases
+    /// the heartbeat renews. Once the pipeline ends the lease runs out unless the end is
+    /// written, so a job whose result cannot be stored goes back to the queue.
+    pub leased_jobs: Mutex<BTreeSet<String>>,
     /// Set on shutdown: workers take no new jobs.
     pub stopping: AtomicBool,
     /// Set when the shutdown grace period is over: running jobs' deadlines expire.

@@ -3,7 +3,13 @@
 //! (header `webhooks.signature_header`, value `sha256=<hex>`). Deliveries are
 //! durable (state in the job row) and retried with exponential backoff, so a
 //! restart does not lose one. Only hosts in `webhooks.allowed_hosts` are
-//! accepted, checked when the job is submitted.
+//! accepted, on the ports of `webhooks.allowed_ports` (or the one an entry
+//! names), checked when the job is submitted; a host *name* must resolve to
+//! public addresses only, checked when each delivery connects (so a name that
+//! later resolves to 127.0.0.1 or 10.x reaches nothing), unless
+//! `webhooks.allow_private_addresses`. An address the operator lists itself
+//! (`"10.0.0.5"`) is taken as meant. `webhooks.concurrency` deliveries run at
+//! once, so one slow receiver does not hold up the others.
 
 use std::time::Duration;
 
@@ -35,25 +41,111 @@ pub fn check_callback_url(url: &str, settings: &WebhookSettings) -> Result<(), S
         .to_ascii_lowercase();
     let port = parsed.port_or_known_default().unwrap_or(80);
     let with_port = format!("{host}:{port}");
-    let allowed = settings.allowed_hosts.iter().any(|h| {
-        let h = h.trim().to_ascii_lowercase();
-        h == host || h == with_port
-    });
-    if allowed {
+    let entries: Vec<String> = settings
+        .allowed_hosts
+        .iter()
+        .map(|h| h.trim().to_ascii_lowercase())
+        .collect();
+    if entries.iter().any(|h| *h == with_port) {
+        return Ok(());
+    }
+    if !entries.iter().any(|h| *h == host) {
+        return Err(format!("host {host:?} is not in webhooks.allowed_hosts"));
+    }
+    if settings.allowed_ports.contains(&port) {
         Ok(())
     } else {
-        Err(format!("host {host:?} is not in webhooks.allowed_hosts"))
+        Err(format!(
+            "port {port} is not allowed for callbacks (webhooks.allowed_ports: {:?}, or list \"{host}:{port}\" in webhooks.allowed_hosts)",
+            settings.allowed_ports
+        ))
+    }
+}
+
+/// Whether `ip` is an address on the public internet: not loopback, private (RFC 1918,
+/// unique local), link-local, carrier-grade NAT, unspecified, multicast, reserved or
+/// documentation; IPv4-mapped and NAT64 addresses by their IPv4 part.
+pub fn is_public_address(ip: std::net::IpAddr) -> bool {
+    use std::net::{IpAddr, Ipv4Addr};
+    fn v4(a: Ipv4Addr) -> bool {
+        let o = a.octets();
+        !(a.is_private()
+            || a.is_loopback()
+            || a.is_link_local()
+            || a.is_unspecified()
+            || a.is_broadcast()
+            || a.is_multicast()
+            || a.is_documentation()
+            || o[0] == 0
+            || (o[0] == 100 && (o[1] & 0xc0) == 64) // 100.64.0.0/10
+            || (o[0] == 192 && o[1] == 0 && o[2] == 0) // 192.0.0.0/24
+            || (o[0] == 198 && (o[1] & 0xfe) == 18) // 198.18.0.0/15 benchmarking
+            || o[0] >= 240)
+    }
+    match ip {
+        IpAddr::V4(a) => v4(a),
+        IpAddr::V6(a) => {
+            if let Some(m) = a.to_ipv4_mapped() {
+                return v4(m);
+            }
+            let s = a.segments();
+            if s[0] == 0x64 && s[1] == 0xff9b && s[2..6] == [0; 4] {
+                let [a, b] = s[6].to_be_bytes();
+                let [c, d] = s[7].to_be_bytes();
+                return v4(Ipv4Addr::new(a, b, c, d));
+            }
+            !(a.is_loopback()
+                || a.is_unspecified()
+                || a.is_multicast()
+                || (s[0] & 0xfe00) == 0xfc00 // unique local
+                || (s[0] & 0xffc0) == 0xfe80 // link-local
+                || (s[0] == 0x2001 && s[1] == 0x0db8) // documentation
+                || s[..6] == [0; 6]) // IPv4-compatible, deprecated
+        }
+    }
+}
+
+/// The system resolver, keeping public addresses only: a callback host name that
+/// resolves (or is made to resolve, by DNS rebinding) to a private address fails to
+/// connect. IP literals in URLs do not go through a resolver.
+struct PublicOnlyResolver;
+
+impl reqwest::dns::Resolve for PublicOnlyResolver {
+    fn resolve(&self, name: reqwest::dns::Name) -> reqwest::dns::Resolving {
+        let host = name.as_str().to_string();
+        Box::pin(async move {
+            let all: Vec<std::net::SocketAddr> = tokio::net::lookup_host((host.as_str(), 0)).await?.collect();
+            let public: Vec<std::net::SocketAddr> = all
+                .iter()
+                .copied()
+                .filter(|a| is_public_address(a.ip()))
+                .collect();
+            if public.is_empty() {
+                return Err(format!(
+                    "callback host {host:?} resolves to no public address ({} private one(s) refused)",
+                    all.len()
+                )
+                .into());
+            }
+            Ok(Box::new(public.into_iter()) as reqwest::dns::Addrs)
+        })
     }
 }
 
 /// The client that posts callbacks: no redirects (a callback goes where it
 /// was allowed to, nowhere else); https through rustls with the bundled
 /// Mozilla roots.
-pub fn http_client() -> reqwest::Result<reqwest::Client> {
-    reqwest::Client::builder()
+pub fn http_client(settings: &WebhookSettings) -> reqwest::Result<reqwest::Client> {
+    let builder = reqwest::Client::builder()
         .redirect(reqwest::redirect::Policy::none())
-        .use_rustls_tls()
-        .build()
+        .use_rustls_tls();
+    if settings.allow_private_addresses {
+        builder.build()
+    } else {
+        builder
+            .dns_resolver(std::sync::Arc::new(PublicOnlyResolver))
+            .build()
+    }
 }
 
 /// `sha256=<hex>` of HMAC-SHA256(secret, body).
@@ -70,26 +162,37 @@ pub fn backoff(settings: &WebhookSettings, failed_attempts: u32) -> Duration {
     Duration::from_millis(base.saturating_mul(factor)).min(Duration::from_secs(settings.max_backoff_seconds))
 }
 
+/// `webhooks.concurrency` delivery loops; aborting the returned task stops them all.
 pub fn spawn_dispatcher(state: &AppState) -> JoinHandle<()> {
     let st = state.clone();
     tokio::spawn(async move {
-        let poll = Duration::from_millis(st.settings.webhooks.poll_interval_ms.max(10));
-        loop {
-            match deliver_one(&st).await {
-                Ok(true) => continue,
-                Ok(false) => {
-                    tokio::select! {
-                        _ = st.job_ended.notified() => {}
-                        _ = tokio::time::sleep(poll) => {}
-                    }
-                }
-                Err(e) => {
-                    tracing::warn!(error = %e, "webhook dispatch failed");
-                    tokio::time::sleep(poll).await;
+        let mut loops = tokio::task::JoinSet::new();
+        for _ in 0..st.settings.webhooks.concurrency.max(1) {
+            let st = st.clone();
+            loops.spawn(async move { dispatch_loop(st).await });
+        }
+        // Dropped (aborted) with this task.
+        while loops.join_next().await.is_some() {}
+    })
+}
+
+async fn dispatch_loop(st: AppState) {
+    let poll = Duration::from_millis(st.settings.webhooks.poll_interval_ms.max(10));
+    loop {
+        match deliver_one(&st).await {
+            Ok(true) => continue,
+            Ok(false) => {
+                tokio::select! {
+                    _ = st.job_ended.notified() => {}
+                    _ = tokio::time::sleep(poll) => {}
                 }
             }
+            Err(e) => {
+                tracing::warn!(error = %e, "webhook dispatch failed");
+                tokio::time::sleep(poll).await;
+            }
         }
-    })
+    }
 }
 
 /// Deliver one due callback; false when none is due.
@@ -153,9 +256,16 @@ mod tests {
     fn hosts_signatures_backoff() {
         let mut s = Settings::from_toml("").unwrap().webhooks;
         assert!(check_callback_url("http://127.0.0.1:9/x", &s).is_err());
-        s.allowed_hosts = vec!["127.0.0.1".into(), "hooks.example.org:8080".into()];
+        s.allowed_hosts = vec![
+            "127.0.0.1:9".into(),
+            "127.0.0.1".into(),
+            "hooks.example.org:8080".into(),
+        ];
         s.secret = "k".into();
         assert!(check_callback_url("http://127.0.0.1:9/x", &s).is_ok());
+        // A listed host on a port neither listed nor in allowed_ports.
+        assert!(check_callback_url("http://127.0.0.1:6379/x", &s).is_err());
+        assert!(check_callback_url("http://127.0.0.1/x", &s).is_ok());
         assert!(check_callback_url("http://hooks.example.org:8080/x", &s).is_ok());
         assert!(check_callback_url("http://hooks.example.org/x", &s).is_err());
         assert!(check_callback_url("http://evil.example/x", &s).is_err());
@@ -178,6 +288,61 @@ mod tests {
         assert_eq!(backoff(&s, 30), Duration::from_secs(1));
     }
 
+    #[test]
+    fn public_addresses() {
+        for public in [
+            "8.8.8.8",
+            "1.1.1.1",
+            "2606:4700::1111",
+            "::ffff:8.8.8.8",
+            "64:ff9b::808:808",
+        ] {
+            assert!(is_public_address(public.parse().unwrap()), "{public}");
+        }
+        for private in [
+            "127.0.0.1",
+            "10.1.2.3",
+            "172.16.0.1",
+            "192.168.1.1",
+            "169.254.169.254",
+            "100.64.0.1",
+            "0.0.0.0",
+            "255.255.255.255",
+            "224.0.0.1",
+            "192.0.2.1",
+            "::1",
+            "::",
+            "fd00::1",
+            "fe80::1",
+            "::ffff:127.0.0.1",
+            "::ffff:10.0.0.1",
+            "64:ff9b::a00:1",
+            "2001:db8::1",
+        ] {
+            assert!(!is_public_address(private.parse().unwrap()), "{private}");
+        }
+    }
+
+    /// A callback host name resolving to a loopback address (here `localhost`) is not
+    /// connected to: the resolver refuses it before any connection.
+    #[tokio::test]
+    async fn names_resolving_to_private_addresses_reach_nothing() {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let port = listener.local_addr().unwrap().port();
+        let settings = Settings::from_toml("").unwrap().webhooks;
+        let client = http_client(&settings).unwrap();
+        let sent = client
+            .post(format!("http://localhost:{port}/hook"))
+            .timeout(Duration::from_secs(5))
+            .body("{}")
+            .send()
+            .await;
+        let err = sent.expect_err("refused");
+        assert!(format!("{err:?}").contains("no public address"), "{err:?}");
+        let accepted = tokio::time::timeout(Duration::from_millis(200), listener.accept()).await;
+        assert!(accepted.is_err(), "no connection was made");
+    }
+
     /// An https callback is posted over TLS: the receiver's first bytes are a
     /// TLS handshake record (0x16, version 3.x), not an HTTP request line.
     #[tokio::test]
@@ -191,7 +356,8 @@ mod tests {
             conn.read_exact(&mut first).unwrap();
             first
         });
-        let client = http_client().unwrap();
+        let settings = Settings::from_toml("").unwrap().webhooks;
+        let client = http_client(&settings).unwrap();
         let sent = client
             .post(format!("https://127.0.0.1:{port}/hook"))
             .timeout(Duration::from_secs(5))

@@ -281,19 +281,33 @@ fn migration(version: i64, name: &'static str, sql: &'static str) -> Migration {
 }
 
 fn sqlite_migrator() -> Migrator {
-    Migrator::with_migrations(vec![migration(
-        1,
-        "jobs",
-        include_str!("../../../migrations/sqlite/0001_jobs.sql"),
-    )])
+    Migrator::with_migrations(vec![
+        migration(
+            1,
+            "jobs",
+            include_str!("../../../migrations/sqlite/0001_jobs.sql"),
+        ),
+        migration(
+            2,
+            "write_probe",
+            include_str!("../../../migrations/sqlite/0002_write_probe.sql"),
+        ),
+    ])
 }
 
 fn postgres_migrator() -> Migrator {
-    Migrator::with_migrations(vec![migration(
-        1,
-        "jobs",
-        include_str!("../../../migrations/postgres/0001_jobs.sql"),
-    )])
+    Migrator::with_migrations(vec![
+        migration(
+            1,
+            "jobs",
+            include_str!("../../../migrations/postgres/0001_jobs.sql"),
+        ),
+        migration(
+            2,
+            "write_probe",
+            include_str!("../../../migrations/postgres/0002_write_probe.sql"),
+        ),
+    ])
 }
 
 const CLAIM_SQLITE: &str = "UPDATE jobs SET state = 'running', worker_id = $1, instance_id = $2, lease_until = $3, \
@@ -370,6 +384,26 @@ impl Db {
 
     pub async fn ping(&self) -> Result<(), sqlx::Error> {
         on_pool!(self, p => sqlx::query("SELECT 1").execute(p).await.map(|_| ()))
+    }
+
+    /// Write this instance's row of `write_probe` (and drop rows of instances gone for
+    /// a day): whether the database takes writes, which `ping` cannot tell.
+    pub async fn probe_write(&self, instance_id: &str, now: i64) -> Result<(), sqlx::Error> {
+        on_pool!(self, p => {
+            sqlx::query(
+                "INSERT INTO write_probe (instance_id, checked_at) VALUES ($1, $2) \
+                 ON CONFLICT (instance_id) DO UPDATE SET checked_at = excluded.checked_at",
+            )
+            .bind(instance_id)
+            .bind(now)
+            .execute(p)
+            .await?;
+            sqlx::query("DELETE FROM write_probe WHERE checked_at < $1")
+                .bind(now - 86_400_000)
+                .execute(p)
+                .await
+                .map(|_| ())
+        })
     }
 
     /// Admit a job: in one serialised transaction, return the job with the same owner and
@@ -587,11 +621,17 @@ impl Db {
         .map(|r| r.rows_affected() == 1))
     }
 
-    /// Extend the leases of the jobs this server instance is running.
-    pub async fn renew_leases(&self, instance_id: &str, lease_until: i64) -> Result<u64, sqlx::Error> {
+    /// Extend the lease of a job this server instance is running.
+    pub async fn renew_lease(
+        &self,
+        id: &str,
+        instance_id: &str,
+        lease_until: i64,
+    ) -> Result<u64, sqlx::Error> {
         on_pool!(self, p => sqlx::query(
-            "UPDATE jobs SET lease_until = $2 WHERE instance_id = $1 AND state = 'running'",
+            "UPDATE jobs SET lease_until = $3 WHERE id = $1 AND instance_id = $2 AND state = 'running'",
         )
+        .bind(id)
         .bind(instance_id)
         .bind(lease_until)
         .execute(p)

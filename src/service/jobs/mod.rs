@@ -4,8 +4,9 @@
 //! database, runs the CPU-bound [`Localizer`](super::localizer::Localizer) on
 //! tokio's blocking thread pool (`spawn_blocking`), and writes the end. A
 //! panicking pipeline only fails its job. Beside the workers: a heartbeat
-//! renewing this instance's leases, a reaper re-queueing jobs whose server
-//! died (lease expired), and the retention cleanup.
+//! renewing the leases of the jobs whose pipeline is still running here, a
+//! reaper re-queueing jobs whose lease expired (their server died, or their end
+//! could not be written), and the retention cleanup.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -89,7 +90,38 @@ fn failed(error: String, webhook: bool) -> Finish {
     }
 }
 
+/// Keeps a job's lease renewed while it exists (the pipeline is running).
+struct LeaseHeld<'a> {
+    state: &'a AppState,
+    id: String,
+}
+
+impl<'a> LeaseHeld<'a> {
+    fn new(state: &'a AppState, id: &str) -> Self {
+        state
+            .leased_jobs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(id.to_string());
+        Self {
+            state,
+            id: id.to_string(),
+        }
+    }
+}
+
+impl Drop for LeaseHeld<'_> {
+    fn drop(&mut self) {
+        self.state
+            .leased_jobs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .remove(&self.id);
+    }
+}
+
 async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
+    let lease = LeaseHeld::new(state, &job.id);
     let started = Instant::now();
     let webhook = job.callback_url.is_some();
     tracing::info!(job = %job.id, worker = %worker_id, attempt = job.attempts, "job started");
@@ -99,11 +131,13 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
         Ok(Ok(p)) => p,
         Ok(Err(e)) => {
             let f = failed(format!("the stored photo cannot be read: {e}"), webhook);
+            drop(lease);
             end_job(state, worker_id, &job, f, started).await;
             return;
         }
         Err(e) => {
             let f = failed(format!("internal error reading the photo: {e}"), webhook);
+            drop(lease);
             end_job(state, worker_id, &job, f, started).await;
             return;
         }
@@ -164,6 +198,7 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
             }
         }
         Ok(Err(LocalizeError::Interrupted)) if state.interrupt.load(Ordering::SeqCst) => {
+            drop(lease);
             match state.db.requeue(&job.id, worker_id, job.attempts).await {
                 Ok(true) => tracing::info!(job = %job.id, "job interrupted by shutdown; re-queued"),
                 Ok(false) => tracing::warn!(job = %job.id, "job interrupted by shutdown; claim was lost"),
@@ -183,15 +218,21 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
         }
         Err(e) => failed(format!("internal error: {e}"), webhook),
     };
+    drop(lease);
     end_job(state, worker_id, &job, finish, started).await;
 }
 
+/// Write a job's end. The pipeline is over, so its lease is no longer renewed: the
+/// write is retried until the lease has run out, and a job whose end could not be
+/// written by then is left to the reaper, which re-queues it (it is run again rather
+/// than left `running` for good).
 async fn end_job(state: &AppState, worker_id: &str, job: &JobRecord, f: Finish, started: Instant) {
     let outcome = f.outcome.clone().unwrap_or_else(|| f.state.as_str().to_string());
     let stage = f.stage.clone().unwrap_or_else(|| "none".into());
-    // Retry the write for a while: the result must not be lost to a database hiccup.
+    let give_up = Instant::now() + Duration::from_secs(state.settings.jobs.lease_seconds);
     let mut delay = Duration::from_millis(100);
-    for attempt in 0..8 {
+    let mut attempt = 0u32;
+    loop {
         match state
             .db
             .finish(&job.id, worker_id, job.attempts, now_ms(), &f)
@@ -209,10 +250,17 @@ async fn end_job(state: &AppState, worker_id: &str, job: &JobRecord, f: Finish, 
                 tracing::warn!(job = %job.id, "job ended but its claim was lost (cancelled or re-queued)");
                 break;
             }
+            Err(e) if Instant::now() + delay >= give_up => {
+                metrics::counter!("gail_job_end_write_failures_total").increment(1);
+                tracing::error!(job = %job.id, error = %e, attempt,
+                    "writing the job's end failed until its lease ran out: the job goes back to the queue");
+                break;
+            }
             Err(e) => {
                 tracing::warn!(job = %job.id, error = %e, attempt, "writing the job's end failed; retrying");
                 tokio::time::sleep(delay).await;
-                delay *= 2;
+                delay = (delay * 2).min(Duration::from_secs(2));
+                attempt += 1;
             }
         }
     }
@@ -230,8 +278,17 @@ pub fn spawn_housekeeping(state: &AppState) -> Vec<JoinHandle<()>> {
             loop {
                 tick.tick().await;
                 let until = now_ms() + lease.as_millis() as i64;
-                if let Err(e) = st.db.renew_leases(&st.instance_id, until).await {
-                    tracing::warn!(error = %e, "renewing leases failed");
+                let ids: Vec<String> = st
+                    .leased_jobs
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .iter()
+                    .cloned()
+                    .collect();
+                for id in ids {
+                    if let Err(e) = st.db.renew_lease(&id, &st.instance_id, until).await {
+                        tracing::warn!(job = %id, error = %e, "renewing a lease failed");
+                    }
                 }
             }
         }));

@@ -61,18 +61,24 @@ fn location_problem(e: LocalizeError) -> Problem {
 }
 
 /// Load a location folder through the localizer (off the async runtime) and remember it.
+/// It runs to the end in its own task: a cancelled request (the client gone) must not
+/// leave a location served but not remembered.
 pub async fn load(state: &AppState, dir: PathBuf) -> Result<LocationInfo, LocalizeError> {
-    let loc = state.localizer.clone();
-    let d = dir.clone();
-    let info = tokio::task::spawn_blocking(move || loc.load_location(&d))
-        .await
-        .map_err(|e| LocalizeError::Internal(format!("loading panicked: {e}")))??;
-    state
-        .location_dirs
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .insert(info.name.clone(), dir);
-    Ok(info)
+    let st = state.clone();
+    tokio::spawn(async move {
+        let loc = st.localizer.clone();
+        let d = dir.clone();
+        let info = tokio::task::spawn_blocking(move || loc.load_location(&d))
+            .await
+            .map_err(|e| LocalizeError::Internal(format!("loading panicked: {e}")))??;
+        st.location_dirs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(info.name.clone(), dir);
+        Ok(info)
+    })
+    .await
+    .map_err(|e| LocalizeError::Internal(format!("loading failed: {e}")))?
 }
 
 /// The loaded locations.
@@ -197,7 +203,7 @@ fn archive_problem(e: ArchiveError) -> Problem {
         ArchiveError::UnsafePath { .. } | ArchiveError::UnsupportedEntry { .. } => {
             Problem::bad_request("unsafe-archive-entry", detail)
         }
-        ArchiveError::TooLarge { .. } => Problem::new(
+        ArchiveError::TooLarge { .. } | ArchiveError::Expands { .. } => Problem::new(
             StatusCode::PAYLOAD_TOO_LARGE,
             "archive-too-large",
             "Archive too large",
@@ -208,7 +214,11 @@ fn archive_problem(e: ArchiveError) -> Problem {
         ArchiveError::Exists { .. } => {
             Problem::conflict("location-exists", format!("{detail}; pass replace=true"))
         }
-        ArchiveError::Io(e) => Problem::internal(e),
+        ArchiveError::Io(e) => match &e {
+            crate::io::IoError::File { error, .. } => Problem::for_io(error),
+            _ => None,
+        }
+        .unwrap_or_else(|| Problem::internal(e)),
     }
 }
 
@@ -229,12 +239,14 @@ impl Drop for Spool {
 async fn spool(body: Body, dir: &FsPath, limit: u64) -> Result<Spool, Problem> {
     use http_body_util::BodyExt;
     use std::io::Write;
-    std::fs::create_dir_all(dir).map_err(|e| Problem::internal(format!("{}: {e}", dir.display())))?;
+    let failed = |path: &FsPath, e: std::io::Error| {
+        Problem::for_io(&e).unwrap_or_else(|| Problem::internal(format!("{}: {e}", path.display())))
+    };
+    std::fs::create_dir_all(dir).map_err(|e| failed(dir, e))?;
     let spool = Spool {
         path: dir.join(format!("location-{:016x}.tar", rand::random::<u64>())),
     };
-    let file = std::fs::File::create_new(&spool.path)
-        .map_err(|e| Problem::internal(format!("{}: {e}", spool.path.display())))?;
+    let file = std::fs::File::create_new(&spool.path).map_err(|e| failed(&spool.path, e))?;
     let (tx, mut rx) = tokio::sync::mpsc::channel::<Bytes>(8);
     let writer = tokio::task::spawn_blocking(move || -> std::io::Result<()> {
         let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
@@ -270,15 +282,16 @@ async fn spool(body: Body, dir: &FsPath, limit: u64) -> Result<Spool, Problem> {
     drop(tx);
     let written = writer.await.map_err(Problem::internal)?;
     received?;
-    written.map_err(|e| Problem::internal(format!("{}: {e}", spool.path.display())))?;
+    written.map_err(|e| failed(&spool.path, e))?;
     Ok(spool)
 }
 
 /// `POST /v1/locations` with an archive: spool, unpack and check (staged, invisible),
 /// install as `ROOT/NAME`, load; a location that fails to load is removed again (and
-/// the folder it replaced put back).
+/// the folder it replaced put back). Once spooled, the upload runs to the end in its
+/// own task: a client that goes away (a cancelled request drops its handler) gets no
+/// answer but cannot leave a location served whose folder was rolled back.
 async fn upload(state: &AppState, replace: bool, req: Request) -> Result<Response, Problem> {
-    let _one_at_a_time = state.location_admin.lock().await;
     let s = &state.settings;
     let archive = spool(
         req.into_body(),
@@ -286,6 +299,15 @@ async fn upload(state: &AppState, replace: bool, req: Request) -> Result<Respons
         s.locations.max_upload_bytes,
     )
     .await?;
+    let st = state.clone();
+    tokio::spawn(async move { install_upload(&st, replace, archive).await })
+        .await
+        .map_err(Problem::internal)?
+}
+
+async fn install_upload(state: &AppState, replace: bool, archive: Spool) -> Result<Response, Problem> {
+    let _one_at_a_time = state.location_admin.lock().await;
+    let s = &state.settings;
     let (path, root, opts) = (archive.path.clone(), s.locations_root(), s.archive_options());
     let unpacked = tokio::task::spawn_blocking(move || unpack_location(&path, &root, &opts))
         .await

@@ -169,8 +169,17 @@ async fn request_context(State(state): State<AppState>, req: Request, next: Next
         .and_then(|v| v.to_str().ok())
         .and_then(|v| v.parse::<u64>().ok())
         .is_some_and(|n| n > limit as u64);
+    let refused = if state.auth.anonymous() {
+        super::auth::check_anonymous_request(req.headers(), &s.cors.allowed_origins).err()
+    } else {
+        None
+    };
     let mut res = REQUEST_ID
         .scope(id.clone(), async move {
+            if let Some(problem) = refused {
+                drain(req.into_body()).await;
+                return problem.into_response();
+            }
             if too_large {
                 drain(req.into_body()).await;
                 return Problem::body_too_large(limit).into_response();
@@ -192,12 +201,30 @@ async fn request_context(State(state): State<AppState>, req: Request, next: Next
     }
     let status = res.status().as_u16();
     let secs = start.elapsed().as_secs_f64();
-    metrics::counter!("gail_http_requests_total", "method" => method.to_string(), "route" => route.clone(),
+    metrics::counter!("gail_http_requests_total", "method" => method_label(&method), "route" => route.clone(),
         "status" => status.to_string())
     .increment(1);
     metrics::histogram!("gail_http_request_seconds", "route" => route).record(secs);
     span.in_scope(|| tracing::info!(status, ms = (secs * 1000.0) as u64, "request"));
     res
+}
+
+/// A request's method as a metric label: the standard methods by name, anything else
+/// "other" (a method is any token the client likes, and each label value is a series
+/// kept for the life of the process).
+fn method_label(m: &Method) -> &'static str {
+    match *m {
+        Method::GET => "GET",
+        Method::HEAD => "HEAD",
+        Method::POST => "POST",
+        Method::PUT => "PUT",
+        Method::DELETE => "DELETE",
+        Method::PATCH => "PATCH",
+        Method::OPTIONS => "OPTIONS",
+        Method::CONNECT => "CONNECT",
+        Method::TRACE => "TRACE",
+        _ => "other",
+    }
 }
 
 /// Most bytes of a refused body read (and discarded) before answering.
@@ -258,16 +285,32 @@ pub async fn healthz() -> Json<Health> {
     Json(Health { status: "ok".into() })
 }
 
-/// Readiness: database reachable, locations loaded, pipeline present.
+/// Readiness: database reachable and writable, photo store writable, locations
+/// loaded, pipeline present.
 #[utoipa::path(get, path = "/readyz", tag = "operations",
     responses((status = 200, body = Readiness), (status = 503, description = "Not ready", body = Readiness)))]
 pub async fn readyz(State(state): State<AppState>) -> Response {
-    let database = tokio::time::timeout(Duration::from_secs(3), state.db.ping())
-        .await
-        .is_ok_and(|r| r.is_ok());
+    let probe = Duration::from_secs(3);
+    let database = tokio::time::timeout(probe, async {
+        state.db.ping().await?;
+        state
+            .db
+            .probe_write(&state.instance_id, super::state::now_ms())
+            .await
+    })
+    .await
+    .is_ok_and(|r| r.is_ok());
+    let photos = state.photos.clone();
+    let instance = state.instance_id.clone();
+    let storage = tokio::time::timeout(
+        probe,
+        tokio::task::spawn_blocking(move || photos.probe_write(&instance)),
+    )
+    .await
+    .is_ok_and(|r| r.is_ok_and(|w| w.is_ok()));
     let locations = state.localizer.locations().len();
     let pipeline = state.localizer.can_localize();
-    let ready = database && locations > 0 && pipeline && !state.is_stopping();
+    let ready = database && storage && locations > 0 && pipeline && !state.is_stopping();
     let status = if ready {
         StatusCode::OK
     } else {
@@ -278,6 +321,7 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         Json(Readiness {
             ready,
             database,
+            storage,
             locations,
             pipeline,
         }),

@@ -590,3 +590,47 @@ async fn openapi_document_covers_every_route() {
     }
     srv.stop().await;
 }
+
+/// `/readyz` says not ready when the photo store or the database cannot be written,
+/// though the database still answers `SELECT 1` (before, it stayed ready).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn readyz_checks_that_storage_and_database_take_writes() {
+    use sqlx::Connection;
+    let srv = TestServer::start(Opts::new(Backend::Sqlite)).await;
+    let (s, v) = srv.get_json("/readyz").await;
+    assert_eq!(
+        (s, &v["storage"], &v["database"]),
+        (200, &Value::Bool(true), &Value::Bool(true)),
+        "{v}"
+    );
+
+    // The photo store unwritable: its folder replaced by a file.
+    let photos = srv.shared.data_dir.join("photos");
+    let aside = srv.shared.data_dir.join("photos.aside");
+    std::fs::rename(&photos, &aside).unwrap();
+    std::fs::write(&photos, b"not a folder").unwrap();
+    let (s, v) = srv.get_json("/readyz").await;
+    assert_eq!(
+        (s, &v["storage"], &v["ready"]),
+        (503, &Value::Bool(false), &Value::Bool(false)),
+        "{v}"
+    );
+    std::fs::remove_file(&photos).unwrap();
+    std::fs::rename(&aside, &photos).unwrap();
+    assert_eq!(srv.get_json("/readyz").await.0, 200);
+
+    // The database refuses writes (an injected failure) but still answers reads.
+    let db = srv.shared.data_dir.join("gail.sqlite");
+    let mut c = sqlx::SqliteConnection::connect(&format!("sqlite://{}", db.display()))
+        .await
+        .unwrap();
+    for sql in [
+        "CREATE TRIGGER ro_insert BEFORE INSERT ON write_probe BEGIN SELECT RAISE(ABORT, 'read-only (injected)'); END",
+        "CREATE TRIGGER ro_update BEFORE UPDATE ON write_probe BEGIN SELECT RAISE(ABORT, 'read-only (injected)'); END",
+    ] {
+        sqlx::query(sql).execute(&mut c).await.unwrap();
+    }
+    let (s, v) = srv.get_json("/readyz").await;
+    assert_eq!((s, &v["database"]), (503, &Value::Bool(false)), "{v}");
+    srv.stop().await;
+}

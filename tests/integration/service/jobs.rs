@@ -276,3 +276,41 @@ async fn gail_serve_binary_runs_the_pipeline() {
     let status = child.wait().unwrap();
     assert!(status.success(), "graceful exit on SIGTERM: {status}");
 }
+
+/// The job's end cannot be written (an injected write failure of that one update,
+/// while claims, progress and leases still work): its lease is no longer renewed once
+/// the pipeline has ended, so the reaper re-queues it and it runs again, instead of
+/// staying `running` for good with a lease renewed by the heartbeat.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_whose_end_cannot_be_written_goes_back_to_the_queue() {
+    use sqlx::Connection;
+    let cfg = "[jobs]\nworkers = 1\nlease_seconds = 3";
+    let srv = TestServer::start(Opts::new(Backend::Sqlite).toml(cfg)).await;
+    let db = srv.shared.data_dir.join("gail.sqlite");
+    let mut c = sqlx::SqliteConnection::connect(&format!("sqlite://{}", db.display()))
+        .await
+        .unwrap();
+    sqlx::query(
+        "CREATE TRIGGER fail_end BEFORE UPDATE OF state ON jobs \
+         WHEN NEW.state IN ('done', 'failed') \
+         BEGIN SELECT RAISE(ABORT, 'disk I/O error (injected)'); END",
+    )
+    .execute(&mut c)
+    .await
+    .unwrap();
+    let ids = submit_ids(&srv, 1, "square").await;
+    let fake = srv.fake.clone();
+    let id = ids[0].clone();
+    eventually(20, "the job run again after its end was lost", || {
+        fake.calls_of(&id) >= 2
+    })
+    .await;
+    sqlx::query("DROP TRIGGER fail_end")
+        .execute(&mut c)
+        .await
+        .unwrap();
+    let v = srv.wait_final(&ids[0]).await;
+    assert_eq!(v["state"], "done", "{v}");
+    assert!(v["attempts"].as_i64().unwrap() >= 2, "{v}");
+    srv.stop().await;
+}

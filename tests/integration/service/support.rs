@@ -88,7 +88,8 @@ impl Gate {
 }
 
 /// Behaviour by requested location: `square` (or none) accepts, `rejecting` rejects at
-/// validation, `slow` waits for the gate (and honours the deadline), `panicky` panics.
+/// validation, `slow` waits for the gate (and honours the deadline), `panicky` panics;
+/// a location folder named `…broken…` fails to load, `…slowload…` loads in 0.8 s.
 pub struct Fake {
     pub calls: Mutex<HashMap<String, usize>>,
     pub running: AtomicUsize,
@@ -237,6 +238,9 @@ impl Localizer for Fake {
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         if name.contains("broken") {
             return Err(LocalizeError::Location(IoError::invalid(dir, "no location.json")));
+        }
+        if name.contains("slowload") {
+            std::thread::sleep(Duration::from_millis(800));
         }
         let mut locs = self.locations.lock().unwrap();
         locs.retain(|l| l.name != name);

@@ -239,3 +239,35 @@ async fn upload_needs_an_admin_key() {
     assert!(names(&srv.shared.data_dir.join("locations")).is_empty());
     srv.stop().await;
 }
+
+/// The client gives up while its upload is being loaded: the upload still runs to its
+/// end, so the served location and its folder agree (before, the dropped request
+/// rolled the folder back while the load it had started went on: a ghost location,
+/// served with no folder).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_cancelled_upload_leaves_no_ghost() {
+    let srv = TestServer::start(Opts::new(Backend::Sqlite)).await;
+    let root = srv.shared.data_dir.join("locations");
+    let r = srv
+        .client
+        .post(srv.url("/v1/locations"))
+        .header("content-type", "application/x-tar")
+        .timeout(std::time::Duration::from_millis(400))
+        .body(tar_of(&location_files("slowload-plaza")))
+        .send()
+        .await;
+    assert!(r.is_err(), "the client gave up before the answer: {r:?}");
+    tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+    let served = srv.get_json("/v1/locations/slowload-plaza").await.0 == 200;
+    let folder = root.join("slowload-plaza/location.json").is_file();
+    assert!(served && folder, "served {served}, folder {folder}");
+    // And it was remembered: reload finds its folder.
+    let r = srv
+        .client
+        .post(srv.url("/v1/locations/slowload-plaza/reload"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    srv.stop().await;
+}

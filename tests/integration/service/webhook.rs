@@ -1,7 +1,7 @@
 //! Callbacks: a receiver on loopback gets the signed job document, also after
 //! first answering 500; hosts not allowed are refused at submission.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use axum::body::Bytes;
@@ -20,6 +20,8 @@ struct Receiver {
     got: Mutex<Vec<(HeaderMap, Bytes)>>,
     fail_first: AtomicUsize,
     calls: AtomicUsize,
+    /// Answer this many milliseconds late (a slow receiver).
+    delay_ms: AtomicU64,
 }
 
 async fn receiver(fail_first: usize) -> (Arc<Receiver>, String) {
@@ -32,6 +34,8 @@ async fn receiver(fail_first: usize) -> (Arc<Receiver>, String) {
             let rec = r2.clone();
             async move {
                 let n = rec.calls.fetch_add(1, Ordering::SeqCst);
+                let delay = rec.delay_ms.load(Ordering::SeqCst);
+                tokio::time::sleep(std::time::Duration::from_millis(delay)).await;
                 if n < rec.fail_first.load(Ordering::SeqCst) {
                     return StatusCode::INTERNAL_SERVER_ERROR;
                 }
@@ -44,6 +48,13 @@ async fn receiver(fail_first: usize) -> (Arc<Receiver>, String) {
     let addr = listener.local_addr().unwrap();
     tokio::spawn(async move { axum::serve(listener, app).await.unwrap() });
     (rec, format!("http://{addr}/hook"))
+}
+
+/// "127.0.0.1:PORT" of a receiver's URL.
+fn host_port(url: &str) -> String {
+    url.trim_start_matches("http://")
+        .trim_end_matches("/hook")
+        .to_string()
 }
 
 both_backends! {
@@ -65,7 +76,9 @@ async fn signed_callbacks_with_retries(b: Backend) {
     let (rec, url) = receiver(0).await;
     let (flaky, flaky_url) = receiver(2).await;
     let cfg = format!(
-        "[webhooks]\nallowed_hosts = [\"127.0.0.1\"]\nsecret = \"{SECRET}\"\ninitial_backoff_ms = 50\npoll_interval_ms = 20"
+        "[webhooks]\nallowed_hosts = [{:?}, {:?}]\nsecret = \"{SECRET}\"\ninitial_backoff_ms = 50\npoll_interval_ms = 20",
+        host_port(&url),
+        host_port(&flaky_url)
     );
     let srv = TestServer::start(Opts::new(b).toml(&cfg)).await;
 
@@ -137,9 +150,46 @@ async fn signed_callbacks_with_retries(b: Backend) {
         "http://localhost.evil.example/hook",
         "ftp://127.0.0.1/x",
         "http://127.0.0.1.nip.io/x",
+        // An allowed host on a port it was not allowed on.
+        "http://127.0.0.1:6379/hook",
     ] {
         let r = srv.submit(42, &[("callback_url", bad)]).await;
         assert_problem(r, 422, "callback-not-allowed").await;
     }
+    srv.stop().await;
+}
+
+/// A slow receiver holds up only its own callback: another job's callback is
+/// delivered while the slow one is still being answered (before, deliveries ran one
+/// at a time).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_slow_receiver_does_not_delay_other_callbacks() {
+    let (slow, slow_url) = receiver(0).await;
+    slow.delay_ms.store(6000, Ordering::SeqCst);
+    let (fast, fast_url) = receiver(0).await;
+    let cfg = format!(
+        "[webhooks]\nallowed_hosts = [{:?}, {:?}]\nsecret = \"{SECRET}\"\npoll_interval_ms = 20\ntimeout_seconds = 20",
+        host_port(&slow_url),
+        host_port(&fast_url)
+    );
+    let srv = TestServer::start(Opts::new(Backend::Sqlite).toml(&cfg)).await;
+    let r = srv.submit(50, &[("callback_url", &slow_url)]).await;
+    assert_eq!(r.status(), 202);
+    let s2 = slow.clone();
+    eventually(10, "the slow delivery under way", || {
+        s2.calls.load(Ordering::SeqCst) == 1
+    })
+    .await;
+    let r = srv.submit(51, &[("callback_url", &fast_url)]).await;
+    assert_eq!(r.status(), 202);
+    let f2 = fast.clone();
+    eventually(3, "the other callback delivered meanwhile", || {
+        !f2.got.lock().unwrap().is_empty()
+    })
+    .await;
+    assert!(
+        slow.got.lock().unwrap().is_empty(),
+        "the slow one is still being answered"
+    );
     srv.stop().await;
 }
