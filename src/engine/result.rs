@@ -117,10 +117,6 @@ pub enum ParameterSource {
     /// Held at its prior (the image centre; no distortion) because the data
     /// did not ask for more.
     Prior,
-    /// The local reconstruction's estimate, taken with its focal length
-    /// (`FocalSource::Reconstruction`): the principal point of a photo whose
-    /// mesh correspondences did not pin it.
-    Reconstruction,
 }
 
 /// Where a result's focal length comes from.

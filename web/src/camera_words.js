@@ -14,7 +14,6 @@ const PRINCIPAL_POINT_SOURCES = {
   known: 'as given with the photo',
   calibration: 'the model: the matched points placed it off the image centre',
   prior: 'held at the image centre (the matched points did not ask to move it)',
-  reconstruction: 'the photo\'s reconstruction with its neighbours, taken with its focal length (a cropped photo; not checked independently)',
 };
 const LENS_SOURCES = {
   known: 'as given with the photo',

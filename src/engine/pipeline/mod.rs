@@ -75,6 +75,17 @@ pub struct PipelineOptions {
     /// a calibrated camera whose inliers' residuals keep a radial structure
     /// is refused, whatever the range maps say (`None`: not checked).
     pub model_fit: Option<RadialBiasOptions>,
+    /// The two branches' principal points (the calibration's and the
+    /// reconstruction's, each estimated on its own) farther apart than this
+    /// share of the longer side: refused at the validation (`None`: not
+    /// checked; default 0.04). The range maps compare poses, and a focal
+    /// length borrowed from the reconstruction leaves them nothing to check
+    /// the intrinsics with: on fountain at `crop:0.7` the one camera
+    /// accepted was wrong (0.15 m off, focal 10 % long), its calibration's
+    /// principal point at the centre and the reconstruction's 6.4 % away.
+    /// Uncropped photos: the reconstruction holds its principal point at the
+    /// centre within 4 % (`SfmOptions::query_principal_point_min_offset`).
+    pub max_principal_point_disagreement: Option<f64>,
 }
 
 impl Default for PipelineOptions {
@@ -119,6 +130,7 @@ impl Default for PipelineOptions {
             min_query_features: 50,
             min_registered_support: 3,
             model_fit: Some(RadialBiasOptions::default()),
+            max_principal_point_disagreement: Some(0.04),
         }
     }
 }
@@ -692,6 +704,26 @@ pub fn localize(
     // 4. Validation.
     (env.progress)(Stage::Validation);
     let t = clock.now();
+    if let Some(max) = options.max_principal_point_disagreement
+        && query.intrinsics.is_none()
+    {
+        let (a, b) = (&calibration.camera.intrinsics, &query_in_gamma.intrinsics);
+        let size = a.width.max(a.height).max(1) as f64;
+        let apart = (a.cx - b.cx).hypot(a.cy - b.cy) / size;
+        if apart > max {
+            clock.record(Stage::Validation, t);
+            let reason = format!(
+                "the calibrated camera's principal point ({:.1}, {:.1}) and the reconstruction's ({:.1}, {:.1}) are {:.1} % of the image apart (at most {:.1} %): the two branches do not agree on the camera model (a cropped photo?)",
+                a.cx,
+                a.cy,
+                b.cx,
+                b.cy,
+                100.0 * apart,
+                100.0 * max
+            );
+            return Ok(reject(clock, trace, location, Stage::Validation, reason));
+        }
+    }
     let bias = options.model_fit.as_ref().map(|o| {
         let b = radial_bias(
             &calibration.camera,
@@ -756,16 +788,8 @@ pub fn localize(
         (false, true) => ParameterSource::Calibration,
         (false, false) => ParameterSource::Prior,
     };
-    let centred = |k: &Intrinsics| k.cx == k.width as f64 / 2.0 && k.cy == k.height as f64 / 2.0;
     let sources = ModelSources {
-        principal_point: if focal_borrowed
-            && !calibration.principal_point_free
-            && !centred(&calibration.camera.intrinsics)
-        {
-            ParameterSource::Reconstruction
-        } else {
-            from_calibration(calibration.principal_point_free)
-        },
+        principal_point: from_calibration(calibration.principal_point_free),
         distortion: from_calibration(!calibration.camera.intrinsics.distortion.is_zero()),
     };
     let camera_result = camera_result(&camera, Some(focal_source), Some(sources));
@@ -847,23 +871,17 @@ fn with_reconstruction_focal(
     if !(f_sfm.is_finite() && f_sfm > 0.0 && (f_sfm / f_cal - 1.0).abs() <= gap) {
         return calibration;
     }
-    // The reconstruction's focal with the calibration's lens, and the
-    // principal point the calibration freed (a lens's centre) or else the
-    // reconstruction's: a cropped photo's principal point is far from its
-    // centre, and the reconstruction, adjusted against support photos of
-    // known intrinsics, pins it where the mesh correspondences do not
-    // (fountain at crop:0.7: within 1–2 % of the image of the truth).
+    // The reconstruction's focal with the calibration's own principal
+    // point and lens. Not the reconstruction's principal point: borrowed
+    // with the focal, it left the validation nothing independent to check
+    // the intrinsics with, and `gail eval` then accepted two wrong cameras
+    // on the synthetic site (its principal point 4.5 % and 10.9 % off a
+    // true centre), although it fixed most of fountain at crop:0.7.
     let own = &calibration.camera.intrinsics;
-    let borrowed = &query_in_gamma.intrinsics;
-    let (cx, cy) = if calibration.principal_point_free {
-        (own.cx, own.cy)
-    } else {
-        (borrowed.cx, borrowed.cy)
-    };
     let k = Intrinsics {
         distortion: own.distortion,
-        cx,
-        cy,
+        cx: own.cx,
+        cy: own.cy,
         ..Intrinsics::centred(width, height, f_sfm)
     };
     let mut rng = rng_for(seed, 5);
