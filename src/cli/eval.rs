@@ -71,6 +71,13 @@ pub struct EvalArgs {
     /// The calibration's principal point policy (default: auto).
     #[arg(long, value_enum)]
     pub principal_point: Option<PrincipalPointArg>,
+    /// The local SfM keeps the query's freed principal point only where it
+    /// ends at least this share of the longer side from the centre.
+    #[arg(long)]
+    pub sfm_principal_point_min_offset: Option<f64>,
+    /// … and at least this many standard deviations from it (0: no test).
+    #[arg(long)]
+    pub sfm_principal_point_min_z: Option<f64>,
     /// Transform every evaluated photo, and its true camera with it, as a
     /// camera or a phone would have sent it: `distort:K1` (radial, on
     /// normalised coordinates), `crop:SHARE` (off-centre), `small:PX`,
@@ -156,6 +163,20 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             (PrincipalPointArg::Prior, _) => PrincipalPointPolicy::Prior { sigma_ratio: 0.05 },
             (PrincipalPointArg::Auto, d) => d,
         };
+    }
+    if let Some(share) = args.sfm_principal_point_min_offset {
+        anyhow::ensure!(
+            share.is_finite() && share >= 0.0,
+            "--sfm-principal-point-min-offset must be a share ≥ 0, e.g. 0.01 (got {share})"
+        );
+        options.sfm.query_principal_point_min_offset = share;
+    }
+    if let Some(z) = args.sfm_principal_point_min_z {
+        anyhow::ensure!(
+            z.is_finite() && z >= 0.0,
+            "--sfm-principal-point-min-z must be ≥ 0, e.g. 3, or 0 for no test (got {z})"
+        );
+        options.sfm.query_principal_point_min_z = (z > 0.0).then_some(z);
     }
     let mut positives = Vec::new();
     let cameras = location.cameras();

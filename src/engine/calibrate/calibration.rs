@@ -301,6 +301,8 @@ pub struct Calibration {
     /// (improved path, unknown intrinsics, `Auto` policy): large where the
     /// pose hangs on a principal point the geometry does not pin.
     pub principal_point_shift: Option<f64>,
+    /// The improved method's freed principal point (`Auto`), kept or not.
+    pub free_principal_point: Option<[f64; 2]>,
 }
 
 /// Why no camera came out.
@@ -591,6 +593,7 @@ fn improved<R: Rng + ?Sized>(
     let mut pp_gain = None;
     let mut radial_gain = None;
     let mut pp_shift = None;
+    let mut free_pp = None;
     if known.is_none() {
         let size = width.max(height) as f64;
         let fit_with = |camera: &Camera, inliers: &[usize], principal_point: PrincipalPointMode, radial| {
@@ -648,6 +651,7 @@ fn improved<R: Rng + ?Sized>(
                 // a lens the pattern pins it, and held at the centre it pulls
                 // the pose (sceaux as the camera wrote it: median position
                 // error 0.086 units centred, 0.022 free).
+                free_pp = Some([free.intrinsics.cx, free.intrinsics.cy]);
                 if free_inliers.len() >= 8
                     && (lens != RadialMode::Fixed
                         || (std.is_some_and(|s| s.max() <= max_std_ratio * size) && gain >= min_rms_gain))
@@ -672,6 +676,7 @@ fn improved<R: Rng + ?Sized>(
         principal_point_rms_gain: pp_gain,
         radial_rms_gain: radial_gain,
         principal_point_shift: pp_shift,
+        free_principal_point: free_pp,
     })
 }
 
@@ -825,6 +830,7 @@ fn paper<R: Rng + ?Sized>(
         principal_point_rms_gain: None,
         radial_rms_gain: radial_gain,
         principal_point_shift: None,
+        free_principal_point: None,
     })
 }
 

@@ -49,7 +49,8 @@ use crate::engine::sfm::{
     verify_pair,
 };
 use crate::engine::validate::{
-    PoseAgreement, RadialBias, RadialBiasOptions, ValidateOptions, Validation, radial_bias, validate,
+    PoseAgreement, RadialBias, RadialBiasOptions, ValidateOptions, Validation, ValidationError, radial_bias,
+    validate,
 };
 
 pub use sites::{AddPhotoError, NewSupportPhoto, Site, Sites, SupportRef};
@@ -75,17 +76,6 @@ pub struct PipelineOptions {
     /// a calibrated camera whose inliers' residuals keep a radial structure
     /// is refused, whatever the range maps say (`None`: not checked).
     pub model_fit: Option<RadialBiasOptions>,
-    /// The two branches' principal points (the calibration's and the
-    /// reconstruction's, each estimated on its own) farther apart than this
-    /// share of the longer side: refused at the validation (`None`: not
-    /// checked; default 0.04). The range maps compare poses, and a focal
-    /// length borrowed from the reconstruction leaves them nothing to check
-    /// the intrinsics with: on fountain at `crop:0.7` the one camera
-    /// accepted was wrong (0.15 m off, focal 10 % long), its calibration's
-    /// principal point at the centre and the reconstruction's 6.4 % away.
-    /// Uncropped photos: the reconstruction holds its principal point at the
-    /// centre within 4 % (`SfmOptions::query_principal_point_min_offset`).
-    pub max_principal_point_disagreement: Option<f64>,
 }
 
 impl Default for PipelineOptions {
@@ -130,7 +120,6 @@ impl Default for PipelineOptions {
             min_query_features: 50,
             min_registered_support: 3,
             model_fit: Some(RadialBiasOptions::default()),
-            max_principal_point_disagreement: Some(0.04),
         }
     }
 }
@@ -190,6 +179,9 @@ pub struct Trace {
     pub reconstruction_rms_px: Option<f64>,
     /// The reconstruction's lens test on the query (`Reconstruction::radial_rms_gain`).
     pub reconstruction_radial_gain: Option<f64>,
+    /// The reconstruction's principal point test on the query
+    /// (`Reconstruction::principal_point_tests`).
+    pub reconstruction_principal_point: Option<crate::engine::sfm::PrincipalPointTest>,
     pub query_in_gamma: Option<Camera>,
     pub correspondences: usize,
     /// Where the correspondences' points came from.
@@ -219,6 +211,8 @@ pub struct CalibrationSummary {
     pub radial_rms_gain: Option<f64>,
     /// `Calibration::principal_point_shift`.
     pub principal_point_shift: Option<f64>,
+    /// `Calibration::free_principal_point`.
+    pub free_principal_point: Option<[f64; 2]>,
 }
 
 #[derive(Clone, Debug)]
@@ -288,13 +282,31 @@ impl Trace {
                             (k.cy - k.height as f64 / 2.0) / size
                         )
                     };
+                    let test = self.reconstruction_principal_point.map_or(String::new(), |t| {
+                        format!(
+                            " (freed {:.2} % ± {:.2} %, {})",
+                            100.0 * t.offset,
+                            100.0 * t.std.unwrap_or(f64::NAN),
+                            if t.kept { "kept" } else { "centred" }
+                        )
+                    });
+                    let free = summary.free_principal_point.map_or(String::new(), |[x, y]| {
+                        let size = c.intrinsics.width.max(c.intrinsics.height).max(1) as f64 / 100.0;
+                        format!(
+                            " (freed ({:+.1}, {:+.1}) %)",
+                            (x - c.intrinsics.width as f64 / 2.0) / size,
+                            (y - c.intrinsics.height as f64 / 2.0) / size
+                        )
+                    });
                     format!(
-                        "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %); principal point: calibration {}, reconstruction {}, shift {:.2} %",
+                        "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %); principal point: calibration {}{}, reconstruction {}{}, shift {:.2} %",
                         summary.replaced_focal.unwrap_or(c.intrinsics.fx),
                         b.intrinsics.fx,
                         100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0),
                         offset(&c.intrinsics),
+                        free,
                         offset(&b.intrinsics),
+                        test,
                         100.0 * summary.principal_point_shift.unwrap_or(f64::NAN)
                     )
                 }
@@ -550,6 +562,7 @@ pub fn localize(
     trace.registered_views = reconstruction.cameras.iter().flatten().count();
     trace.reconstruction_rms_px = Some(reconstruction.reprojection_rms_px);
     trace.reconstruction_radial_gain = reconstruction.radial_rms_gain.first().copied().flatten();
+    trace.reconstruction_principal_point = reconstruction.principal_point_tests.first().copied().flatten();
     let Some(query_in_gamma) = reconstruction.cameras[0] else {
         let reason = format!(
             "the photo could not be registered in the local reconstruction of {} support photos ({} registered)",
@@ -699,31 +712,12 @@ pub fn localize(
         replaced_focal: focal_borrowed.then_some(free_focal),
         radial_rms_gain: calibration.radial_rms_gain,
         principal_point_shift,
+        free_principal_point: calibration.free_principal_point,
     });
 
     // 4. Validation.
     (env.progress)(Stage::Validation);
     let t = clock.now();
-    if let Some(max) = options.max_principal_point_disagreement
-        && query.intrinsics.is_none()
-    {
-        let (a, b) = (&calibration.camera.intrinsics, &query_in_gamma.intrinsics);
-        let size = a.width.max(a.height).max(1) as f64;
-        let apart = (a.cx - b.cx).hypot(a.cy - b.cy) / size;
-        if apart > max {
-            clock.record(Stage::Validation, t);
-            let reason = format!(
-                "the calibrated camera's principal point ({:.1}, {:.1}) and the reconstruction's ({:.1}, {:.1}) are {:.1} % of the image apart (at most {:.1} %): the two branches do not agree on the camera model (a cropped photo?)",
-                a.cx,
-                a.cy,
-                b.cx,
-                b.cy,
-                100.0 * apart,
-                100.0 * max
-            );
-            return Ok(reject(clock, trace, location, Stage::Validation, reason));
-        }
-    }
     let bias = options.model_fit.as_ref().map(|o| {
         let b = radial_bias(
             &calibration.camera,
@@ -762,6 +756,10 @@ pub fn localize(
     clock.record(Stage::Validation, t);
     let validation: Validation = match validation {
         Ok(v) => v,
+        // The validation words its own refusal of the camera model.
+        Err(e @ ValidationError::PrincipalPointDisagreement { .. }) => {
+            return Ok(reject(clock, trace, location, Stage::Validation, e.to_string()));
+        }
         Err(e) => {
             let reason = format!("the reconstruction cannot be aligned with the support cameras: {e}");
             return Ok(reject(clock, trace, location, Stage::Validation, reason));

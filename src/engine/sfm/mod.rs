@@ -73,6 +73,18 @@ pub struct VerifiedPair {
     pub median_triangulation_angle_deg: Option<f64>,
 }
 
+/// Where a view's freed principal point ended, and whether it was kept.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrincipalPointTest {
+    /// Distance from the image centre, as a share of the longer side.
+    pub offset: f64,
+    /// Its standard deviation along the offset from the geometry alone
+    /// (same unit; `None`: not determined).
+    pub std: Option<f64>,
+    /// Kept (else refitted at the centre).
+    pub kept: bool,
+}
+
 /// The result of [`reconstruct`], in its own frame γ (arbitrary similarity).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reconstruction {
@@ -91,6 +103,10 @@ pub struct Reconstruction {
     /// observations, the pinhole refitted to the same points; below
     /// `SfmOptions::query_radial_min_gain` the pinhole was kept.
     pub radial_rms_gain: Vec<Option<f64>>,
+    /// Per view without intrinsics (the query), with its principal point
+    /// freed (`SfmOptions::query_principal_point_sigma`): the test that kept
+    /// it or put it back at the centre.
+    pub principal_point_tests: Vec<Option<PrincipalPointTest>>,
     /// The deadline stopped the reconstruction early: fewer views may be
     /// registered than could have been.
     pub stopped_by_deadline: bool,

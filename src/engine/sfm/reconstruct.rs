@@ -6,13 +6,14 @@ use rand::Rng;
 
 use super::tracks::{Tracks, build_tracks};
 use super::verify::ideal_pixel;
-use super::{Reconstruction, SfmError, SfmView, VerifiedPair};
+use super::{PrincipalPointTest, Reconstruction, SfmError, SfmView, VerifiedPair};
 use crate::engine::deadline::Deadline;
 use crate::engine::estimators::relative_pose::{RelativePoseOptions, estimate_relative_pose};
 use crate::engine::estimators::{
     AbsolutePoseOptions, estimate_absolute_pose, estimate_absolute_pose_unknown_focal,
 };
 use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
+use crate::engine::optim::abs_pose::principal_point_std;
 use crate::engine::optim::bundle::{BundleCamera, BundleObservation, BundleOptions, bundle_adjust};
 use crate::engine::optim::{AbsolutePoseRefineOptions, RobustLoss, refine_absolute_pose};
 use crate::engine::solvers::triangulation::{
@@ -107,6 +108,9 @@ pub struct SfmOptions {
     /// this refit 0.0184); at `crop:0.7` (truth 10.8 % and 7.9 % off) it
     /// ends 8–14 % off in most photos.
     pub query_principal_point_min_offset: f64,
+    /// … and, when set, only where it ends at least this many standard
+    /// deviations (from the geometry alone) from the centre.
+    pub query_principal_point_min_z: Option<f64>,
     /// With a focal prior f, P4Pf searches `[lo·f, hi·f]` (default 0.5, 2).
     pub focal_prior_range: (f64, f64),
     /// Observations reprojecting farther than this after a bundle adjustment
@@ -181,6 +185,7 @@ impl Default for SfmOptions {
             query_radial_min_gain: 0.5,
             query_principal_point_sigma: Some(0.1),
             query_principal_point_min_offset: 0.04,
+            query_principal_point_min_z: None,
             focal_prior_range: (0.5, 2.0),
             max_reprojection_error_px: 4.0,
             loss: RobustLoss::Cauchy { scale: 2.0 },
@@ -607,19 +612,49 @@ impl<'o> State<'o> {
         (pixels, points)
     }
 
-    /// A view whose freed principal point ended within `min_offset` (share
-    /// of the longer side) of its image centre is refitted with it at the
-    /// centre (pose and focal length, lens held). Returns the offset.
-    fn choose_principal_point(&mut self, v: usize, min_offset: f64) -> Option<f64> {
+    /// Decides whether a view keeps its freed principal point: it is kept
+    /// where it ends at least `min_offset` (share of the longer side) from
+    /// the image centre and, with `min_z`, at least `min_z` standard
+    /// deviations (from the geometry alone: [`principal_point_std`] on the
+    /// view's final observations, along the offset) from it. Otherwise the
+    /// view is refitted with its principal point at the centre (pose and
+    /// focal length, lens held).
+    fn choose_principal_point(
+        &mut self,
+        v: usize,
+        min_offset: f64,
+        min_z: Option<f64>,
+    ) -> Option<PrincipalPointTest> {
         let cam = self.cams[v]?;
-
         let k = cam.intrinsics;
         let (w, h) = (k.width as f64, k.height as f64);
-        let offset = (k.cx - w / 2.0).hypot(k.cy - h / 2.0) / w.max(h).max(1.0);
-        if offset >= min_offset || offset == 0.0 {
-            return Some(offset);
+        let size = w.max(h).max(1.0);
+        let d = Vector2::new(k.cx - w / 2.0, k.cy - h / 2.0);
+        let offset = d.norm() / size;
+        if offset == 0.0 {
+            return Some(PrincipalPointTest {
+                offset,
+                std: None,
+                kept: true,
+            });
         }
         let (pixels, points) = self.observations_of(v);
+        // The deviation along the offset, from the per-axis ones.
+        let std = principal_point_std(&cam, &pixels, &points, None).map(|s| {
+            let u = d / d.norm();
+            (u.x * s.x).hypot(u.y * s.y) / size
+        });
+        let significant = match min_z {
+            None => true,
+            Some(z) => std.is_some_and(|s| offset >= z * s),
+        };
+        if offset >= min_offset && significant {
+            return Some(PrincipalPointTest {
+                offset,
+                std,
+                kept: true,
+            });
+        }
         let mut start = cam;
         start.intrinsics.cx = w / 2.0;
         start.intrinsics.cy = h / 2.0;
@@ -634,7 +669,11 @@ impl<'o> State<'o> {
         {
             self.cams[v] = Some(r.camera);
         }
-        Some(offset)
+        Some(PrincipalPointTest {
+            offset,
+            std,
+            kept: false,
+        })
     }
 
     fn choose_lens(&mut self, v: usize, min_gain: f64) -> Option<f64> {
@@ -1093,13 +1132,18 @@ fn reconstruct_impl<R: Rng + ?Sized>(
     }
     let all = st.alive_points();
     st.filter(&all, true);
-    if options.query_principal_point_sigma.is_some() {
-        for v in 0..n {
-            if st.views[v].k.is_none() {
-                st.choose_principal_point(v, options.query_principal_point_min_offset);
+    let principal_point_tests: Vec<Option<PrincipalPointTest>> = (0..n)
+        .map(|v| {
+            if options.query_principal_point_sigma.is_none() || st.views[v].k.is_some() {
+                return None;
             }
-        }
-    }
+            st.choose_principal_point(
+                v,
+                options.query_principal_point_min_offset,
+                options.query_principal_point_min_z,
+            )
+        })
+        .collect();
     let radial_rms_gain: Vec<Option<f64>> = (0..n)
         .map(|v| {
             if !options.query_radial || st.views[v].k.is_some() {
@@ -1140,6 +1184,7 @@ fn reconstruct_impl<R: Rng + ?Sized>(
         points_in_gamma,
         tracks: out_tracks,
         radial_rms_gain,
+        principal_point_tests,
         reprojection_rms_px: if count > 0 {
             (sq / count as f64).sqrt()
         } else {

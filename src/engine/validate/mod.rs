@@ -40,7 +40,7 @@ use crate::engine::deadline::NoDeadline;
 use crate::engine::estimators::similarity::{
     SimilarityRansacError, SimilarityRansacOptions, bounding_box_prior, estimate_similarity,
 };
-use crate::engine::geometry::{Camera, Sim3};
+use crate::engine::geometry::{Camera, Intrinsics, Sim3};
 use crate::engine::mesh::{Aabb, DepthKind, DepthMap, DepthMapOptions, RayCaster, render_depth};
 use crate::engine::ransac::RansacOptions;
 
@@ -91,6 +91,17 @@ pub struct ValidateOptions {
     /// Surfaces farther than this (σ units) are background in both maps.
     /// Default +∞.
     pub max_range: f64,
+    /// The two camera estimates' principal points (C_X's, from the
+    /// calibration, and B_X's, from the reconstruction, each estimated on
+    /// its own) farther apart than this share of the longer image side:
+    /// [`ValidationError::PrincipalPointDisagreement`] (`None`: not checked;
+    /// default 0.04). The range maps compare poses, and a focal length the
+    /// calibration borrowed from the reconstruction leaves them nothing to
+    /// check the intrinsics with: on fountain at `crop:0.7` the one camera
+    /// accepted was wrong (0.15 m off, focal 10 % long), its calibration's
+    /// principal point at the centre and the reconstruction's 6.4 % away.
+    /// With known intrinsics both are the same and the check passes.
+    pub max_principal_point_gap: Option<f64>,
     /// Render the maps' rows in parallel (rayon). Default false: the maps are
     /// small, and the service already runs one localization per core.
     pub parallel: bool,
@@ -121,6 +132,7 @@ impl Default for ValidateOptions {
             max_range: f64::INFINITY,
             parallel: false,
             agreement: None,
+            max_principal_point_gap: Some(0.04),
         }
     }
 }
@@ -194,6 +206,25 @@ pub enum ValidationError {
     RotationMismatch { rms_deg: f64, max_deg: f64 },
     #[error("a support camera or the query camera has a non-finite pose")]
     NonFinite,
+    #[error(
+        "the calibrated camera's principal point ({calibrated_px:.1?}) and the reconstruction's ({reconstructed_px:.1?}) are {:.1} % of the image apart (at most {:.1} %): the two branches do not agree on the camera model (a cropped photo?)",
+        100.0 * gap,
+        100.0 * max_gap
+    )]
+    PrincipalPointDisagreement {
+        calibrated_px: [f64; 2],
+        reconstructed_px: [f64; 2],
+        /// Share of the longer image side.
+        gap: f64,
+        max_gap: f64,
+    },
+}
+
+/// Distance between the principal points of `a` and `b`, as a share of the
+/// longer side of `a`'s image.
+pub fn principal_point_gap(a: &Intrinsics, b: &Intrinsics) -> f64 {
+    let size = a.width.max(a.height).max(1) as f64;
+    (a.cx - b.cx).hypot(a.cy - b.cy) / size
 }
 
 /// Validate the calibrated camera `calibrated` (C_X, frame σ) against the
@@ -212,6 +243,19 @@ pub fn validate<R: Rng + ?Sized>(
     options: &ValidateOptions,
     rng: &mut R,
 ) -> Result<Validation, ValidationError> {
+    if let Some(max_gap) = options.max_principal_point_gap {
+        let (c, b) = (&calibrated.intrinsics, &query_in_gamma.intrinsics);
+        let gap = principal_point_gap(c, b);
+        // NaN (a broken camera) is refused too.
+        if !(gap <= max_gap) {
+            return Err(ValidationError::PrincipalPointDisagreement {
+                calibrated_px: [c.cx, c.cy],
+                reconstructed_px: [b.cx, b.cy],
+                gap,
+                max_gap,
+            });
+        }
+    }
     let cameras = support.len();
     let need = options.min_cameras.max(3);
     if cameras < need {

@@ -460,3 +460,56 @@ fn a_minority_of_bad_sfm_cameras_is_tolerated() {
     assert!(v.metrics.passed, "{:?}", v.metrics);
     let _ = &site.scene;
 }
+
+#[test]
+fn principal_points_the_branches_disagree_on_are_refused() {
+    // The true camera in both frames, but the reconstruction's principal
+    // point moved: the range maps would pass (same pose), the model check
+    // refuses beyond 4 % of the image and only then.
+    let site = site();
+    let g = gamma_from_sigma();
+    let support = pairs(&site.support, &g, 0.0, 5);
+    let size = site.query.intrinsics.width.max(site.query.intrinsics.height) as f64;
+    let run = |share: f64, options: &ValidateOptions| {
+        let mut b_x = in_gamma(&site.query, &g);
+        b_x.intrinsics.cx += share * size;
+        validate(
+            &support,
+            &b_x,
+            &site.query,
+            &site.caster,
+            options,
+            &mut ChaCha8Rng::seed_from_u64(1),
+        )
+    };
+    let o = ValidateOptions::default();
+    assert!(run(0.03, &o).is_ok());
+    match run(0.05, &o) {
+        Err(e @ ValidationError::PrincipalPointDisagreement { .. }) => {
+            let words = e.to_string();
+            assert!(
+                words.contains("5.0 % of the image apart (at most 4.0 %)"),
+                "{words}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut nan = in_gamma(&site.query, &g);
+    nan.intrinsics.cy = f64::NAN;
+    assert!(matches!(
+        validate(
+            &support,
+            &nan,
+            &site.query,
+            &site.caster,
+            &o,
+            &mut ChaCha8Rng::seed_from_u64(1)
+        ),
+        Err(ValidationError::PrincipalPointDisagreement { .. })
+    ));
+    let off = ValidateOptions {
+        max_principal_point_gap: None,
+        ..o
+    };
+    assert!(run(0.05, &off).is_ok());
+}
