@@ -71,6 +71,10 @@ pub struct EvalArgs {
     /// The calibration's principal point policy (default: auto).
     #[arg(long, value_enum)]
     pub principal_point: Option<PrincipalPointArg>,
+    /// The calibration keeps a lens only where it lowers the RMS over the
+    /// pinhole's inliers by this share (default 0.25; 0: always).
+    #[arg(long)]
+    pub radial_min_gain: Option<f64>,
     /// The local SfM keeps the query's freed principal point only where it
     /// ends at least this share of the longer side from the centre.
     #[arg(long)]
@@ -163,6 +167,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             (PrincipalPointArg::Prior, _) => PrincipalPointPolicy::Prior { sigma_ratio: 0.05 },
             (PrincipalPointArg::Auto, d) => d,
         };
+    }
+    if let Some(share) = args.radial_min_gain {
+        anyhow::ensure!(
+            share.is_finite() && share <= 1.0,
+            "--radial-min-gain must be a share ≤ 1, e.g. 0.25 (got {share})"
+        );
+        options.calibration.radial_min_gain = share;
     }
     if let Some(share) = args.sfm_principal_point_min_offset {
         anyhow::ensure!(

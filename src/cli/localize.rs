@@ -63,7 +63,14 @@ pub enum LensArg {
     SimpleRadial,
     /// Radial k1 and k2 (COLMAP's RADIAL).
     Radial,
+    /// Radial k1, k2 and tangential p1, p2 (COLMAP's OPENCV) in the
+    /// calibration; the local SfM stays radial.
+    Opencv,
 }
+
+/// The tangential coefficients' prior standard deviation (`--lens opencv`):
+/// lenses decentre by a few thousandths at most (sceaux's Kodak: 0.002).
+const TANGENTIAL_SIGMA: f64 = 0.003;
 
 impl LensArg {
     pub fn apply(self, options: &mut PipelineOptions) {
@@ -78,10 +85,17 @@ impl LensArg {
             LensArg::SimpleRadial => RadialMode::Prior {
                 sigma_k1,
                 sigma_k2: None,
+                sigma_tangential: None,
             },
             LensArg::Radial => RadialMode::Prior {
                 sigma_k1,
                 sigma_k2: Some(sigma_k1),
+                sigma_tangential: None,
+            },
+            LensArg::Opencv => RadialMode::Prior {
+                sigma_k1,
+                sigma_k2: Some(sigma_k1),
+                sigma_tangential: Some(TANGENTIAL_SIGMA),
             },
         };
         options.sfm.query_radial = !matches!(self, LensArg::Pinhole);

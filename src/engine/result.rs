@@ -83,7 +83,8 @@ pub struct CameraResult {
     /// reported).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub focal_source: Option<FocalSource>,
-    /// The whole camera model (COLMAP's RADIAL with separate fx, fy): what
+    /// The whole camera model (COLMAP's OPENCV: separate fx, fy, radial k1,
+    /// k2, tangential p1, p2): what
     /// `focal_px` and `principal_point` summarise, plus the lens, each part
     /// with where it came from. Pixels of the reported `width × height`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -91,8 +92,10 @@ pub struct CameraResult {
 }
 
 /// The camera model of a result: project a point in the camera frame to
-/// `(x/z, y/z)`, distort it by `1 + k1 r² + k2 r⁴` (`r²` = x² + y²), then
-/// `u = fx·x_d + cx`, `v = fy·y_d + cy` (pixel (0, 0) the top-left corner).
+/// `(x, y) = (x/z, y/z)`, distort it, with `r²` = x² + y² and
+/// `d = 1 + k1 r² + k2 r⁴`, to `x_d = x·d + 2 p1 x y + p2 (r² + 2x²)`,
+/// `y_d = y·d + p1 (r² + 2y²) + 2 p2 x y`, then `u = fx·x_d + cx`,
+/// `v = fy·y_d + cy` (pixel (0, 0) the top-left corner).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct IntrinsicsResult {
     pub fx: f64,
@@ -102,6 +105,12 @@ pub struct IntrinsicsResult {
     /// Radial distortion on normalised coordinates (0, 0: none).
     pub k1: f64,
     pub k2: f64,
+    /// Tangential (decentring) distortion, COLMAP's OPENCV model (0, 0:
+    /// none; absent in results stored before it was estimated).
+    #[serde(default)]
+    pub p1: f64,
+    #[serde(default)]
+    pub p2: f64,
     pub principal_point_source: ParameterSource,
     pub distortion_source: ParameterSource,
 }
@@ -117,6 +126,10 @@ pub enum ParameterSource {
     /// Held at its prior (the image centre; no distortion) because the data
     /// did not ask for more.
     Prior,
+    /// The local reconstruction's estimate (the lens: where the mesh's
+    /// correspondences left it loose and it explained them better); the
+    /// validation's model check judged it on the calibration's residuals.
+    Reconstruction,
 }
 
 /// Where a result's focal length comes from.

@@ -2,10 +2,12 @@
 //
 // Frames: the service's cameras are cam_from_world (x_cam = R·x_world + t; the
 // camera looks down +z, x right, y down, pixel (0, 0) the top-left corner).
-// The lens is COLMAP's RADIAL, as in the engine (`geometry::camera::Distortion`):
-// a point (x, y, z) in the camera lands on pixel
-//   u = fx·(1 + k1 r² + k2 r⁴)·x/z + cx,  v = fy·(1 + k1 r² + k2 r⁴)·y/z + cy,
-// with r² = (x/z)² + (y/z)².
+// The lens is COLMAP's OPENCV, as in the engine (`geometry::camera::Distortion`):
+// a point (x, y, z) in the camera, (x', y') = (x/z, y/z), r² = x'² + y'²,
+// d = 1 + k1 r² + k2 r⁴, lands on pixel
+//   u = fx·(x'·d + 2 p1 x'y' + p2 (r² + 2x'²)) + cx,
+//   v = fy·(y'·d + p1 (r² + 2y'²) + 2 p2 x'y') + cy
+// (p1 = p2 = 0 is COLMAP's RADIAL, what most results carry).
 
 /** Row-major 3×3 rotation of a unit quaternion [w, x, y, z]. */
 export function rotationFromWxyz([w, x, y, z]) {
@@ -40,7 +42,20 @@ export function cameraCentre(pose) {
  */
 export function intrinsicsOf(camera) {
   const m = camera.intrinsics;
-  if (m) return { width: camera.width, height: camera.height, fx: m.fx, fy: m.fy, cx: m.cx, cy: m.cy, k1: m.k1 || 0, k2: m.k2 || 0 };
+  if (m) {
+    return {
+      width: camera.width,
+      height: camera.height,
+      fx: m.fx,
+      fy: m.fy,
+      cx: m.cx,
+      cy: m.cy,
+      k1: m.k1 || 0,
+      k2: m.k2 || 0,
+      p1: m.p1 || 0,
+      p2: m.p2 || 0,
+    };
+  }
   return {
     width: camera.width,
     height: camera.height,
@@ -50,6 +65,8 @@ export function intrinsicsOf(camera) {
     cy: camera.principal_point[1],
     k1: 0,
     k2: 0,
+    p1: 0,
+    p2: 0,
   };
 }
 
@@ -57,7 +74,9 @@ export function intrinsicsOf(camera) {
 export function distort([x, y], k) {
   const r2 = x * x + y * y;
   const radial = 1 + k.k1 * r2 + k.k2 * r2 * r2;
-  return [x * radial, y * radial];
+  const p1 = k.p1 || 0;
+  const p2 = k.p2 || 0;
+  return [x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x), y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y];
 }
 
 /**
@@ -66,7 +85,9 @@ export function distort([x, y], k) {
  * page and the engine agree); null where it does not converge.
  */
 export function undistort(distorted, k) {
-  if (!k.k1 && !k.k2) return [distorted[0], distorted[1]];
+  const p1 = k.p1 || 0;
+  const p2 = k.p2 || 0;
+  if (!k.k1 && !k.k2 && !p1 && !p2) return [distorted[0], distorted[1]];
   const [dx, dy] = distorted;
   const residualAt = (p) => {
     const a = distort(p, k);
@@ -82,9 +103,9 @@ export function undistort(distorted, k) {
     const r2 = x * x + y * y;
     const radial = 1 + k.k1 * r2 + k.k2 * r2 * r2;
     const dRadial = k.k1 + 2 * k.k2 * r2; // d radial / d r²
-    const j00 = radial + 2 * x * x * dRadial;
-    const j01 = 2 * x * y * dRadial;
-    const j11 = radial + 2 * y * y * dRadial;
+    const j00 = radial + 2 * x * x * dRadial + 2 * p1 * y + 6 * p2 * x;
+    const j01 = 2 * x * y * dRadial + 2 * p1 * x + 2 * p2 * y; // = j10
+    const j11 = radial + 2 * y * y * dRadial + 6 * p1 * y + 2 * p2 * x;
     const det = j00 * j11 - j01 * j01;
     if (!(Math.abs(det) >= 1e-15) || !Number.isFinite(det)) return null;
     const step = [(j11 * f[0] - j01 * f[1]) / det, (-j01 * f[0] + j00 * f[1]) / det];

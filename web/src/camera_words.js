@@ -19,6 +19,7 @@ const LENS_SOURCES = {
   known: 'as given with the photo',
   calibration: 'the model: the matched points fit a lens clearly better than a pinhole',
   prior: 'none assumed (a lens did not fit the matched points better than a pinhole)',
+  reconstruction: 'the photo\'s reconstruction with its neighbours (the mesh\'s points left it loose; checked on them)',
 };
 
 export const fmt = (x, digits = 2) => (Number.isFinite(x) ? x.toFixed(digits) : '—');
@@ -72,10 +73,11 @@ export function cameraModelRows(cam, m, diag) {
   return rows;
 }
 
-/** k1, k2 and what they do to the photo's farthest corner. */
+/** k1, k2 (and p1, p2 where the lens is decentred) and what the radial part does to the photo's farthest corner. */
 export function lensWords(m) {
-  const k = `k1 ${fmt(m.k1, 4)}, k2 ${fmt(m.k2, 4)}`;
-  if (!m.k1 && !m.k2) return `none (${k}: a pinhole)`;
+  const tangential = m.p1 || m.p2 ? `, p1 ${fmt(m.p1, 5)}, p2 ${fmt(m.p2, 5)} (decentred)` : '';
+  const k = `k1 ${fmt(m.k1, 4)}, k2 ${fmt(m.k2, 4)}${tangential}`;
+  if (!m.k1 && !m.k2 && !m.p1 && !m.p2) return `none (${k}: a pinhole)`;
   const corners = [
     [0, 0],
     [m.width, 0],

@@ -55,6 +55,25 @@ test('undistort inverts distort across the image and beyond its corners', () => 
   assert.deepEqual(undistort([0.3, -0.2], PINHOLE), [0.3, -0.2]);
 });
 
+test('a decentred lens (p1, p2): undistort inverts distort, and distort is the OPENCV formula', () => {
+  // sceaux's Kodak, fitted between its photos and their undistorted twins.
+  const k = { k1: -0.26, k2: 0.35, p1: 0.0018, p2: -0.0009 };
+  for (const [x, y] of [[0.3, -0.2], [-0.45, 0.35], [0.05, 0.5]]) {
+    const r2 = x * x + y * y;
+    const d = 1 + k.k1 * r2 + k.k2 * r2 * r2;
+    const expected = [x * d + 2 * k.p1 * x * y + k.p2 * (r2 + 2 * x * x), y * d + k.p1 * (r2 + 2 * y * y) + 2 * k.p2 * x * y];
+    const got = distort([x, y], k);
+    close(got[0], expected[0], 1e-15, 'x');
+    close(got[1], expected[1], 1e-15, 'y');
+    const back = undistort(got, k);
+    close(back[0], x, 1e-10, 'x back');
+    close(back[1], y, 1e-10, 'y back');
+  }
+  const m = intrinsicsOf({ width: 640, height: 480, intrinsics: { fx: 500, fy: 500, cx: 320, cy: 240, ...k } });
+  assert.equal(m.p1, 0.0018);
+  assert.match(lensWords(m), /p1 0\.00180, p2 -0\.00090 \(decentred\)/);
+});
+
 test('undistort gives null where the lens folds the image (no undistorted point lands there)', () => {
   // k1 = −0.5: the distorted radius r·(1 − 0.5 r²) peaks at 0.544 (r² = 2/3).
   const folding = { k1: -0.5, k2: 0 };
@@ -121,9 +140,9 @@ test('barrel distortion bends the drawn outline inwards, by about 1.7 % of a sid
 
 test('a result\'s camera model: its intrinsics when present, else its focal and principal point', () => {
   const base = { width: 640, height: 480, focal_px: 510, principal_point: [320, 240] };
-  assert.deepEqual(intrinsicsOf(base), { width: 640, height: 480, fx: 510, fy: 510, cx: 320, cy: 240, k1: 0, k2: 0 });
+  assert.deepEqual(intrinsicsOf(base), { width: 640, height: 480, fx: 510, fy: 510, cx: 320, cy: 240, k1: 0, k2: 0, p1: 0, p2: 0 });
   const full = { ...base, intrinsics: { fx: 500, fy: 520, cx: 331.5, cy: 236.25, k1: -0.12, k2: 0.03, principal_point_source: 'calibration', distortion_source: 'calibration' } };
-  assert.deepEqual(intrinsicsOf(full), K);
+  assert.deepEqual(intrinsicsOf(full), { ...K, p1: 0, p2: 0 });
 });
 
 test('the result table names fx and fy, the principal point\'s offset, the lens and where each came from', () => {

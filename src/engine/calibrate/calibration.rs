@@ -158,6 +158,12 @@ pub struct CalibrationOptions {
     /// median position error from 0.0034 to 0.0074 units), the same photos
     /// as the camera wrote them (`k1` ≈ −0.25, `k2` ≈ 0.33) 50–56 %.
     pub radial_min_gain: f64,
+    /// With `radial` asking for tangential terms, they are kept only where
+    /// they lower the RMS over the radial camera's inliers by this share.
+    pub tangential_min_gain: f64,
+    /// [`with_borrowed_lens`] keeps a lens found elsewhere where it lowers
+    /// the truncated RMS over every correspondence by this share.
+    pub borrowed_lens_min_gain: f64,
     /// The reprojection RANSAC and its final refinement (improved method and
     /// the focal range of both; default [`default_pose_options`]).
     pub pose: AbsolutePoseOptions,
@@ -226,6 +232,8 @@ impl Default for CalibrationOptions {
             method: CalibrationMethod::default(),
             radial: default_radial(),
             radial_min_gain: 0.25,
+            tangential_min_gain: 0.005,
+            borrowed_lens_min_gain: 0.02,
             pose: default_pose_options(),
             paper: PaperOptions::default(),
             improved: ImprovedOptions::default(),
@@ -239,6 +247,58 @@ impl Default for CalibrationOptions {
     }
 }
 
+/// `calibration`, a pinhole (its lens test found no lens), refitted with
+/// the lens `distortion` found elsewhere (the pipeline: the local
+/// reconstruction's, whose features cover the whole photo where the mesh's
+/// correspondences may cover its centre only): pose and focal length free,
+/// the principal point and the lens held, the inliers re-selected. `None`
+/// where it does not explain the correspondences better: a truncated RMS
+/// ([`truncated_rms`], at the RANSAC threshold) over every one lower by at
+/// least `CalibrationOptions::borrowed_lens_min_gain`. The validation's
+/// model check then judges the lens on the calibration's own residuals.
+pub fn with_borrowed_lens(
+    calibration: &Calibration,
+    corr: &Correspondences,
+    distortion: crate::engine::geometry::Distortion,
+    options: &CalibrationOptions,
+) -> Option<(Calibration, f64)> {
+    if !calibration.camera.intrinsics.distortion.is_zero() || distortion.is_zero() {
+        return None;
+    }
+    let (pixels, points) = (&corr.pixels[..], &corr.points[..]);
+    let mut start = calibration.camera;
+    start.intrinsics.distortion = distortion;
+    let max_error = options.pose.ransac.max_error;
+    let (camera, inliers) = refit(
+        &start,
+        &calibration.inliers,
+        pixels,
+        points,
+        PrincipalPointMode::Fixed,
+        RadialMode::Fixed,
+        options.improved.loss,
+        max_error,
+    );
+    if camera == start || camera.intrinsics.distortion.is_zero() {
+        return None;
+    }
+    let gain = 1.0
+        - truncated_rms(&camera, pixels, points, max_error)
+            / truncated_rms(&calibration.camera, pixels, points, max_error).max(1e-12);
+    (gain >= options.borrowed_lens_min_gain).then(|| {
+        let reprojection_rms_px = reprojection_rms(&camera, pixels, points, &inliers);
+        (
+            Calibration {
+                camera,
+                inliers,
+                reprojection_rms_px,
+                ..calibration.clone()
+            },
+            gain,
+        )
+    })
+}
+
 /// The query camera's radial distortion prior: `k1` and `k2` free, each with
 /// a zero-mean prior of standard deviation 0.25 (consumer lenses reach
 /// `|k1|` ≈ 0.1–0.3 on normalised coordinates; the prior only matters where
@@ -247,6 +307,7 @@ pub fn default_radial() -> RadialMode {
     RadialMode::Prior {
         sigma_k1: 0.25,
         sigma_k2: Some(0.25),
+        sigma_tangential: Some(0.01),
     }
 }
 
@@ -303,6 +364,13 @@ pub struct Calibration {
     pub principal_point_shift: Option<f64>,
     /// The improved method's freed principal point (`Auto`), kept or not.
     pub free_principal_point: Option<[f64; 2]>,
+    /// Where the lens's tangential terms were tried (`RadialMode::Prior`
+    /// with `sigma_tangential`): `1 − rms(with) / rms(radial only)` over the
+    /// radial camera's inliers; kept at `CalibrationOptions::tangential_min_gain`.
+    pub tangential_rms_gain: Option<f64>,
+    /// The lens test's gain on every correspondence (truncated at the
+    /// RANSAC threshold), beside `radial_rms_gain`'s on the pinhole's inliers.
+    pub radial_robust_gain: Option<f64>,
 }
 
 /// Why no camera came out.
@@ -494,6 +562,23 @@ fn reprojection_rms(
     (sum / subset.len() as f64).sqrt()
 }
 
+/// `sqrt(mean(min(e², τ²)))` over every correspondence, `e` the
+/// reprojection error of `camera` and `τ` = `truncate` (pixels): the
+/// truncated-quadratic (MSAC) score as an RMS, which compares two models
+/// fairly whatever inliers each chose.
+fn truncated_rms(camera: &Camera, pixels: &[Point2<f64>], points: &[Point3<f64>], truncate: f64) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    let cap = truncate * truncate;
+    let sum: f64 = points
+        .iter()
+        .zip(pixels)
+        .map(|(x, u)| camera.project(x).map_or(cap, |p| (p - u).norm_squared().min(cap)))
+        .sum();
+    (sum / points.len() as f64).sqrt()
+}
+
 /// `|a.centre − b.centre|` over the mean distance from `a` to the points `subset`.
 fn centre_shift(a: &Camera, b: &Camera, points: &[Point3<f64>], subset: &[usize]) -> f64 {
     let c = a.position();
@@ -519,6 +604,19 @@ fn lens_asked_for(
             / reprojection_rms(&pinhole.0, pixels, points, &pinhole.1).max(1e-12);
     let asks = with_lens.0 != pinhole.0 && gain >= options.radial_min_gain;
     (gain, asks)
+}
+
+/// The lens's gain over the pinhole on every correspondence
+/// ([`truncated_rms`] at `truncate` pixels).
+fn lens_robust_gain(
+    pinhole: &Camera,
+    with_lens: &Camera,
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    truncate: f64,
+) -> f64 {
+    1.0 - truncated_rms(with_lens, pixels, points, truncate)
+        / truncated_rms(pinhole, pixels, points, truncate).max(1e-12)
 }
 
 /// `camera` refined on `inliers` with its focal length free, the principal
@@ -594,6 +692,29 @@ fn improved<R: Rng + ?Sized>(
     let mut radial_gain = None;
     let mut pp_shift = None;
     let mut free_pp = None;
+    let mut robust_gain = None;
+    // The radial part first; the tangential terms are tried last, with
+    // the principal point as decided (held at the centre, they would
+    // stand in for an off-centre principal point).
+    let (radial_mode, tangential_mode) = match options.radial {
+        RadialMode::Prior {
+            sigma_k1,
+            sigma_k2,
+            sigma_tangential: Some(t),
+        } => (
+            RadialMode::Prior {
+                sigma_k1,
+                sigma_k2,
+                sigma_tangential: None,
+            },
+            sigma_k2.map(|_| RadialMode::Prior {
+                sigma_k1,
+                sigma_k2,
+                sigma_tangential: Some(t),
+            }),
+        ),
+        mode => (mode, None),
+    };
     if known.is_none() {
         let size = width.max(height) as f64;
         let fit_with = |camera: &Camera, inliers: &[usize], principal_point: PrincipalPointMode, radial| {
@@ -609,7 +730,7 @@ fn improved<R: Rng + ?Sized>(
             )
         };
         let fit = |camera: &Camera, inliers: &[usize], principal_point: PrincipalPointMode| {
-            fit_with(camera, inliers, principal_point, options.radial)
+            fit_with(camera, inliers, principal_point, radial_mode)
         };
         // The pinhole RANSAC's camera with its lens (principal point at the
         // centre): a distorted photo's inliers then reach its edges. The
@@ -620,10 +741,17 @@ fn improved<R: Rng + ?Sized>(
             let with_lens = fit(&pinhole.0, &pinhole.1, PrincipalPointMode::Fixed);
             let (gain, asks) = lens_asked_for(&pinhole, &with_lens, pixels, points, options);
             radial_gain = Some(gain);
+            robust_gain = Some(lens_robust_gain(
+                &pinhole.0,
+                &with_lens.0,
+                pixels,
+                points,
+                pose.ransac.max_error,
+            ));
             // Otherwise the RANSAC's camera goes on as it came.
             if asks {
                 (camera, inliers) = with_lens;
-                lens = options.radial;
+                lens = radial_mode;
             }
         }
         let pp_prior = |sigma_ratio: f64| PrincipalPointMode::Prior {
@@ -662,6 +790,38 @@ fn improved<R: Rng + ?Sized>(
             }
         }
     }
+    let mut tangential_gain = None;
+    if let Some(mode) = tangential_mode.filter(|_| known.is_none() && !camera.intrinsics.distortion.is_zero())
+    {
+        let size = width.max(height) as f64;
+        let principal_point = match options.improved.principal_point {
+            PrincipalPointPolicy::Prior { sigma_ratio } | PrincipalPointPolicy::Auto { sigma_ratio, .. }
+                if pp_free =>
+            {
+                PrincipalPointMode::Prior {
+                    sigma_px: sigma_ratio * size,
+                }
+            }
+            _ => PrincipalPointMode::Fixed,
+        };
+        let with = refit(
+            &camera,
+            &inliers,
+            pixels,
+            points,
+            principal_point,
+            mode,
+            options.improved.loss,
+            pose.ransac.max_error,
+        );
+        let gain = 1.0
+            - reprojection_rms(&with.0, pixels, points, &inliers)
+                / reprojection_rms(&camera, pixels, points, &inliers).max(1e-12);
+        tangential_gain = Some(gain);
+        if with.0 != camera && gain >= options.tangential_min_gain {
+            (camera, inliers) = with;
+        }
+    }
     let reprojection_rms_px = reprojection_rms(&camera, pixels, points, &inliers);
     Ok(Calibration {
         camera,
@@ -677,6 +837,8 @@ fn improved<R: Rng + ?Sized>(
         radial_rms_gain: radial_gain,
         principal_point_shift: pp_shift,
         free_principal_point: free_pp,
+        tangential_rms_gain: tangential_gain,
+        radial_robust_gain: robust_gain,
     })
 }
 
@@ -831,6 +993,8 @@ fn paper<R: Rng + ?Sized>(
         radial_rms_gain: radial_gain,
         principal_point_shift: None,
         free_principal_point: None,
+        tangential_rms_gain: None,
+        radial_robust_gain: None,
     })
 }
 

@@ -21,7 +21,7 @@ pub mod points;
 
 pub use calibration::{
     Calibration, CalibrationError, CalibrationMethod, CalibrationOptions, ImprovedOptions, PaperOptions,
-    PrincipalPointPolicy, calibrate, default_pose_options, default_radial,
+    PrincipalPointPolicy, calibrate, default_pose_options, default_radial, with_borrowed_lens,
 };
 pub use points::{
     PointOptions, PointSource, PointStats, SupportView, ViewMatches, correspondences_from_matches,

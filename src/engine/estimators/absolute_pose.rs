@@ -61,7 +61,7 @@ impl PoseModel {
             translation: self.translation,
             fx: self.focal,
             c,
-            k: Vector2::zeros(),
+            k: nalgebra::Vector4::zeros(),
         }
     }
 

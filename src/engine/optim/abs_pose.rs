@@ -12,7 +12,7 @@
 //! as the camera has it or free with a Gaussian prior at zero (the same
 //! "where the data pin it" rule); tangential terms are refused.
 
-use nalgebra::{DMatrix, DVector, Point2, Point3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Point2, Point3, UnitQuaternion, Vector2, Vector3, Vector4};
 
 use super::lm::{LeastSquaresProblem, LmOptions, LmSummary, levenberg_marquardt};
 use super::loss::RobustLoss;
@@ -36,8 +36,14 @@ pub enum RadialMode {
     /// Held where the initial camera has it (zero for a pinhole).
     Fixed,
     /// `k1` free with a prior residual `k1 / sigma_k1` pulling it to zero;
-    /// `k2` likewise when `sigma_k2` is `Some`, held otherwise.
-    Prior { sigma_k1: f64, sigma_k2: Option<f64> },
+    /// `k2` likewise when `sigma_k2` is `Some`, held otherwise; and, when
+    /// `sigma_tangential` is `Some` (with `sigma_k2`), the tangential `p1`,
+    /// `p2` of COLMAP's OPENCV model, each with that prior.
+    Prior {
+        sigma_k1: f64,
+        sigma_k2: Option<f64>,
+        sigma_tangential: Option<f64>,
+    },
 }
 
 /// Options of [`refine_absolute_pose`].
@@ -82,8 +88,8 @@ pub(crate) struct Params {
     pub translation: Vector3<f64>,
     pub fx: f64,
     pub c: Vector2<f64>,
-    /// Radial distortion `(k1, k2)`.
-    pub k: Vector2<f64>,
+    /// Distortion `(k1, k2, p1, p2)`.
+    pub k: Vector4<f64>,
 }
 
 impl Params {
@@ -94,13 +100,14 @@ impl Params {
             translation: camera.cam_from_world.translation,
             fx: k.fx,
             c: Vector2::new(k.cx, k.cy),
-            k: Vector2::new(k.distortion.k1, k.distortion.k2),
+            k: Vector4::new(k.distortion.k1, k.distortion.k2, k.distortion.p1, k.distortion.p2),
         }
     }
 }
 
-/// At most: rotation 3, translation 3, focal 1, principal point 2, radial 2.
-const MAX_PARAMS: usize = 11;
+/// At most: rotation 3, translation 3, focal 1, principal point 2,
+/// distortion 4.
+const MAX_PARAMS: usize = 13;
 
 pub(crate) struct AbsPoseProblem<'a> {
     pub pixels: &'a [Point2<f64>],
@@ -122,6 +129,8 @@ pub(crate) enum RadialPrior {
     Held,
     K1(f64),
     K1K2(f64, f64),
+    /// `k1`, `k2`, then `p1` and `p2` with the third 1/sigma.
+    K1K2P(f64, f64, f64),
 }
 
 impl RadialPrior {
@@ -130,14 +139,16 @@ impl RadialPrior {
             RadialPrior::Held => 0,
             RadialPrior::K1(_) => 1,
             RadialPrior::K1K2(..) => 2,
+            RadialPrior::K1K2P(..) => 4,
         }
     }
 
-    fn inv_sigmas(self) -> [f64; 2] {
+    fn inv_sigmas(self) -> [f64; 4] {
         match self {
-            RadialPrior::Held => [0.0, 0.0],
-            RadialPrior::K1(a) => [a, 0.0],
-            RadialPrior::K1K2(a, b) => [a, b],
+            RadialPrior::Held => [0.0; 4],
+            RadialPrior::K1(a) => [a, 0.0, 0.0, 0.0],
+            RadialPrior::K1K2(a, b) => [a, b, 0.0, 0.0],
+            RadialPrior::K1K2P(a, b, t) => [a, b, t, t],
         }
     }
 
@@ -148,11 +159,18 @@ impl RadialPrior {
             RadialMode::Prior {
                 sigma_k1,
                 sigma_k2: None,
+                ..
             } => RadialPrior::K1(inv(sigma_k1)),
             RadialMode::Prior {
                 sigma_k1,
                 sigma_k2: Some(s2),
+                sigma_tangential: None,
             } => RadialPrior::K1K2(inv(sigma_k1), inv(s2)),
+            RadialMode::Prior {
+                sigma_k1,
+                sigma_k2: Some(s2),
+                sigma_tangential: Some(t),
+            } => RadialPrior::K1K2P(inv(sigma_k1), inv(s2), inv(t)),
         }
     }
 }
@@ -186,12 +204,18 @@ impl AbsPoseProblem<'_> {
     }
 }
 
-/// Normalised coordinates after radial distortion.
+/// Normalised coordinates after the distortion `(k1, k2, p1, p2)`
+/// (COLMAP's OPENCV model; `Distortion::apply`), and `r²`.
 #[inline]
-fn distort(k: &Vector2<f64>, xn: f64, yn: f64) -> (f64, f64, f64) {
+fn distort(k: &Vector4<f64>, xn: f64, yn: f64) -> (f64, f64, f64) {
     let r2 = xn * xn + yn * yn;
     let d = 1.0 + k.x * r2 + k.y * r2 * r2;
-    (xn * d, yn * d, r2)
+    let (p1, p2) = (k.z, k.w);
+    (
+        xn * d + 2.0 * p1 * xn * yn + p2 * (r2 + 2.0 * xn * xn),
+        yn * d + p1 * (r2 + 2.0 * yn * yn) + 2.0 * p2 * xn * yn,
+        r2,
+    )
 }
 
 impl LeastSquaresProblem for AbsPoseProblem<'_> {
@@ -245,11 +269,14 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
             let rv = fy * yd + p.c.y - self.pixels[i].y;
             let (rho, w) = self.loss.evaluate(ru * ru + rv * rv);
             cost += rho;
-            // d(xd, yd)/d(xn, yn): the radial factor and its derivative.
+            // d(xd, yd)/d(xn, yn): the radial factor and its derivative,
+            // and the tangential terms' (the matrix is symmetric).
             let radial = 1.0 + p.k.x * r2 + p.k.y * r2 * r2;
             let d_radial = 2.0 * (p.k.x + 2.0 * p.k.y * r2); // d radial / d r, over r
-            let (dxx, dxy) = (radial + d_radial * xn * xn, d_radial * xn * yn);
-            let dyy = radial + d_radial * yn * yn;
+            let (p1, p2) = (p.k.z, p.k.w);
+            let dxx = radial + d_radial * xn * xn + 2.0 * p1 * yn + 6.0 * p2 * xn;
+            let dxy = d_radial * xn * yn + 2.0 * p1 * xn + 2.0 * p2 * yn;
+            let dyy = radial + d_radial * yn * yn + 6.0 * p1 * yn + 2.0 * p2 * xn;
             // d(xn, yn)/d xc, then d(u, v)/d xc.
             let dn_x = Vector3::new(iz, 0.0, -xn * iz);
             let dn_y = Vector3::new(0.0, iz, -yn * iz);
@@ -279,6 +306,12 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
             if radial_free > 1 {
                 ju[radial_index + 1] = fx * xn * r2 * r2;
                 jv[radial_index + 1] = fy * yn * r2 * r2;
+            }
+            if radial_free > 2 {
+                ju[radial_index + 2] = fx * 2.0 * xn * yn;
+                jv[radial_index + 2] = fy * (r2 + 2.0 * yn * yn);
+                ju[radial_index + 3] = fx * (r2 + 2.0 * xn * xn);
+                jv[radial_index + 3] = fy * 2.0 * xn * yn;
             }
             for k in 0..n {
                 let (wu, wv) = (w * ju[k], w * jv[k]);
@@ -341,7 +374,8 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
 }
 
 /// Refine `camera` on the correspondences `pixels[i] ↔ points[i]` (all, or
-/// those in `subset`). Distortion must be radial (`p1 = p2 = 0`).
+/// those in `subset`). Distortion the options hold (all of it with
+/// `RadialMode::Fixed`) stays as the camera has it.
 pub fn refine_absolute_pose(
     camera: &Camera,
     pixels: &[Point2<f64>],
@@ -356,9 +390,6 @@ pub fn refine_absolute_pose(
         });
     }
     let k = &camera.intrinsics;
-    if k.distortion.p1 != 0.0 || k.distortion.p2 != 0.0 {
-        return Err(PoseError::DistortionNotSupported);
-    }
     let used = subset.map_or(points.len(), <[usize]>::len);
     let radial_prior = RadialPrior::of(options.radial);
     let need = 3 + usize::from(options.refine_focal) + radial_prior.count();
@@ -398,6 +429,8 @@ pub fn refine_absolute_pose(
     intrinsics.cy = p.c.y;
     intrinsics.distortion.k1 = p.k.x;
     intrinsics.distortion.k2 = p.k.y;
+    intrinsics.distortion.p1 = p.k.z;
+    intrinsics.distortion.p2 = p.k.w;
     Ok(AbsolutePoseRefinement {
         camera: Camera::new(intrinsics, Rigid3::new(p.rotation, p.translation)),
         summary,
@@ -605,6 +638,71 @@ mod tests {
     }
 
     #[test]
+    fn tangential_distortion_is_recovered_with_the_principal_point() {
+        // A compact camera's lens (sceaux's Kodak, fitted between its
+        // photos and their undistorted twins): k1 −0.26, k2 0.35, p1 0.0018,
+        // p2 −0.0009, principal point 40 px off centre.
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let (cam, _, pts) = scene(&mut rng, 400, 0.0);
+        let mut truth = cam;
+        truth.intrinsics.cx += 40.0;
+        truth.intrinsics.cy -= 25.0;
+        truth.intrinsics.distortion = crate::engine::geometry::Distortion {
+            k1: -0.26,
+            k2: 0.35,
+            p1: 0.0018,
+            p2: -0.0009,
+        };
+        let px: Vec<Point2<f64>> = pts
+            .iter()
+            .map(|p| {
+                truth.project(p).unwrap()
+                    + Vector2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3))
+            })
+            .collect();
+        let run = |sigma_tangential| {
+            let opts = AbsolutePoseRefineOptions {
+                refine_focal: true,
+                principal_point: PrincipalPointMode::Prior { sigma_px: 100.0 },
+                radial: RadialMode::Prior {
+                    sigma_k1: 0.5,
+                    sigma_k2: Some(0.5),
+                    sigma_tangential,
+                },
+                loss: RobustLoss::Trivial,
+                ..Default::default()
+            };
+            refine_absolute_pose(&perturbed(&cam, 1.03), &px, &pts, None, &opts)
+                .unwrap()
+                .camera
+        };
+        let opencv = run(Some(0.01));
+        let d = opencv.intrinsics.distortion;
+        assert!(
+            (d.p1 - 0.0018).abs() < 2e-4 && (d.p2 + 0.0009).abs() < 2e-4,
+            "{d:?}"
+        );
+        let pp_error =
+            |c: &Camera| (c.intrinsics.cx - truth.intrinsics.cx).hypot(c.intrinsics.cy - truth.intrinsics.cy);
+        assert!(
+            pp_error(&opencv) < 2.0,
+            "principal point off by {} px",
+            pp_error(&opencv)
+        );
+        assert!((opencv.position() - truth.position()).norm() < 0.02);
+        // The radial model alone leaves the tangential part to the
+        // principal point and the pose.
+        let radial = run(None);
+        assert!(radial.intrinsics.distortion.p1 == 0.0 && radial.intrinsics.distortion.p2 == 0.0);
+        assert!(
+            pp_error(&radial) > 2.0 * pp_error(&opencv),
+            "{} vs {}",
+            pp_error(&radial),
+            pp_error(&opencv)
+        );
+    }
+
+    #[test]
     fn radial_distortion_is_recovered_where_the_points_pin_it_and_held_at_zero_otherwise() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let (cam, _, pts) = scene(&mut rng, 300, 0.0);
@@ -633,6 +731,7 @@ mod tests {
             RadialMode::Prior {
                 sigma_k1: 0.3,
                 sigma_k2: Some(0.3),
+                sigma_tangential: None,
             },
             None,
         );
@@ -660,6 +759,7 @@ mod tests {
             RadialMode::Prior {
                 sigma_k1: 0.01,
                 sigma_k2: None,
+                sigma_tangential: None,
             },
             Some(&central),
         );
@@ -708,18 +808,13 @@ mod tests {
     }
 
     #[test]
-    fn refuses_tangential_distortion_and_too_few_points() {
+    fn refuses_too_few_points() {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
-        let (mut cam, px, pts) = scene(&mut rng, 10, 0.0);
+        let (cam, px, pts) = scene(&mut rng, 10, 0.0);
         let opts = AbsolutePoseRefineOptions::default();
         assert!(matches!(
             refine_absolute_pose(&cam, &px, &pts, Some(&[0, 1]), &opts),
             Err(PoseError::TooFewPoints { .. })
         ));
-        cam.intrinsics.distortion.p1 = 0.01;
-        assert_eq!(
-            refine_absolute_pose(&cam, &px, &pts, None, &opts).unwrap_err(),
-            PoseError::DistortionNotSupported
-        );
     }
 }

@@ -76,6 +76,41 @@ pub struct PipelineOptions {
     /// a calibrated camera whose inliers' residuals keep a radial structure
     /// is refused, whatever the range maps say (`None`: not checked).
     pub model_fit: Option<RadialBiasOptions>,
+    /// When a pinhole calibration takes the reconstruction's lens
+    /// ([`BorrowLens`]; `None`: never).
+    pub borrow_reconstruction_lens: Option<BorrowLens>,
+}
+
+/// A pinhole calibration takes the reconstruction's lens where the
+/// reconstruction's lens test gained at least `min_reconstruction_gain`
+/// (`Reconstruction::radial_rms_gain`), the lens explains the calibration's
+/// own correspondences better (`calibrate::with_borrowed_lens`), and the
+/// refitted focal length is within `max_focal_gap` (a share) of the
+/// reconstruction's, which was estimated with that lens (a lens and a focal
+/// length trade against each other: one without the other is a different
+/// camera). The validation's model check then judges the lens on the
+/// calibration's residuals.
+///
+/// Measured by `gail eval` on fountain at `distort:-0.12` (defaults 0.3 and
+/// 0.04): the calibration's own lens test gains 1–12 % there (its mesh
+/// covers the middle of the photos), the reconstruction's 46–73 %; plain
+/// fountain photos gain 0–2 % in both. Borrowing took registration from
+/// 21 % to 79 % but accepted two wrong cameras, their focal lengths 5.2 and
+/// 5.3 % from the reconstruction's (focal 7 % off); the right ones were
+/// within 4.9 % but one (6.8 %).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BorrowLens {
+    pub min_reconstruction_gain: f64,
+    pub max_focal_gap: f64,
+}
+
+impl Default for BorrowLens {
+    fn default() -> Self {
+        Self {
+            min_reconstruction_gain: 0.3,
+            max_focal_gap: 0.04,
+        }
+    }
 }
 
 impl Default for PipelineOptions {
@@ -120,6 +155,7 @@ impl Default for PipelineOptions {
             min_query_features: 50,
             min_registered_support: 3,
             model_fit: Some(RadialBiasOptions::default()),
+            borrow_reconstruction_lens: Some(BorrowLens::default()),
         }
     }
 }
@@ -179,6 +215,9 @@ pub struct Trace {
     pub reconstruction_rms_px: Option<f64>,
     /// The reconstruction's lens test on the query (`Reconstruction::radial_rms_gain`).
     pub reconstruction_radial_gain: Option<f64>,
+    /// The calibration took the reconstruction's lens
+    /// (`calibrate::with_borrowed_lens`): its gain.
+    pub borrowed_lens_gain: Option<f64>,
     /// The reconstruction's principal point test on the query
     /// (`Reconstruction::principal_point_tests`).
     pub reconstruction_principal_point: Option<crate::engine::sfm::PrincipalPointTest>,
@@ -213,6 +252,10 @@ pub struct CalibrationSummary {
     pub principal_point_shift: Option<f64>,
     /// `Calibration::free_principal_point`.
     pub free_principal_point: Option<[f64; 2]>,
+    /// `Calibration::tangential_rms_gain`.
+    pub tangential_rms_gain: Option<f64>,
+    /// `Calibration::radial_robust_gain`.
+    pub radial_robust_gain: Option<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -317,8 +360,17 @@ impl Trace {
                 let cal = self.calibration.as_ref().and_then(|c| c.radial_rms_gain);
                 if cal.is_some() || self.reconstruction_radial_gain.is_some() {
                     format!(
-                        "; lens gain: calibration {}, reconstruction {}",
+                        "; lens gain: calibration {} (on all {}){}, reconstruction {}",
                         lens(cal),
+                        lens(self.calibration.as_ref().and_then(|c| c.radial_robust_gain)),
+                        self.calibration
+                            .as_ref()
+                            .and_then(|c| c.tangential_rms_gain)
+                            .map_or(String::new(), |g| format!(" (tangential {:.1} %)", 100.0 * g))
+                            + &self.borrowed_lens_gain.map_or(String::new(), |g| format!(
+                                " (the reconstruction's lens taken, gain {:.1} %)",
+                                100.0 * g
+                            )),
                         lens(self.reconstruction_radial_gain)
                     )
                 } else {
@@ -650,6 +702,38 @@ pub fn localize(
     };
     // The focal-length check and the refinement below count as calibration.
     let t = clock.now();
+    // A pinhole calibration of a photo whose reconstruction found a lens
+    // clearly: the mesh's correspondences may sit at the photo's centre,
+    // where a lens barely shows, while the reconstruction's features cover
+    // it all. The calibration takes that lens where it explains its own
+    // correspondences better; the model check below judges it on them.
+    let mut lens_borrowed = false;
+    let calibration = match options.borrow_reconstruction_lens {
+        Some(borrow)
+            if query.intrinsics.is_none()
+                && trace
+                    .reconstruction_radial_gain
+                    .is_some_and(|g| g >= borrow.min_reconstruction_gain) =>
+        {
+            match crate::engine::calibrate::with_borrowed_lens(
+                &calibration,
+                &corr,
+                query_in_gamma.intrinsics.distortion,
+                &options.calibration,
+            ) {
+                Some((borrowed, gain))
+                    if (borrowed.camera.intrinsics.fx / query_in_gamma.intrinsics.fx - 1.0).abs()
+                        <= borrow.max_focal_gap =>
+                {
+                    lens_borrowed = true;
+                    trace.borrowed_lens_gain = Some(gain);
+                    borrowed
+                }
+                _ => calibration,
+            }
+        }
+        _ => calibration,
+    };
     let free_focal = calibration.camera.intrinsics.fx;
     let principal_point_shift = calibration.principal_point_shift;
     let focal_std = crate::engine::optim::abs_pose::focal_std(
@@ -713,6 +797,8 @@ pub fn localize(
         radial_rms_gain: calibration.radial_rms_gain,
         principal_point_shift,
         free_principal_point: calibration.free_principal_point,
+        tangential_rms_gain: calibration.tangential_rms_gain,
+        radial_robust_gain: calibration.radial_robust_gain,
     });
 
     // 4. Validation.
@@ -788,7 +874,11 @@ pub fn localize(
     };
     let sources = ModelSources {
         principal_point: from_calibration(calibration.principal_point_free),
-        distortion: from_calibration(!calibration.camera.intrinsics.distortion.is_zero()),
+        distortion: if lens_borrowed {
+            ParameterSource::Reconstruction
+        } else {
+            from_calibration(!calibration.camera.intrinsics.distortion.is_zero())
+        },
     };
     let camera_result = camera_result(&camera, Some(focal_source), Some(sources));
     let validation_result = ValidationResult {
@@ -897,8 +987,13 @@ fn with_reconstruction_focal(
         deadline,
     ) {
         Ok(mut known) if 10 * known.inliers.len() >= 9 * calibration.inliers.len() => {
-            // Its principal point is the calibration's where that freed it.
+            // Its principal point and lens are the calibration's, as the
+            // tests that chose them.
             known.principal_point_free = calibration.principal_point_free;
+            known.radial_rms_gain = calibration.radial_rms_gain;
+            known.tangential_rms_gain = calibration.tangential_rms_gain;
+            known.radial_robust_gain = calibration.radial_robust_gain;
+            known.free_principal_point = calibration.free_principal_point;
             known
         }
         _ => calibration,
@@ -952,6 +1047,8 @@ pub fn camera_result(
             cy: k.cy,
             k1: k.distortion.k1,
             k2: k.distortion.k2,
+            p1: k.distortion.p1,
+            p2: k.distortion.p2,
             principal_point_source: s.principal_point,
             distortion_source: s.distortion,
         }),
@@ -971,7 +1068,8 @@ pub fn camera_from_result(c: &CameraResult) -> Camera {
             distortion: crate::engine::geometry::Distortion {
                 k1: m.k1,
                 k2: m.k2,
-                ..Default::default()
+                p1: m.p1,
+                p2: m.p2,
             },
             ..Intrinsics::centred(c.width, c.height, c.focal_px)
         },
