@@ -1,4 +1,6 @@
 # GAIL localization service: build with the Rust toolchain, run on Debian slim.
+# libheif decodes HEIC (libde265 plugin) and AVIF (dav1d plugin): trixie ships
+# its codecs as separate plugin packages.
 #   docker build -t gail .
 #   docker run -p 8080:8080 -v gail-data:/var/lib/gail \
 #     -e GAIL__AUTH__KEYS='[{name="app",key="<32+ random chars>",role="client"},{name="ops",key="<…>",role="admin"}]' \
@@ -6,6 +8,10 @@
 # Without API keys the server refuses to listen on 0.0.0.0 (anonymous mode is loopback only).
 
 FROM rust:1.95-slim-trixie AS builder
+# HEIC/HEIF photos: the crate links the system libheif (found by pkg-config).
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends pkg-config libheif-dev \
+    && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Dependencies first, so that source edits do not rebuild them.
 COPY Cargo.toml Cargo.lock ./
@@ -24,6 +30,7 @@ RUN touch src/main.rs src/lib.rs && cargo build --release --locked --bin gail
 FROM debian:trixie-slim
 RUN apt-get update \
     && apt-get install -y --no-install-recommends ca-certificates \
+       libheif1 libheif-plugin-libde265 libheif-plugin-dav1d \
     && rm -rf /var/lib/apt/lists/* \
     && useradd --system --uid 10001 --home-dir /var/lib/gail --shell /usr/sbin/nologin gail \
     && mkdir -p /var/lib/gail/data \

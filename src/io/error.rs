@@ -31,7 +31,7 @@ pub enum IoError {
     #[error("not an image (unrecognised content)")]
     NotAnImage,
     /// A recognised image format we do not decode.
-    #[error("unsupported image format: {format} (JPEG and PNG are supported)")]
+    #[error("unsupported image format: {format} (JPEG, PNG, WebP and HEIF (HEIC, AVIF) are supported)")]
     UnsupportedImageFormat { format: String },
     /// The header claims dimensions over the configured limits; refused
     /// before any pixel buffer is allocated.

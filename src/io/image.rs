@@ -1,6 +1,14 @@
-//! Photo intake: decode a JPEG or PNG (a file or bytes in memory) into the
-//! grey image the engine works on, upright (EXIF orientation applied), scaled
-//! to a working size, with a focal-length prior from EXIF when there is one.
+//! Photo intake: decode a JPEG, PNG, WebP (lossy or lossless) or HEIF (HEIC,
+//! AVIF; see [`super::heif`]) photo (a file or bytes in memory) into the grey
+//! image the engine works on, upright, scaled to a working size, with what
+//! its EXIF says: a focal-length prior, the focal length and its 35 mm
+//! equivalent, and the GPS fix ([`super::gps`]).
+//!
+//! The format is taken from the bytes, never from a name or a declared type.
+//! Upright means the EXIF orientation applied for JPEG, PNG and WebP; for
+//! HEIF, the `irot`/`imir` properties, which libheif applies while decoding
+//! (the EXIF tag a phone writes into a HEIC describes the same turn, and is
+//! not applied again).
 //!
 //! Grey is Rec. 601 luma (`0.299 R + 0.587 G + 0.114 B`), what JPEG's Y
 //! channel and OpenCV use; alpha is ignored; 16-bit samples keep their
@@ -10,7 +18,8 @@
 //! Every bad input is an [`IoError`], never a panic. The header is read first
 //! and its dimensions checked against [`PhotoOptions::max_side`] and
 //! [`PhotoOptions::max_pixels`] before any pixel buffer exists, so a
-//! "decompression bomb" costs nothing.
+//! "decompression bomb" costs nothing; for every format too, a file cut
+//! short is refused rather than decoded with grey filling the gap.
 
 use std::io::Cursor;
 use std::path::Path;
@@ -18,8 +27,84 @@ use std::path::Path;
 use image::{DynamicImage, ImageDecoder, ImageError, ImageFormat, ImageReader, Limits};
 
 use super::error::IoError;
+use super::heif::{HeifBrand, HeifFile};
 use crate::engine::features::GrayImage;
 use crate::engine::geometry::Intrinsics;
+use crate::engine::geometry::geo::GpsFix;
+
+/// The formats of photos we decode, as sniffed from their bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PhotoFormat {
+    Jpeg,
+    Png,
+    /// Lossy (VP8) or lossless (VP8L), still (the first frame of an animation).
+    WebP,
+    /// HEIF with HEVC: what iPhones (and some Android phones) write.
+    Heic,
+    /// HEIF with AV1.
+    Avif,
+    /// Another HEIF (its brands name no codec).
+    Heif,
+}
+
+impl PhotoFormat {
+    pub fn media_type(self) -> &'static str {
+        match self {
+            PhotoFormat::Jpeg => "image/jpeg",
+            PhotoFormat::Png => "image/png",
+            PhotoFormat::WebP => "image/webp",
+            PhotoFormat::Heic => "image/heic",
+            PhotoFormat::Avif => "image/avif",
+            PhotoFormat::Heif => "image/heif",
+        }
+    }
+
+    /// The usual file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            PhotoFormat::Jpeg => "jpg",
+            PhotoFormat::Png => "png",
+            PhotoFormat::WebP => "webp",
+            PhotoFormat::Heic => "heic",
+            PhotoFormat::Avif => "avif",
+            PhotoFormat::Heif => "heif",
+        }
+    }
+
+    /// Decoded by libheif (orientation from `irot`/`imir`, not EXIF).
+    pub fn is_heif(self) -> bool {
+        matches!(self, PhotoFormat::Heic | PhotoFormat::Avif | PhotoFormat::Heif)
+    }
+
+    /// Whether content of this format may be sent as `declared` (a media
+    /// type, lower case, without parameters): its own type, and for the
+    /// HEIF family also the generic `image/heif` (HEIC and AVIF are HEIF).
+    pub fn matches_media_type(self, declared: &str) -> bool {
+        declared == self.media_type()
+            || (self.is_heif() && declared == "image/heif")
+            || (self == PhotoFormat::Heic && declared == "image/heic-sequence")
+            || (self == PhotoFormat::Jpeg && declared == "image/jpg")
+    }
+
+    fn image_format(self) -> Option<ImageFormat> {
+        match self {
+            PhotoFormat::Jpeg => Some(ImageFormat::Jpeg),
+            PhotoFormat::Png => Some(ImageFormat::Png),
+            PhotoFormat::WebP => Some(ImageFormat::WebP),
+            _ => None,
+        }
+    }
+}
+
+/// Media types of photos we accept (for upload checks and the API's docs).
+pub const PHOTO_MEDIA_TYPES: [&str; 6] = [
+    "image/jpeg",
+    "image/png",
+    "image/webp",
+    "image/heic",
+    "image/heif",
+    "image/avif",
+];
 
 /// Options of [`load_photo`] / [`decode_photo`].
 #[derive(Clone, Debug, PartialEq)]
@@ -78,7 +163,15 @@ pub struct Photo {
     /// Focal length prior, in pixels of `image`; `None` when EXIF lacks it or
     /// it is absurd (outside 0.3–20 times the longer side).
     pub focal_prior: Option<FocalPrior>,
-    pub format: ImageFormat,
+    /// EXIF FocalLength in millimetres, as recorded (positive), if any.
+    pub focal_length_mm: Option<f64>,
+    /// EXIF FocalLengthIn35mmFilm in millimetres (positive), if any.
+    pub focal_length_35mm: Option<f64>,
+    /// Where the phone said it was, from the EXIF GPS tags.
+    pub gps: Option<GpsFix>,
+    /// Why GPS tags that were present were not used (malformed), if so.
+    pub gps_ignored: Option<String>,
+    pub format: PhotoFormat,
 }
 
 impl Photo {
@@ -116,6 +209,7 @@ impl Photo {
                 .map(|f| f * self.scale)
                 .or(self.focal_prior.as_ref().map(|p| p.focal_px)),
             intrinsics,
+            gps: self.gps,
         }
     }
 }
@@ -126,28 +220,55 @@ pub fn load_photo(path: &Path, options: &PhotoOptions) -> Result<Photo, IoError>
     decode_photo(&bytes, options)
 }
 
-/// Size of an image from its header alone (no pixel is decoded).
-pub fn probe_dimensions(bytes: &[u8]) -> Result<(u32, u32, ImageFormat), IoError> {
+/// Size of an image from its header alone (no pixel is decoded). WebP and
+/// HEIF files are also checked to be complete (their container's sizes).
+pub fn probe_dimensions(bytes: &[u8]) -> Result<(u32, u32, PhotoFormat), IoError> {
     let format = detect_format(bytes)?;
+    if format.is_heif() {
+        let (w, h) = HeifFile::read(bytes)?.dimensions();
+        return Ok((w, h, format));
+    }
+    if format == PhotoFormat::WebP {
+        check_webp_complete(bytes)?;
+    }
     let decoder = make_decoder(bytes, format)?;
     let (w, h) = decoder.dimensions();
     Ok((w, h, format))
 }
 
-/// Decodes a photo held in memory (an upload, a file's bytes).
-pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
-    let format = detect_format(bytes)?;
+fn check_size(w: u32, h: u32, options: &PhotoOptions) -> Result<(), IoError> {
+    if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
+        return Err(IoError::ImageTooLarge {
+            width: w,
+            height: h,
+            max_side: options.max_side,
+            max_pixels: options.max_pixels,
+        });
+    }
+    if w == 0 || h == 0 {
+        return Err(IoError::CorruptImage {
+            reason: format!("header claims {w}×{h} pixels"),
+        });
+    }
+    Ok(())
+}
+
+/// Decodes the pixels as stored (no orientation applied, except HEIF's
+/// `irot`/`imir`, which libheif applies), after the size checks.
+fn decode_stored(bytes: &[u8], format: PhotoFormat, options: &PhotoOptions) -> Result<DynamicImage, IoError> {
+    if format.is_heif() {
+        let file = HeifFile::read(bytes)?;
+        let (w, h) = file.dimensions();
+        check_size(w, h, options)?;
+        return file.decode_primary();
+    }
     // Our own reading of the header first: nothing of the decoder runs on
     // a file that claims too many pixels.
     if let Some((w, h)) = header_dimensions(bytes, format) {
-        if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
-            return Err(IoError::ImageTooLarge {
-                width: w,
-                height: h,
-                max_side: options.max_side,
-                max_pixels: options.max_pixels,
-            });
-        }
+        check_size(w, h, options)?;
+    }
+    if format == PhotoFormat::WebP {
+        check_webp_complete(bytes)?;
     }
     let mut decoder = make_decoder(bytes, format)?;
     let (w, h) = decoder.dimensions();
@@ -173,29 +294,51 @@ pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoErr
     decoder
         .set_limits(limits)
         .map_err(|e| map_image_error(e, format, too_large))?;
-    if format == ImageFormat::Jpeg {
+    if format == PhotoFormat::Jpeg {
         check_jpeg_complete(bytes)?;
     }
-    let decoded = DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))?;
+    DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))
+}
 
-    let exif = exif::Reader::new()
+/// The EXIF of a photo of any of our formats, if it has a readable one.
+fn read_exif(bytes: &[u8], format: PhotoFormat) -> Option<exif::Exif> {
+    if format.is_heif() {
+        // libheif finds the block the primary image refers to.
+        let block = HeifFile::read(bytes).ok()?.exif()?;
+        return exif::Reader::new().read_raw(block).ok();
+    }
+    exif::Reader::new()
         .read_from_container(&mut Cursor::new(bytes))
-        .ok();
+        .ok()
+}
+
+/// Decodes a photo held in memory (an upload, a file's bytes).
+pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
+    let format = detect_format(bytes)?;
+    let decoded = decode_stored(bytes, format, options)?;
+    let exif = read_exif(bytes, format);
     let exif_orientation = exif
         .as_ref()
         .and_then(|e| field_uint(e, exif::Tag::Orientation))
         .filter(|o| (1..=8).contains(o))
         .unwrap_or(1) as u8;
+    // HEIF comes out of libheif upright already.
+    let to_apply = if format.is_heif() { 1 } else { exif_orientation };
 
     let stored = to_gray(&decoded);
     drop(decoded);
     let (stored_w, stored_h) = (stored.width(), stored.height());
     let upright = if options.apply_orientation {
-        orient(stored, exif_orientation)
+        orient(stored, to_apply)
     } else {
         stored
     };
     let (ow, oh) = (upright.width() as u32, upright.height() as u32);
+    let (gps, gps_ignored) = match exif.as_ref().map(super::gps::gps_fix) {
+        Some(Ok(fix)) => (fix, None),
+        Some(Err(why)) => (None, Some(why)),
+        None => (None, None),
+    };
     let focal_original = exif
         .as_ref()
         .and_then(|e| focal_prior_px(e, stored_w as u32, stored_h as u32));
@@ -220,19 +363,30 @@ pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoErr
             focal_px: f.focal_px * scale,
             source: f.source,
         }),
+        focal_length_mm: exif
+            .as_ref()
+            .and_then(|e| field_f64(e, exif::Tag::FocalLength))
+            .filter(|&f| f > 0.0),
+        focal_length_35mm: exif
+            .as_ref()
+            .and_then(|e| field_f64(e, exif::Tag::FocalLengthIn35mmFilm))
+            .filter(|&f| f > 0.0),
+        gps,
+        gps_ignored,
         format,
     })
 }
 
 /// Width and height from a PNG's IHDR or a JPEG's start-of-frame segment,
 /// read directly from the bytes; `None` if not found.
-fn header_dimensions(bytes: &[u8], format: ImageFormat) -> Option<(u32, u32)> {
+fn header_dimensions(bytes: &[u8], format: PhotoFormat) -> Option<(u32, u32)> {
     let be16 =
         |i: usize| -> Option<u32> { Some(u16::from_be_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as u32) };
     let be32 = |i: usize| -> Option<u32> { Some(u32::from_be_bytes(bytes.get(i..i + 4)?.try_into().ok()?)) };
     match format {
-        ImageFormat::Png => (bytes.get(12..16)? == b"IHDR").then_some((be32(16)?, be32(20)?)),
-        ImageFormat::Jpeg => {
+        PhotoFormat::Png => (bytes.get(12..16)? == b"IHDR").then_some((be32(16)?, be32(20)?)),
+        PhotoFormat::WebP => webp_dimensions(bytes),
+        PhotoFormat::Jpeg => {
             let mut i = 2;
             loop {
                 if *bytes.get(i)? != 0xFF {
@@ -257,21 +411,106 @@ fn header_dimensions(bytes: &[u8], format: ImageFormat) -> Option<(u32, u32)> {
     }
 }
 
-fn detect_format(bytes: &[u8]) -> Result<ImageFormat, IoError> {
+/// Width and height from a WebP's first chunk (VP8X canvas, VP8 key frame
+/// or VP8L header); `None` if not found.
+fn webp_dimensions(bytes: &[u8]) -> Option<(u32, u32)> {
+    let le16 =
+        |i: usize| -> Option<u32> { Some(u16::from_le_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as u32) };
+    let le24 = |i: usize| -> Option<u32> {
+        let b = bytes.get(i..i + 3)?;
+        Some(b[0] as u32 | (b[1] as u32) << 8 | (b[2] as u32) << 16)
+    };
+    // RIFF header (12 bytes), then the chunk: 4 bytes of type, 4 of size, data at 20.
+    match bytes.get(12..16)? {
+        b"VP8X" => Some((le24(24)? + 1, le24(27)? + 1)),
+        b"VP8 " => {
+            // Frame tag (3 bytes), start code 9D 01 2A, then 14-bit width and height.
+            (bytes.get(23..26)? == [0x9D, 0x01, 0x2A]).then_some((le16(26)? & 0x3FFF, le16(28)? & 0x3FFF))
+        }
+        b"VP8L" => {
+            if *bytes.get(20)? != 0x2F {
+                return None;
+            }
+            let bits = u32::from_le_bytes(bytes.get(21..25)?.try_into().ok()?);
+            Some(((bits & 0x3FFF) + 1, ((bits >> 14) & 0x3FFF) + 1))
+        }
+        _ => None,
+    }
+}
+
+/// A WebP cut short must be refused: its RIFF header says how long it is,
+/// and every chunk inside must fit.
+fn check_webp_complete(bytes: &[u8]) -> Result<(), IoError> {
+    let corrupt = |reason: String| IoError::CorruptImage {
+        reason: format!("WebP: {reason}"),
+    };
+    let riff = bytes
+        .get(4..8)
+        .map(|b| u32::from_le_bytes(b.try_into().expect("4 bytes")) as usize)
+        .ok_or_else(|| corrupt("truncated header".into()))?;
+    let end = riff.saturating_add(8);
+    if end > bytes.len() {
+        return Err(corrupt(format!(
+            "truncated: the RIFF header says {end} bytes, the file has {}",
+            bytes.len()
+        )));
+    }
+    let mut at = 12;
+    let mut chunks = 0;
+    while at < end {
+        let head = bytes
+            .get(at..at + 8)
+            .filter(|_| at + 8 <= end)
+            .ok_or_else(|| corrupt(format!("truncated chunk header at byte {at}")))?;
+        let size = u32::from_le_bytes(head[4..8].try_into().expect("4 bytes")) as usize;
+        let next = (at + 8).saturating_add(size).saturating_add(size & 1);
+        // The last chunk's padding byte is sometimes left out.
+        if next > end + 1 {
+            return Err(corrupt(format!(
+                "truncated: chunk {:?} at byte {at} runs past the end",
+                String::from_utf8_lossy(&head[0..4])
+            )));
+        }
+        chunks += 1;
+        at = next;
+    }
+    if chunks == 0 {
+        return Err(corrupt("no image data".into()));
+    }
+    Ok(())
+}
+
+/// The format of `bytes`, from their content.
+pub fn detect_format(bytes: &[u8]) -> Result<PhotoFormat, IoError> {
     if bytes.is_empty() {
         return Err(IoError::EmptyImage);
     }
+    // Before `guess_format`, which calls every AVIF (and no HEIC) "Avif".
+    if let Some(brand) = super::heif::sniff(bytes) {
+        return Ok(match brand {
+            HeifBrand::Heic => PhotoFormat::Heic,
+            HeifBrand::Avif => PhotoFormat::Avif,
+            HeifBrand::Heif => PhotoFormat::Heif,
+        });
+    }
     let format = image::guess_format(bytes).map_err(|_| IoError::NotAnImage)?;
     match format {
-        ImageFormat::Jpeg | ImageFormat::Png => Ok(format),
+        ImageFormat::Jpeg => Ok(PhotoFormat::Jpeg),
+        ImageFormat::Png => Ok(PhotoFormat::Png),
+        ImageFormat::WebP => Ok(PhotoFormat::WebP),
         other => Err(IoError::UnsupportedImageFormat {
             format: format!("{other:?}"),
         }),
     }
 }
 
-fn make_decoder(bytes: &[u8], format: ImageFormat) -> Result<impl ImageDecoder + '_, IoError> {
-    let mut reader = ImageReader::with_format(Cursor::new(bytes), format);
+fn make_decoder(bytes: &[u8], format: PhotoFormat) -> Result<impl ImageDecoder + '_, IoError> {
+    let image_format = format
+        .image_format()
+        .ok_or_else(|| IoError::UnsupportedImageFormat {
+            format: format!("{format:?} through the image crate"),
+        })?;
+    let mut reader = ImageReader::with_format(Cursor::new(bytes), image_format);
     // Header parsing only; the size check comes before any pixel buffer.
     let mut limits = Limits::default();
     limits.max_alloc = Some(64 << 20);
@@ -286,7 +525,7 @@ fn make_decoder(bytes: &[u8], format: ImageFormat) -> Result<impl ImageDecoder +
     })
 }
 
-fn map_image_error(e: ImageError, format: ImageFormat, too_large: impl Fn() -> IoError) -> IoError {
+fn map_image_error(e: ImageError, format: PhotoFormat, too_large: impl Fn() -> IoError) -> IoError {
     match e {
         ImageError::Limits(_) => too_large(),
         ImageError::Unsupported(u) => IoError::UnsupportedImageFormat {
@@ -440,32 +679,7 @@ fn focal_prior_px(exif: &exif::Exif, width: u32, height: u32) -> Option<FocalPri
 /// The same header checks as [`decode_photo`] run first.
 pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbImage, f64), IoError> {
     let format = detect_format(bytes)?;
-    let (w, h) = match header_dimensions(bytes, format) {
-        Some(d) => d,
-        None => make_decoder(bytes, format)?.dimensions(),
-    };
-    if w == 0
-        || h == 0
-        || w > options.max_side
-        || h > options.max_side
-        || w as u64 * h as u64 > options.max_pixels
-    {
-        return Err(IoError::ImageTooLarge {
-            width: w,
-            height: h,
-            max_side: options.max_side,
-            max_pixels: options.max_pixels,
-        });
-    }
-    let decoder = make_decoder(bytes, format)?;
-    let too_large = || IoError::ImageTooLarge {
-        width: w,
-        height: h,
-        max_side: options.max_side,
-        max_pixels: options.max_pixels,
-    };
-    let mut decoded =
-        DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))?;
+    let mut decoded = decode_stored(bytes, format, options)?;
     if options.apply_orientation
         && let Some(o) = exif_orientation(bytes)
     {
@@ -487,8 +701,12 @@ pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbIma
     Ok((rgb, scale))
 }
 
-/// The EXIF orientation of an encoded photo, if it has a valid one.
+/// The EXIF orientation to apply to an encoded photo, if it has a valid
+/// one; never for HEIF, which libheif turns upright by its own properties.
 pub(crate) fn exif_orientation(bytes: &[u8]) -> Option<image::metadata::Orientation> {
+    if super::heif::sniff(bytes).is_some() {
+        return None;
+    }
     exif::Reader::new()
         .read_from_container(&mut Cursor::new(bytes))
         .ok()
@@ -707,7 +925,7 @@ mod tests {
                 "{color:?}: {:?}",
                 p.image.data()
             );
-            assert_eq!(p.format, ImageFormat::Png);
+            assert_eq!(p.format, PhotoFormat::Png);
             assert!(p.focal_prior.is_none());
         }
         // 16-bit keeps precision beyond 8 bits.
@@ -945,10 +1163,10 @@ mod tests {
             })
         ));
         assert_eq!(
-            header_dimensions(&bomb, ImageFormat::Jpeg),
+            header_dimensions(&bomb, PhotoFormat::Jpeg),
             Some((60_000, 60_000))
         );
-        assert_eq!(header_dimensions(&jpeg, ImageFormat::Jpeg), Some((16, 16)));
+        assert_eq!(header_dimensions(&jpeg, PhotoFormat::Jpeg), Some((16, 16)));
         assert_eq!(probe_dimensions(&jpeg).unwrap().0, 16);
         // Refused at once: nothing was allocated or decoded.
         assert!(started.elapsed().as_secs_f64() < 1.0);

@@ -5,6 +5,8 @@ pub mod bundler;
 pub mod clock;
 pub mod colmap;
 pub mod error;
+pub mod gps;
+pub mod heif;
 pub mod image;
 pub mod import;
 pub mod location;

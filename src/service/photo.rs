@@ -13,20 +13,7 @@ use sha2::{Digest, Sha256};
 
 use super::error::ServiceError;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PhotoFormat {
-    Jpeg,
-    Png,
-}
-
-impl PhotoFormat {
-    pub fn media_type(self) -> &'static str {
-        match self {
-            PhotoFormat::Jpeg => "image/jpeg",
-            PhotoFormat::Png => "image/png",
-        }
-    }
-}
+pub use crate::io::image::PhotoFormat;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PhotoInfo {
@@ -39,7 +26,7 @@ pub struct PhotoInfo {
 pub enum PhotoError {
     #[error("the body is empty")]
     Empty,
-    #[error("not a JPEG or PNG image")]
+    #[error("not a JPEG, PNG, WebP or HEIF image")]
     NotAnImage,
     #[error("the {0} file is truncated or damaged: {1}")]
     Damaged(&'static str, String),
@@ -55,7 +42,32 @@ pub fn probe(bytes: &[u8]) -> Result<PhotoInfo, PhotoError> {
     } else if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
         probe_png(bytes).map_err(|m| PhotoError::Damaged("PNG", m))
     } else {
-        Err(PhotoError::NotAnImage)
+        probe_other(bytes)
+    }
+}
+
+/// WebP and HEIF: the io layer walks their containers (RIFF chunks, ISO base
+/// media boxes) and reads the size from the header; no pixel is decoded.
+fn probe_other(bytes: &[u8]) -> Result<PhotoInfo, PhotoError> {
+    use crate::io::IoError;
+    let format = match crate::io::image::detect_format(bytes) {
+        Ok(f @ (PhotoFormat::WebP | PhotoFormat::Heic | PhotoFormat::Avif | PhotoFormat::Heif)) => f,
+        _ => return Err(PhotoError::NotAnImage),
+    };
+    let name = if format == PhotoFormat::WebP {
+        "WebP"
+    } else {
+        "HEIF"
+    };
+    match crate::io::image::probe_dimensions(bytes) {
+        Ok((width, height, _)) if width > 0 && height > 0 => Ok(PhotoInfo {
+            format,
+            width,
+            height,
+        }),
+        Ok(_) => Err(PhotoError::Damaged(name, "zero width or height".into())),
+        Err(IoError::CorruptImage { reason }) => Err(PhotoError::Damaged(name, reason)),
+        Err(e) => Err(PhotoError::Damaged(name, e.to_string())),
     }
 }
 

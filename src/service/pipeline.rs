@@ -253,7 +253,7 @@ impl Localizer for PipelineLocalizer {
                 camera.intrinsics.height
             )));
         }
-        let extension = decoded.format.extensions_str().first().copied().unwrap_or("img");
+        let extension = decoded.format.extension();
         let name = promoted_name(photo, extension);
         let size = (decoded.image.width(), decoded.image.height());
         let features = extract_sift_with(

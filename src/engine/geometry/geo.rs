@@ -31,6 +31,20 @@ use nalgebra::{Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
 use super::camera::Camera;
 use crate::engine::result::{GeoPose, GeoPosition, GeoQuaternion};
 
+/// A GPS fix as a phone records it with a photo (EXIF's GPS tags): plain
+/// data for position hints; the io layer reads it, nothing here interprets it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GpsFix {
+    /// WGS84 latitude, degrees, north positive.
+    pub latitude_deg: f64,
+    /// WGS84 longitude, degrees, east positive.
+    pub longitude_deg: f64,
+    /// Metres above mean sea level (EXIF's reference, not the ellipsoid), when recorded.
+    pub altitude_m: Option<f64>,
+    /// Horizontal positioning error in metres (EXIF GPSHPositioningError), when recorded.
+    pub horizontal_error_m: Option<f64>,
+}
+
 /// WGS84 semi-major axis, metres.
 pub const WGS84_A: f64 = 6_378_137.0;
 /// WGS84 flattening.

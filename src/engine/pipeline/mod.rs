@@ -148,6 +148,8 @@ pub struct QueryPhoto<'a> {
     /// Intrinsics the caller knows (phones' AR frameworks), at working
     /// resolution; `None` is the paper's 7-parameter camera.
     pub intrinsics: Option<Intrinsics>,
+    /// Where the phone said it was (the photo's EXIF GPS), if it did.
+    pub gps: Option<crate::engine::geometry::geo::GpsFix>,
 }
 
 /// What to search.

@@ -124,14 +124,14 @@ fn media_type(headers: &HeaderMap) -> String {
 #[utoipa::path(
     post, path = "/v1/localizations", tag = "localizations",
     params(SubmitQuery, ("Idempotency-Key" = Option<String>, Header, description = "Makes retries safe: the same key returns the same job")),
-    request_body(description = "multipart/form-data with field `image` (and optional `location`, `focal_px`, `client_ref`, `callback_url`), or a raw image/jpeg or image/png body", content_type = "multipart/form-data"),
+    request_body(description = "multipart/form-data with field `image` (and optional `location`, `focal_px`, `client_ref`, `callback_url`), or a raw photo body: image/jpeg, image/png, image/webp, image/heic, image/heif or image/avif (the type is taken from the bytes; a declared type that disagrees is refused with 415)", content(("multipart/form-data"), ("image/jpeg"), ("image/png"), ("image/webp"), ("image/heic"), ("image/heif"), ("image/avif"))),
     responses(
         (status = 202, description = "Accepted and queued", body = JobDoc, headers(("Location" = String, description = "URL of the job"))),
         (status = 200, description = "Finished within ?wait=", body = JobDoc),
         (status = 400, description = "Malformed request", body = ProblemDoc, content_type = "application/problem+json"),
         (status = 401, description = "No or bad API key", body = ProblemDoc, content_type = "application/problem+json"),
         (status = 413, description = "Body too large", body = ProblemDoc, content_type = "application/problem+json"),
-        (status = 415, description = "Not multipart nor image/jpeg nor image/png", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 415, description = "Not multipart nor a photo type we read (JPEG, PNG, WebP, HEIC/HEIF, AVIF), or a declared type the bytes contradict", body = ProblemDoc, content_type = "application/problem+json"),
         (status = 422, description = "Not a usable image, unknown location, callback host not allowed", body = ProblemDoc, content_type = "application/problem+json"),
         (status = 429, description = "This client has too many queued jobs", body = ProblemDoc, content_type = "application/problem+json"),
         (status = 503, description = "Queue full or no pipeline", body = ProblemDoc, content_type = "application/problem+json"),
@@ -169,7 +169,7 @@ pub async fn submit(
     let mt = media_type(&headers);
     let mut fields = match mt.as_str() {
         "multipart/form-data" => read_multipart(&state, req).await?,
-        "image/jpeg" | "image/png" => {
+        t if crate::io::image::PHOTO_MEDIA_TYPES.contains(&t) => {
             let body = super::read_limited(req.into_body(), limit).await?;
             Fields {
                 image: Some(body),
@@ -182,7 +182,7 @@ pub async fn submit(
                 StatusCode::UNSUPPORTED_MEDIA_TYPE,
                 "unsupported-media-type",
                 "Unsupported media type",
-                "no Content-Type: send multipart/form-data, image/jpeg or image/png",
+                "no Content-Type: send multipart/form-data or the photo (image/jpeg, image/png, image/webp, image/heic, image/heif, image/avif)",
             ));
         }
         other => {
@@ -190,7 +190,9 @@ pub async fn submit(
                 StatusCode::UNSUPPORTED_MEDIA_TYPE,
                 "unsupported-media-type",
                 "Unsupported media type",
-                format!("Content-Type {other} is not multipart/form-data, image/jpeg nor image/png"),
+                format!(
+                    "Content-Type {other} is not multipart/form-data nor a photo type we read (image/jpeg, image/png, image/webp, image/heic, image/heif, image/avif)"
+                ),
             ));
         }
     };
@@ -221,14 +223,22 @@ pub async fn submit(
     };
     let info = probe(&image).map_err(|e| match e {
         PhotoError::Empty => Problem::bad_request("empty-image", "the image is empty"),
-        PhotoError::NotAnImage => {
-            Problem::unprocessable("invalid-image", "the upload is not a JPEG or PNG image")
-        }
+        PhotoError::NotAnImage => Problem::unprocessable(
+            "invalid-image",
+            "the upload is not a JPEG, PNG, WebP or HEIF image",
+        ),
         e @ PhotoError::Damaged(..) => Problem::unprocessable("invalid-image", e.to_string()),
     })?;
-    if let Some(declared) = fields.declared_type.as_deref()
-        && (declared == "image/jpeg" || declared == "image/png")
-        && declared != info.format.media_type()
+    // A declared photo type must agree with the bytes; a generic one
+    // (application/octet-stream, a multipart part without a type) says nothing.
+    if let Some(declared) = fields.declared_type.as_deref().map(|t| {
+        t.split(';')
+            .next()
+            .unwrap_or_default()
+            .trim()
+            .to_ascii_lowercase()
+    }) && declared.starts_with("image/")
+        && !info.format.matches_media_type(&declared)
     {
         return Err(Problem::new(
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
