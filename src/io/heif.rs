@@ -158,9 +158,17 @@ impl<'a> HeifFile<'a> {
         })
     }
 
-    /// Width and height of the primary image as it is shown (after `irot`).
+    /// Width and height of the primary image as it is shown (after `irot`
+    /// and any clean-aperture crop).
     pub fn dimensions(&self) -> (u32, u32) {
         (self.primary.width(), self.primary.height())
+    }
+
+    /// Width and height of the primary image as coded (its `ispe`, before
+    /// the crop): what the decoder allocates.
+    pub fn coded_dimensions(&self) -> (u32, u32) {
+        let side = |v: i32| u32::try_from(v).unwrap_or(0);
+        (side(self.primary.ispe_width()), side(self.primary.ispe_height()))
     }
 
     /// The primary image's EXIF block (TIFF header first), if it has one.
@@ -171,6 +179,80 @@ impl<'a> HeifFile<'a> {
         let block = ids[..n].iter().find_map(|&id| self.primary.metadata(id).ok())?;
         let offset = u32::from_be_bytes(block.get(0..4)?.try_into().ok()?) as usize;
         block.get(4usize.checked_add(offset)?..).map(<[u8]>::to_vec)
+    }
+
+    /// Decodes the primary image's luma (its Y plane, as coded), upright:
+    /// the grey image without libheif's conversion to RGB and ours back to
+    /// grey (a third of the decoding time of a 12 MP photo). Limited-range
+    /// samples (`nclx` full_range_flag 0) are stretched to the full range.
+    /// `None` when the coded image has no Y plane (RGB-coded HEIF).
+    pub fn decode_luma(&self) -> Result<Option<DynamicImage>, IoError> {
+        let (w, h) = self.dimensions();
+        let decoded = libheif()
+            .decode(&self.primary, ColorSpace::Undefined, None)
+            .map_err(heif_error)?;
+        let planes = decoded.planes();
+        let Some(y) = planes.y else {
+            return Ok(None);
+        };
+        if (y.width, y.height) != (w, h) {
+            return Err(IoError::CorruptImage {
+                reason: format!(
+                    "HEIF: the header claims {w}×{h} pixels, the coded image is {}×{}",
+                    y.width, y.height
+                ),
+            });
+        }
+        let bits = y.bits_per_pixel as u32;
+        if !(8..=16).contains(&bits) {
+            return Ok(None);
+        }
+        let full_range = self
+            .primary
+            .color_profile_nclx()
+            .is_none_or(|p| p.full_range_flag() != 0);
+        let (lo, span) = if full_range {
+            (0.0f32, ((1u32 << bits) - 1) as f32)
+        } else {
+            let unit = (1u32 << (bits - 8)) as f32;
+            (16.0 * unit, 219.0 * unit)
+        };
+        let (wu, hu) = (w as usize, h as usize);
+        let short = || IoError::CorruptImage {
+            reason: "HEIF: the decoded plane is shorter than its size".into(),
+        };
+        let wide = y.storage_bits_per_pixel > 8;
+        let row_bytes = wu * if wide { 2 } else { 1 };
+        let row_of = |i: usize| {
+            y.data
+                .get(i * y.stride..i * y.stride + row_bytes)
+                .ok_or_else(short)
+        };
+        if !wide && full_range {
+            // 8-bit full range: the samples are the grey values.
+            let mut data = Vec::with_capacity(wu * hu);
+            for i in 0..hu {
+                data.extend_from_slice(row_of(i)?);
+            }
+            let buf = image::GrayImage::from_raw(w, h, data).ok_or_else(short)?;
+            return Ok(Some(DynamicImage::ImageLuma8(buf)));
+        }
+        let mut data = Vec::with_capacity(wu * hu);
+        for i in 0..hu {
+            let row = row_of(i)?;
+            let sample = |j: usize| -> f32 {
+                if wide {
+                    u16::from_le_bytes([row[2 * j], row[2 * j + 1]]) as f32
+                } else {
+                    row[j] as f32
+                }
+            };
+            data.extend(
+                (0..wu).map(|j| (((sample(j) - lo) / span).clamp(0.0, 1.0) * 65535.0).round() as u16),
+            );
+        }
+        let buf = image::ImageBuffer::from_raw(w, h, data).ok_or_else(short)?;
+        Ok(Some(DynamicImage::ImageLuma16(buf)))
     }
 
     /// Decodes the primary image to RGB (8 or 16 bits a sample), upright

@@ -254,12 +254,24 @@ fn check_size(w: u32, h: u32, options: &PhotoOptions) -> Result<(), IoError> {
 }
 
 /// Decodes the pixels as stored (no orientation applied, except HEIF's
-/// `irot`/`imir`, which libheif applies), after the size checks.
-fn decode_stored(bytes: &[u8], format: PhotoFormat, options: &PhotoOptions) -> Result<DynamicImage, IoError> {
+/// `irot`/`imir`, which libheif applies), after the size checks. `grey`:
+/// the caller wants grey only, and HEIF may then give its luma plane.
+fn decode_stored(
+    bytes: &[u8],
+    format: PhotoFormat,
+    options: &PhotoOptions,
+    grey: bool,
+) -> Result<DynamicImage, IoError> {
     if format.is_heif() {
         let file = HeifFile::read(bytes)?;
         let (w, h) = file.dimensions();
         check_size(w, h, options)?;
+        // The coded image may be larger than the one shown (a crop).
+        let (cw, ch) = file.coded_dimensions();
+        check_size(cw.max(w), ch.max(h), options)?;
+        if grey && let Some(luma) = file.decode_luma()? {
+            return Ok(luma);
+        }
         return file.decode_primary();
     }
     // Our own reading of the header first: nothing of the decoder runs on
@@ -315,7 +327,7 @@ fn read_exif(bytes: &[u8], format: PhotoFormat) -> Option<exif::Exif> {
 /// Decodes a photo held in memory (an upload, a file's bytes).
 pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
     let format = detect_format(bytes)?;
-    let decoded = decode_stored(bytes, format, options)?;
+    let decoded = decode_stored(bytes, format, options, true)?;
     let exif = read_exif(bytes, format);
     let exif_orientation = exif
         .as_ref()
@@ -679,7 +691,7 @@ fn focal_prior_px(exif: &exif::Exif, width: u32, height: u32) -> Option<FocalPri
 /// The same header checks as [`decode_photo`] run first.
 pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbImage, f64), IoError> {
     let format = detect_format(bytes)?;
-    let mut decoded = decode_stored(bytes, format, options)?;
+    let mut decoded = decode_stored(bytes, format, options, false)?;
     if options.apply_orientation
         && let Some(o) = exif_orientation(bytes)
     {
@@ -1170,6 +1182,257 @@ mod tests {
         assert_eq!(probe_dimensions(&jpeg).unwrap().0, 16);
         // Refused at once: nothing was allocated or decoded.
         assert!(started.elapsed().as_secs_f64() < 1.0);
+    }
+
+    fn rgb(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 3]) -> image::RgbImage {
+        image::RgbImage::from_fn(w, h, |x, y| image::Rgb(f(x, y)))
+    }
+
+    /// The left 8 columns bright, the rest dark: where the bright edge ends
+    /// up says how the image was turned.
+    fn left_edge(w: u32, h: u32) -> image::RgbImage {
+        rgb(w, h, |x, _| if x < 8 { [255; 3] } else { [0; 3] })
+    }
+
+    fn webp_lossless(img: &image::RgbImage) -> Vec<u8> {
+        let mut out = Vec::new();
+        image::codecs::webp::WebPEncoder::new_lossless(&mut out)
+            .encode(
+                img.as_raw(),
+                img.width(),
+                img.height(),
+                image::ExtendedColorType::Rgb8,
+            )
+            .unwrap();
+        out
+    }
+
+    /// A simple WebP (one VP8/VP8L chunk) rewrapped as an extended one
+    /// (VP8X) with an EXIF chunk, as phones write it.
+    fn webp_with_exif(simple: &[u8], w: u32, h: u32, tiff: &[u8]) -> Vec<u8> {
+        let chunk = |kind: &[u8], data: &[u8]| {
+            let mut c = kind.to_vec();
+            c.extend_from_slice(&(data.len() as u32).to_le_bytes());
+            c.extend_from_slice(data);
+            if data.len() % 2 == 1 {
+                c.push(0);
+            }
+            c
+        };
+        let mut vp8x = vec![0x08, 0, 0, 0]; // flags: EXIF
+        vp8x.extend_from_slice(&(w - 1).to_le_bytes()[..3]);
+        vp8x.extend_from_slice(&(h - 1).to_le_bytes()[..3]);
+        let mut body = b"WEBP".to_vec();
+        body.extend(chunk(b"VP8X", &vp8x));
+        body.extend_from_slice(&simple[12..]); // the image chunk as it was
+        body.extend(chunk(b"EXIF", tiff));
+        let mut out = b"RIFF".to_vec();
+        out.extend_from_slice(&(body.len() as u32).to_le_bytes());
+        out.extend(body);
+        out
+    }
+
+    /// EXIF with an orientation, a 35 mm focal length of 26 mm (a phone's
+    /// main camera) and a GPS fix at 48.5° N, 2.25° E.
+    fn phone_exif(orientation: u16) -> Vec<u8> {
+        use exif::{Field, In, Tag, Value};
+        let mut fields =
+            crate::io::gps::tests::gps_fields([(97, 2), (0, 1), (0, 1)], "N", [(9, 4), (0, 1), (0, 1)], "E");
+        let f = |tag, value| Field {
+            tag,
+            ifd_num: In::PRIMARY,
+            value,
+        };
+        fields.push(f(Tag::Orientation, Value::Short(vec![orientation])));
+        fields.push(f(Tag::FocalLength, Value::Rational(vec![(57u32, 10u32).into()])));
+        fields.push(f(Tag::FocalLengthIn35mmFilm, Value::Short(vec![26])));
+        crate::io::gps::tests::exif_with(&fields)
+    }
+
+    #[test]
+    fn webp_lossless_and_lossy_decode() {
+        let img = rgb(40, 30, |x, y| [(x * 6) as u8, (y * 8) as u8, 77]);
+        let lossless = webp_lossless(&img);
+        let p = decode_photo(&lossless, &no_resize()).unwrap();
+        assert_eq!(p.format, PhotoFormat::WebP);
+        let q = decode_photo(
+            &png(40, 30, image::ExtendedColorType::Rgb8, img.as_raw()),
+            &no_resize(),
+        )
+        .unwrap();
+        assert_eq!(p.image, q.image, "lossless WebP is the PNG's pixels");
+        assert_eq!(probe_dimensions(&lossless).unwrap(), (40, 30, PhotoFormat::WebP));
+        assert_eq!(webp_dimensions(&lossless), Some((40, 30)));
+
+        let lossy = include_bytes!("testdata/lossy-64x48.webp");
+        assert_eq!(webp_dimensions(lossy), Some((64, 48)));
+        let p = decode_photo(lossy, &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height(), p.format), (64, 48, PhotoFormat::WebP));
+        assert!(p.image.get(3, 20) > 0.9 && p.image.get(40, 20) < 0.9);
+        let (rgb, _) = decode_rgb(lossy, &no_resize()).unwrap();
+        // R = 4x, G = 5y, B = 60 away from the bright edge.
+        let px = rgb.get_pixel(40, 20);
+        assert!(
+            (px[0] as i32 - 160).abs() < 16 && (px[1] as i32 - 100).abs() < 16,
+            "{px:?}"
+        );
+    }
+
+    #[test]
+    fn webp_exif_orientation_focal_and_gps() {
+        let stored = webp_lossless(&left_edge(64, 32));
+        let bytes = webp_with_exif(&stored, 64, 32, &phone_exif(6));
+        assert_eq!(webp_dimensions(&bytes), Some((64, 32)));
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert_eq!((p.exif_orientation, p.width(), p.height()), (6, 32, 64));
+        assert!(p.image.get(16, 2) > 0.9 && p.image.get(16, 40) < 0.1);
+        let gps = p.gps.unwrap();
+        assert_eq!((gps.latitude_deg, gps.longitude_deg), (48.5, 2.25));
+        assert_eq!((p.focal_length_mm, p.focal_length_35mm), (Some(5.7), Some(26.0)));
+        assert_eq!(p.focal_prior.unwrap().source, FocalSource::Equivalent35mm);
+        assert_eq!(p.as_query(None, None).gps, Some(gps));
+    }
+
+    #[test]
+    fn webp_damage_and_bombs_are_refused() {
+        let o = PhotoOptions::default();
+        let lossy = include_bytes!("testdata/lossy-64x48.webp");
+        let lossless = webp_lossless(&rgb(64, 48, |x, y| [(x * 3) as u8, (y * 2) as u8, 9]));
+        for bytes in [&lossy[..], &lossless[..]] {
+            for cut in [bytes.len() - 1, bytes.len() / 2, 20, 13] {
+                let err = decode_photo(&bytes[..cut], &o).map(|p| p.width());
+                assert!(
+                    matches!(err, Err(IoError::CorruptImage { .. })),
+                    "cut at {cut}: {err:?}"
+                );
+                assert!(probe_dimensions(&bytes[..cut]).is_err());
+            }
+        }
+        // An extended header claiming a 60,000 × 60,000 canvas.
+        let bomb = webp_with_exif(&lossless, 60_000, 60_000, &phone_exif(1));
+        let started = std::time::Instant::now();
+        assert!(matches!(
+            decode_photo(&bomb, &o),
+            Err(IoError::ImageTooLarge { width: 60_000, .. })
+        ));
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+    }
+
+    fn heic(img: &image::RgbImage, orientation: u8, exif: Option<Vec<u8>>) -> Vec<u8> {
+        crate::io::heif::encode_heif(
+            img,
+            &crate::io::heif::HeifEncoding {
+                orientation,
+                exif,
+                quality: 95,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn heic_portrait_is_turned_upright_once() {
+        // Stored 64 × 32 landscape, `irot` says turn 90° clockwise, and the
+        // EXIF repeats it (as iPhones write): shown 32 wide, 64 high.
+        let bytes = heic(&left_edge(64, 32), 6, Some(phone_exif(6)));
+        assert_eq!(detect_format(&bytes).unwrap(), PhotoFormat::Heic);
+        assert_eq!(probe_dimensions(&bytes).unwrap(), (32, 64, PhotoFormat::Heic));
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height()), (32, 64));
+        assert_eq!((p.original_width, p.original_height), (32, 64));
+        // The stored bright left edge is now the top, and only once turned.
+        assert!(
+            p.image.get(16, 2) > 0.85 && p.image.get(16, 40) < 0.15,
+            "{}",
+            p.image.get(16, 2)
+        );
+        assert_eq!(p.exif_orientation, 6);
+        let gps = p.gps.unwrap();
+        assert_eq!((gps.latitude_deg, gps.longitude_deg), (48.5, 2.25));
+        assert_eq!(p.focal_length_35mm, Some(26.0));
+        let f = p.focal_prior.unwrap();
+        assert!((f.focal_px - 26.0 * 32f64.hypot(64.0) / 36f64.hypot(24.0)).abs() < 1e-9);
+        // The colour path agrees.
+        let (rgb, _) = decode_rgb(&bytes, &no_resize()).unwrap();
+        assert_eq!(rgb.dimensions(), (32, 64));
+        assert!(rgb.get_pixel(16, 2)[0] > 200 && rgb.get_pixel(16, 40)[0] < 60);
+        // Half a turn and a mirror image.
+        let p = decode_photo(&heic(&left_edge(64, 32), 3, None), &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height()), (64, 32));
+        assert!(p.image.get(60, 16) > 0.85 && p.image.get(3, 16) < 0.15);
+        let p = decode_photo(&heic(&left_edge(64, 32), 2, None), &no_resize()).unwrap();
+        assert!(p.image.get(60, 16) > 0.85 && p.image.get(3, 16) < 0.15);
+        // No orientation: as stored, and no GPS without EXIF.
+        let p = decode_photo(&heic(&left_edge(64, 32), 1, None), &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height(), p.exif_orientation), (64, 32, 1));
+        assert!(p.image.get(3, 16) > 0.85 && p.gps.is_none() && p.gps_ignored.is_none());
+    }
+
+    #[test]
+    fn heic_damage_and_bombs_are_refused() {
+        let o = PhotoOptions::default();
+        let bytes = heic(&rgb(64, 48, |x, y| [(x * 4) as u8, (y * 5) as u8, 60]), 1, None);
+        assert!(decode_photo(&bytes, &o).is_ok());
+        for cut in [bytes.len() - 1, bytes.len() - 40, bytes.len() / 2, 40, 12] {
+            let err = decode_photo(&bytes[..cut], &o).map(|p| p.width());
+            assert!(
+                matches!(err, Err(IoError::CorruptImage { .. })),
+                "cut at {cut}: {err:?}"
+            );
+        }
+        // A configured limit, and a header (ispe) edited to claim 60,000 × 60,000.
+        let small = PhotoOptions {
+            max_side: 32,
+            ..Default::default()
+        };
+        assert!(matches!(
+            decode_photo(&bytes, &small),
+            Err(IoError::ImageTooLarge {
+                width: 64,
+                height: 48,
+                ..
+            })
+        ));
+        // (libheif writes an `ispe` for the coded image and, when it crops
+        // to an odd size, one more.)
+        let claiming = |w: u32, h: u32| {
+            let mut bomb = bytes.clone();
+            let spots: Vec<usize> = bomb
+                .windows(4)
+                .enumerate()
+                .filter(|(_, b)| *b == b"ispe")
+                .map(|(i, _)| i)
+                .collect();
+            for at in spots {
+                bomb[at + 8..at + 12].copy_from_slice(&w.to_be_bytes());
+                bomb[at + 12..at + 16].copy_from_slice(&h.to_be_bytes());
+            }
+            bomb
+        };
+        let started = std::time::Instant::now();
+        // Over our side limit, and over our pixel limit: refused by us.
+        for (w, h) in [(30_001, 100), (20_000, 20_000)] {
+            let err = decode_photo(&claiming(w, h), &o).map(|p| p.width());
+            assert!(
+                matches!(err, Err(IoError::ImageTooLarge { width, height, .. }) if (width, height) == (w, h)),
+                "{err:?}"
+            );
+            assert!(decode_rgb(&claiming(w, h), &o).is_err());
+        }
+        // Past libheif's own limit (32,768 a side): refused while parsing.
+        let err = decode_photo(&claiming(60_000, 60_000), &o).map(|p| p.width());
+        assert!(
+            matches!(err, Err(IoError::CorruptImage { ref reason }) if reason.contains("limit")),
+            "{err:?}"
+        );
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+        // An MP4 is not a photo, an ftyp with nothing after it is damaged.
+        let mut mp4 = b"\0\0\0\x14ftypisom\0\0\0\0mp41".to_vec();
+        mp4.extend_from_slice(&[0; 16]);
+        assert!(decode_photo(&mp4, &o).is_err());
+        let err = decode_photo(b"\0\0\0\x14ftypheic\0\0\0\0mif1", &o).map(|p| p.width());
+        assert!(matches!(err, Err(IoError::CorruptImage { .. })), "{err:?}");
     }
 
     #[test]

@@ -5,6 +5,7 @@ mod calibrate;
 mod data;
 mod features;
 mod import;
+mod intake;
 mod pipeline;
 mod service;
 mod synth;

@@ -279,11 +279,18 @@ $('location').addEventListener('change', (e) => showLocation(e.target.value));
 const photoInput = $('photo');
 let photoUrl = null;
 
+// Photo types the service reads (it sniffs the bytes; this only picks files).
+// Some systems give a HEIC file no type at all, hence the extensions.
+const PHOTO_EXTENSIONS = /\.(jpe?g|png|webp|heic|heif|avif)$/i;
+const isPhoto = (f) => f.type.startsWith('image/') || PHOTO_EXTENSIONS.test(f.name || '');
+
 function setPhoto(file) {
   if (photoUrl) URL.revokeObjectURL(photoUrl);
   photoUrl = file ? URL.createObjectURL(file) : null;
   const preview = $('photo-preview');
   preview.hidden = !file;
+  // Browsers that cannot show HEIC still upload it: no preview then.
+  preview.onerror = () => { preview.hidden = true; };
   if (file) preview.src = photoUrl;
 }
 
@@ -299,7 +306,7 @@ for (const ev of ['dragenter', 'dragover']) {
 for (const ev of ['dragleave', 'drop']) drop.addEventListener(ev, () => drop.classList.remove('dragging'));
 drop.addEventListener('drop', (e) => {
   e.preventDefault();
-  const file = [...(e.dataTransfer?.files || [])].find((f) => f.type.startsWith('image/'));
+  const file = [...(e.dataTransfer?.files || [])].find(isPhoto);
   if (!file) return;
   const dt = new DataTransfer();
   dt.items.add(file);

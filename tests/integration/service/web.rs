@@ -37,7 +37,7 @@ async fn page_assets_and_location_data() {
             .contains("default-src 'self'")
     );
     let html = r.text().await.unwrap();
-    assert!(html.contains("/assets/app.js") && html.contains("accept=\"image/*\""));
+    assert!(html.contains("/assets/app.js") && html.contains("accept=\"image/*,.heic,.heif,.avif,.webp\""));
     for (file, ty) in [("app.js", "text/javascript"), ("app.css", "text/css")] {
         let r = srv
             .client
