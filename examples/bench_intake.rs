@@ -150,6 +150,23 @@ fn main() -> Result<()> {
             assert_eq!((photo.original_width, photo.original_height), (W, H));
         }
     }
+    // The decoders alone (no grey conversion, no downscale): the image
+    // crate's JPEG decoder to RGB, libheif to RGB and to its luma plane.
+    let mut raw: Vec<(&str, Vec<f64>)> =
+        vec![("jpeg_rgb", vec![]), ("heic_rgb", vec![]), ("heic_luma", vec![])];
+    for _ in 0..repeat {
+        for (name, times) in raw.iter_mut() {
+            let t0 = Instant::now();
+            match *name {
+                "jpeg_rgb" => {
+                    drop(image::load_from_memory_with_format(&jpeg, image::ImageFormat::Jpeg)?.to_rgb8())
+                }
+                "heic_rgb" => drop(gail::io::heif::HeifFile::read(&heic)?.decode_primary()?),
+                _ => drop(gail::io::heif::HeifFile::read(&heic)?.decode_luma()?),
+            }
+            times.push(t0.elapsed().as_secs_f64());
+        }
+    }
     let median = |v: &[f64]| {
         let mut v = v.to_vec();
         v.sort_by(f64::total_cmp);
@@ -169,6 +186,9 @@ fn main() -> Result<()> {
         "jpeg_peak_extra_mib": results[0].3 as f64 / 1024.0,
         "heic_peak_extra_mib": results[1].3 as f64 / 1024.0,
         "decoder_budget_mib": budget_bytes as f64 / (1024.0 * 1024.0),
+        "decoder_only_wall_s": {
+            "jpeg_rgb": median(&raw[0].1), "heic_rgb": median(&raw[1].1), "heic_luma": median(&raw[2].1),
+        },
     });
     println!("{}", serde_json::to_string_pretty(&summary)?);
     if let Some(path) = out {
