@@ -16,7 +16,9 @@
 use std::sync::OnceLock;
 
 use image::DynamicImage;
-use libheif_rs::{ColorSpace, HeifContext, HeifError, HeifErrorCode, ImageHandle, LibHeif, RgbChroma};
+use libheif_rs::{
+    Chroma, ColorSpace, HeifContext, HeifError, HeifErrorCode, ImageHandle, LibHeif, RgbChroma,
+};
 
 use super::error::IoError;
 
@@ -188,8 +190,10 @@ impl<'a> HeifFile<'a> {
     /// `None` when the coded image has no Y plane (RGB-coded HEIF).
     pub fn decode_luma(&self) -> Result<Option<DynamicImage>, IoError> {
         let (w, h) = self.dimensions();
+        // 4:2:0, what phones write: libheif then hands over the decoder's
+        // planes as they are (another chroma is converted to it first).
         let decoded = libheif()
-            .decode(&self.primary, ColorSpace::Undefined, None)
+            .decode(&self.primary, ColorSpace::YCbCr(Chroma::C420), None)
             .map_err(heif_error)?;
         let planes = decoded.planes();
         let Some(y) = planes.y else {
@@ -536,6 +540,9 @@ mod tests {
         }
         let file = HeifFile::read(&heic).unwrap();
         assert_eq!(file.dimensions(), (64, 48));
+        // The grey path takes the luma plane as decoded (no RGB round trip).
+        let luma = file.decode_luma().unwrap().expect("a Y plane").to_luma8();
+        assert_eq!(luma.dimensions(), (64, 48));
         let img = file.decode_primary().unwrap().to_rgb8();
         assert_eq!(img.dimensions(), (64, 48));
         // Lossy, but close: the blue channel is flat 90.
