@@ -1,6 +1,14 @@
-//! Photo intake: decode a JPEG or PNG (a file or bytes in memory) into the
-//! grey image the engine works on, upright (EXIF orientation applied), scaled
-//! to a working size, with a focal-length prior from EXIF when there is one.
+//! Photo intake: decode a JPEG, PNG, WebP (lossy or lossless) or HEIF (HEIC,
+//! AVIF; see [`super::heif`]) photo (a file or bytes in memory) into the grey
+//! image the engine works on, upright, scaled to a working size, with what
+//! its EXIF says: a focal-length prior, the focal length and its 35 mm
+//! equivalent, and the GPS fix ([`super::gps`]).
+//!
+//! The format is taken from the bytes, never from a name or a declared type.
+//! Upright means the EXIF orientation applied for JPEG, PNG and WebP; for
+//! HEIF, the `irot`/`imir` properties, which libheif applies while decoding
+//! (the EXIF tag a phone writes into a HEIC describes the same turn, and is
+//! not applied again).
 //!
 //! Grey is Rec. 601 luma (`0.299 R + 0.587 G + 0.114 B`), what JPEG's Y
 //! channel and OpenCV use; alpha is ignored; 16-bit samples keep their
@@ -10,7 +18,8 @@
 //! Every bad input is an [`IoError`], never a panic. The header is read first
 //! and its dimensions checked against [`PhotoOptions::max_side`] and
 //! [`PhotoOptions::max_pixels`] before any pixel buffer exists, so a
-//! "decompression bomb" costs nothing.
+//! "decompression bomb" costs nothing; for every format too, a file cut
+//! short is refused rather than decoded with grey filling the gap.
 
 use std::io::Cursor;
 use std::path::Path;
@@ -18,8 +27,84 @@ use std::path::Path;
 use image::{DynamicImage, ImageDecoder, ImageError, ImageFormat, ImageReader, Limits};
 
 use super::error::IoError;
+use super::heif::{HeifBrand, HeifFile};
 use crate::engine::features::GrayImage;
 use crate::engine::geometry::Intrinsics;
+use crate::engine::geometry::geo::GpsFix;
+
+/// The formats of photos we decode, as sniffed from their bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PhotoFormat {
+    Jpeg,
+    Png,
+    /// Lossy (VP8) or lossless (VP8L), still (the first frame of an animation).
+    WebP,
+    /// HEIF with HEVC: what iPhones (and some Android phones) write.
+    Heic,
+    /// HEIF with AV1.
+    Avif,
+    /// Another HEIF (its brands name no codec).
+    Heif,
+}
+
+impl PhotoFormat {
+    pub fn media_type(self) -> &'static str {
+        match self {
+            PhotoFormat::Jpeg => "image/jpeg",
+            PhotoFormat::Png => "image/png",
+            PhotoFormat::WebP => "image/webp",
+            PhotoFormat::Heic => "image/heic",
+            PhotoFormat::Avif => "image/avif",
+            PhotoFormat::Heif => "image/heif",
+        }
+    }
+
+    /// The usual file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            PhotoFormat::Jpeg => "jpg",
+            PhotoFormat::Png => "png",
+            PhotoFormat::WebP => "webp",
+            PhotoFormat::Heic => "heic",
+            PhotoFormat::Avif => "avif",
+            PhotoFormat::Heif => "heif",
+        }
+    }
+
+    /// Decoded by libheif (orientation from `irot`/`imir`, not EXIF).
+    pub fn is_heif(self) -> bool {
+        matches!(self, PhotoFormat::Heic | PhotoFormat::Avif | PhotoFormat::Heif)
+    }
+
+    /// Whether content of this format may be sent as `declared` (a media
+    /// type, lower case, without parameters): its own type, and for the
+    /// HEIF family also the generic `image/heif` (HEIC and AVIF are HEIF).
+    pub fn matches_media_type(self, declared: &str) -> bool {
+        declared == self.media_type()
+            || (self.is_heif() && declared == "image/heif")
+            || (self == PhotoFormat::Heic && declared == "image/heic-sequence")
+            || (self == PhotoFormat::Jpeg && declared == "image/jpg")
+    }
+
+    fn image_format(self) -> Option<ImageFormat> {
+        match self {
+            PhotoFormat::Jpeg => Some(ImageFormat::Jpeg),
+            PhotoFormat::Png => Some(ImageFormat::Png),
+            PhotoFormat::WebP => Some(ImageFormat::WebP),
+            _ => None,
+        }
+    }
+}
+
+/// Media types of photos we accept (for upload checks and the API's docs).
+pub const PHOTO_MEDIA_TYPES: [&str; 6] = [
+    "image/jpeg",
+    "image/png",
+    "image/webp",
+    "image/heic",
+    "image/heif",
+    "image/avif",
+];
 
 /// Options of [`load_photo`] / [`decode_photo`].
 #[derive(Clone, Debug, PartialEq)]
@@ -78,7 +163,15 @@ pub struct Photo {
     /// Focal length prior, in pixels of `image`; `None` when EXIF lacks it or
     /// it is absurd (outside 0.3–20 times the longer side).
     pub focal_prior: Option<FocalPrior>,
-    pub format: ImageFormat,
+    /// EXIF FocalLength in millimetres, as recorded (positive), if any.
+    pub focal_length_mm: Option<f64>,
+    /// EXIF FocalLengthIn35mmFilm in millimetres (positive), if any.
+    pub focal_length_35mm: Option<f64>,
+    /// Where the phone said it was, from the EXIF GPS tags.
+    pub gps: Option<GpsFix>,
+    /// Why GPS tags that were present were not used (malformed), if so.
+    pub gps_ignored: Option<String>,
+    pub format: PhotoFormat,
 }
 
 impl Photo {
@@ -116,6 +209,7 @@ impl Photo {
                 .map(|f| f * self.scale)
                 .or(self.focal_prior.as_ref().map(|p| p.focal_px)),
             intrinsics,
+            gps: self.gps,
         }
     }
 }
@@ -126,28 +220,67 @@ pub fn load_photo(path: &Path, options: &PhotoOptions) -> Result<Photo, IoError>
     decode_photo(&bytes, options)
 }
 
-/// Size of an image from its header alone (no pixel is decoded).
-pub fn probe_dimensions(bytes: &[u8]) -> Result<(u32, u32, ImageFormat), IoError> {
+/// Size of an image from its header alone (no pixel is decoded). WebP and
+/// HEIF files are also checked to be complete (their container's sizes).
+pub fn probe_dimensions(bytes: &[u8]) -> Result<(u32, u32, PhotoFormat), IoError> {
     let format = detect_format(bytes)?;
+    if format.is_heif() {
+        let (w, h) = HeifFile::read(bytes)?.dimensions();
+        return Ok((w, h, format));
+    }
+    if format == PhotoFormat::WebP {
+        check_webp_complete(bytes)?;
+    }
     let decoder = make_decoder(bytes, format)?;
     let (w, h) = decoder.dimensions();
     Ok((w, h, format))
 }
 
-/// Decodes a photo held in memory (an upload, a file's bytes).
-pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
-    let format = detect_format(bytes)?;
+fn check_size(w: u32, h: u32, options: &PhotoOptions) -> Result<(), IoError> {
+    if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
+        return Err(IoError::ImageTooLarge {
+            width: w,
+            height: h,
+            max_side: options.max_side,
+            max_pixels: options.max_pixels,
+        });
+    }
+    if w == 0 || h == 0 {
+        return Err(IoError::CorruptImage {
+            reason: format!("header claims {w}×{h} pixels"),
+        });
+    }
+    Ok(())
+}
+
+/// Decodes the pixels as stored (no orientation applied, except HEIF's
+/// `irot`/`imir`, which libheif applies), after the size checks. `grey`:
+/// the caller wants grey only, and HEIF may then give its luma plane.
+fn decode_stored(
+    bytes: &[u8],
+    format: PhotoFormat,
+    options: &PhotoOptions,
+    grey: bool,
+) -> Result<DynamicImage, IoError> {
+    if format.is_heif() {
+        let file = HeifFile::read(bytes)?;
+        let (w, h) = file.dimensions();
+        check_size(w, h, options)?;
+        // The coded image may be larger than the one shown (a crop).
+        let (cw, ch) = file.coded_dimensions();
+        check_size(cw.max(w), ch.max(h), options)?;
+        if grey && let Some(luma) = file.decode_luma()? {
+            return Ok(luma);
+        }
+        return file.decode_primary();
+    }
     // Our own reading of the header first: nothing of the decoder runs on
     // a file that claims too many pixels.
     if let Some((w, h)) = header_dimensions(bytes, format) {
-        if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
-            return Err(IoError::ImageTooLarge {
-                width: w,
-                height: h,
-                max_side: options.max_side,
-                max_pixels: options.max_pixels,
-            });
-        }
+        check_size(w, h, options)?;
+    }
+    if format == PhotoFormat::WebP {
+        check_webp_complete(bytes)?;
     }
     let mut decoder = make_decoder(bytes, format)?;
     let (w, h) = decoder.dimensions();
@@ -173,29 +306,51 @@ pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoErr
     decoder
         .set_limits(limits)
         .map_err(|e| map_image_error(e, format, too_large))?;
-    if format == ImageFormat::Jpeg {
+    if format == PhotoFormat::Jpeg {
         check_jpeg_complete(bytes)?;
     }
-    let decoded = DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))?;
+    DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))
+}
 
-    let exif = exif::Reader::new()
+/// The EXIF of a photo of any of our formats, if it has a readable one.
+fn read_exif(bytes: &[u8], format: PhotoFormat) -> Option<exif::Exif> {
+    if format.is_heif() {
+        // libheif finds the block the primary image refers to.
+        let block = HeifFile::read(bytes).ok()?.exif()?;
+        return exif::Reader::new().read_raw(block).ok();
+    }
+    exif::Reader::new()
         .read_from_container(&mut Cursor::new(bytes))
-        .ok();
+        .ok()
+}
+
+/// Decodes a photo held in memory (an upload, a file's bytes).
+pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
+    let format = detect_format(bytes)?;
+    let decoded = decode_stored(bytes, format, options, true)?;
+    let exif = read_exif(bytes, format);
     let exif_orientation = exif
         .as_ref()
         .and_then(|e| field_uint(e, exif::Tag::Orientation))
         .filter(|o| (1..=8).contains(o))
         .unwrap_or(1) as u8;
+    // HEIF comes out of libheif upright already.
+    let to_apply = if format.is_heif() { 1 } else { exif_orientation };
 
     let stored = to_gray(&decoded);
     drop(decoded);
     let (stored_w, stored_h) = (stored.width(), stored.height());
     let upright = if options.apply_orientation {
-        orient(stored, exif_orientation)
+        orient(stored, to_apply)
     } else {
         stored
     };
     let (ow, oh) = (upright.width() as u32, upright.height() as u32);
+    let (gps, gps_ignored) = match exif.as_ref().map(super::gps::gps_fix) {
+        Some(Ok(fix)) => (fix, None),
+        Some(Err(why)) => (None, Some(why)),
+        None => (None, None),
+    };
     let focal_original = exif
         .as_ref()
         .and_then(|e| focal_prior_px(e, stored_w as u32, stored_h as u32));
@@ -220,19 +375,30 @@ pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoErr
             focal_px: f.focal_px * scale,
             source: f.source,
         }),
+        focal_length_mm: exif
+            .as_ref()
+            .and_then(|e| field_f64(e, exif::Tag::FocalLength))
+            .filter(|&f| f > 0.0),
+        focal_length_35mm: exif
+            .as_ref()
+            .and_then(|e| field_f64(e, exif::Tag::FocalLengthIn35mmFilm))
+            .filter(|&f| f > 0.0),
+        gps,
+        gps_ignored,
         format,
     })
 }
 
 /// Width and height from a PNG's IHDR or a JPEG's start-of-frame segment,
 /// read directly from the bytes; `None` if not found.
-fn header_dimensions(bytes: &[u8], format: ImageFormat) -> Option<(u32, u32)> {
+fn header_dimensions(bytes: &[u8], format: PhotoFormat) -> Option<(u32, u32)> {
     let be16 =
         |i: usize| -> Option<u32> { Some(u16::from_be_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as u32) };
     let be32 = |i: usize| -> Option<u32> { Some(u32::from_be_bytes(bytes.get(i..i + 4)?.try_into().ok()?)) };
     match format {
-        ImageFormat::Png => (bytes.get(12..16)? == b"IHDR").then_some((be32(16)?, be32(20)?)),
-        ImageFormat::Jpeg => {
+        PhotoFormat::Png => (bytes.get(12..16)? == b"IHDR").then_some((be32(16)?, be32(20)?)),
+        PhotoFormat::WebP => webp_dimensions(bytes),
+        PhotoFormat::Jpeg => {
             let mut i = 2;
             loop {
                 if *bytes.get(i)? != 0xFF {
@@ -257,21 +423,106 @@ fn header_dimensions(bytes: &[u8], format: ImageFormat) -> Option<(u32, u32)> {
     }
 }
 
-fn detect_format(bytes: &[u8]) -> Result<ImageFormat, IoError> {
+/// Width and height from a WebP's first chunk (VP8X canvas, VP8 key frame
+/// or VP8L header); `None` if not found.
+fn webp_dimensions(bytes: &[u8]) -> Option<(u32, u32)> {
+    let le16 =
+        |i: usize| -> Option<u32> { Some(u16::from_le_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as u32) };
+    let le24 = |i: usize| -> Option<u32> {
+        let b = bytes.get(i..i + 3)?;
+        Some(b[0] as u32 | (b[1] as u32) << 8 | (b[2] as u32) << 16)
+    };
+    // RIFF header (12 bytes), then the chunk: 4 bytes of type, 4 of size, data at 20.
+    match bytes.get(12..16)? {
+        b"VP8X" => Some((le24(24)? + 1, le24(27)? + 1)),
+        b"VP8 " => {
+            // Frame tag (3 bytes), start code 9D 01 2A, then 14-bit width and height.
+            (bytes.get(23..26)? == [0x9D, 0x01, 0x2A]).then_some((le16(26)? & 0x3FFF, le16(28)? & 0x3FFF))
+        }
+        b"VP8L" => {
+            if *bytes.get(20)? != 0x2F {
+                return None;
+            }
+            let bits = u32::from_le_bytes(bytes.get(21..25)?.try_into().ok()?);
+            Some(((bits & 0x3FFF) + 1, ((bits >> 14) & 0x3FFF) + 1))
+        }
+        _ => None,
+    }
+}
+
+/// A WebP cut short must be refused: its RIFF header says how long it is,
+/// and every chunk inside must fit.
+fn check_webp_complete(bytes: &[u8]) -> Result<(), IoError> {
+    let corrupt = |reason: String| IoError::CorruptImage {
+        reason: format!("WebP: {reason}"),
+    };
+    let riff = bytes
+        .get(4..8)
+        .map(|b| u32::from_le_bytes(b.try_into().expect("4 bytes")) as usize)
+        .ok_or_else(|| corrupt("truncated header".into()))?;
+    let end = riff.saturating_add(8);
+    if end > bytes.len() {
+        return Err(corrupt(format!(
+            "truncated: the RIFF header says {end} bytes, the file has {}",
+            bytes.len()
+        )));
+    }
+    let mut at = 12;
+    let mut chunks = 0;
+    while at < end {
+        let head = bytes
+            .get(at..at + 8)
+            .filter(|_| at + 8 <= end)
+            .ok_or_else(|| corrupt(format!("truncated chunk header at byte {at}")))?;
+        let size = u32::from_le_bytes(head[4..8].try_into().expect("4 bytes")) as usize;
+        let next = (at + 8).saturating_add(size).saturating_add(size & 1);
+        // The last chunk's padding byte is sometimes left out.
+        if next > end + 1 {
+            return Err(corrupt(format!(
+                "truncated: chunk {:?} at byte {at} runs past the end",
+                String::from_utf8_lossy(&head[0..4])
+            )));
+        }
+        chunks += 1;
+        at = next;
+    }
+    if chunks == 0 {
+        return Err(corrupt("no image data".into()));
+    }
+    Ok(())
+}
+
+/// The format of `bytes`, from their content.
+pub fn detect_format(bytes: &[u8]) -> Result<PhotoFormat, IoError> {
     if bytes.is_empty() {
         return Err(IoError::EmptyImage);
     }
+    // Before `guess_format`, which calls every AVIF (and no HEIC) "Avif".
+    if let Some(brand) = super::heif::sniff(bytes) {
+        return Ok(match brand {
+            HeifBrand::Heic => PhotoFormat::Heic,
+            HeifBrand::Avif => PhotoFormat::Avif,
+            HeifBrand::Heif => PhotoFormat::Heif,
+        });
+    }
     let format = image::guess_format(bytes).map_err(|_| IoError::NotAnImage)?;
     match format {
-        ImageFormat::Jpeg | ImageFormat::Png => Ok(format),
+        ImageFormat::Jpeg => Ok(PhotoFormat::Jpeg),
+        ImageFormat::Png => Ok(PhotoFormat::Png),
+        ImageFormat::WebP => Ok(PhotoFormat::WebP),
         other => Err(IoError::UnsupportedImageFormat {
             format: format!("{other:?}"),
         }),
     }
 }
 
-fn make_decoder(bytes: &[u8], format: ImageFormat) -> Result<impl ImageDecoder + '_, IoError> {
-    let mut reader = ImageReader::with_format(Cursor::new(bytes), format);
+fn make_decoder(bytes: &[u8], format: PhotoFormat) -> Result<impl ImageDecoder + '_, IoError> {
+    let image_format = format
+        .image_format()
+        .ok_or_else(|| IoError::UnsupportedImageFormat {
+            format: format!("{format:?} through the image crate"),
+        })?;
+    let mut reader = ImageReader::with_format(Cursor::new(bytes), image_format);
     // Header parsing only; the size check comes before any pixel buffer.
     let mut limits = Limits::default();
     limits.max_alloc = Some(64 << 20);
@@ -286,7 +537,7 @@ fn make_decoder(bytes: &[u8], format: ImageFormat) -> Result<impl ImageDecoder +
     })
 }
 
-fn map_image_error(e: ImageError, format: ImageFormat, too_large: impl Fn() -> IoError) -> IoError {
+fn map_image_error(e: ImageError, format: PhotoFormat, too_large: impl Fn() -> IoError) -> IoError {
     match e {
         ImageError::Limits(_) => too_large(),
         ImageError::Unsupported(u) => IoError::UnsupportedImageFormat {
@@ -440,32 +691,7 @@ fn focal_prior_px(exif: &exif::Exif, width: u32, height: u32) -> Option<FocalPri
 /// The same header checks as [`decode_photo`] run first.
 pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbImage, f64), IoError> {
     let format = detect_format(bytes)?;
-    let (w, h) = match header_dimensions(bytes, format) {
-        Some(d) => d,
-        None => make_decoder(bytes, format)?.dimensions(),
-    };
-    if w == 0
-        || h == 0
-        || w > options.max_side
-        || h > options.max_side
-        || w as u64 * h as u64 > options.max_pixels
-    {
-        return Err(IoError::ImageTooLarge {
-            width: w,
-            height: h,
-            max_side: options.max_side,
-            max_pixels: options.max_pixels,
-        });
-    }
-    let decoder = make_decoder(bytes, format)?;
-    let too_large = || IoError::ImageTooLarge {
-        width: w,
-        height: h,
-        max_side: options.max_side,
-        max_pixels: options.max_pixels,
-    };
-    let mut decoded =
-        DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))?;
+    let mut decoded = decode_stored(bytes, format, options, false)?;
     if options.apply_orientation
         && let Some(o) = exif_orientation(bytes)
     {
@@ -487,8 +713,12 @@ pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbIma
     Ok((rgb, scale))
 }
 
-/// The EXIF orientation of an encoded photo, if it has a valid one.
+/// The EXIF orientation to apply to an encoded photo, if it has a valid
+/// one; never for HEIF, which libheif turns upright by its own properties.
 pub(crate) fn exif_orientation(bytes: &[u8]) -> Option<image::metadata::Orientation> {
+    if super::heif::sniff(bytes).is_some() {
+        return None;
+    }
     exif::Reader::new()
         .read_from_container(&mut Cursor::new(bytes))
         .ok()
@@ -707,7 +937,7 @@ mod tests {
                 "{color:?}: {:?}",
                 p.image.data()
             );
-            assert_eq!(p.format, ImageFormat::Png);
+            assert_eq!(p.format, PhotoFormat::Png);
             assert!(p.focal_prior.is_none());
         }
         // 16-bit keeps precision beyond 8 bits.
@@ -945,13 +1175,264 @@ mod tests {
             })
         ));
         assert_eq!(
-            header_dimensions(&bomb, ImageFormat::Jpeg),
+            header_dimensions(&bomb, PhotoFormat::Jpeg),
             Some((60_000, 60_000))
         );
-        assert_eq!(header_dimensions(&jpeg, ImageFormat::Jpeg), Some((16, 16)));
+        assert_eq!(header_dimensions(&jpeg, PhotoFormat::Jpeg), Some((16, 16)));
         assert_eq!(probe_dimensions(&jpeg).unwrap().0, 16);
         // Refused at once: nothing was allocated or decoded.
         assert!(started.elapsed().as_secs_f64() < 1.0);
+    }
+
+    fn rgb(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 3]) -> image::RgbImage {
+        image::RgbImage::from_fn(w, h, |x, y| image::Rgb(f(x, y)))
+    }
+
+    /// The left 8 columns bright, the rest dark: where the bright edge ends
+    /// up says how the image was turned.
+    fn left_edge(w: u32, h: u32) -> image::RgbImage {
+        rgb(w, h, |x, _| if x < 8 { [255; 3] } else { [0; 3] })
+    }
+
+    fn webp_lossless(img: &image::RgbImage) -> Vec<u8> {
+        let mut out = Vec::new();
+        image::codecs::webp::WebPEncoder::new_lossless(&mut out)
+            .encode(
+                img.as_raw(),
+                img.width(),
+                img.height(),
+                image::ExtendedColorType::Rgb8,
+            )
+            .unwrap();
+        out
+    }
+
+    /// A simple WebP (one VP8/VP8L chunk) rewrapped as an extended one
+    /// (VP8X) with an EXIF chunk, as phones write it.
+    fn webp_with_exif(simple: &[u8], w: u32, h: u32, tiff: &[u8]) -> Vec<u8> {
+        let chunk = |kind: &[u8], data: &[u8]| {
+            let mut c = kind.to_vec();
+            c.extend_from_slice(&(data.len() as u32).to_le_bytes());
+            c.extend_from_slice(data);
+            if data.len() % 2 == 1 {
+                c.push(0);
+            }
+            c
+        };
+        let mut vp8x = vec![0x08, 0, 0, 0]; // flags: EXIF
+        vp8x.extend_from_slice(&(w - 1).to_le_bytes()[..3]);
+        vp8x.extend_from_slice(&(h - 1).to_le_bytes()[..3]);
+        let mut body = b"WEBP".to_vec();
+        body.extend(chunk(b"VP8X", &vp8x));
+        body.extend_from_slice(&simple[12..]); // the image chunk as it was
+        body.extend(chunk(b"EXIF", tiff));
+        let mut out = b"RIFF".to_vec();
+        out.extend_from_slice(&(body.len() as u32).to_le_bytes());
+        out.extend(body);
+        out
+    }
+
+    /// EXIF with an orientation, a 35 mm focal length of 26 mm (a phone's
+    /// main camera) and a GPS fix at 48.5° N, 2.25° E.
+    fn phone_exif(orientation: u16) -> Vec<u8> {
+        use exif::{Field, In, Tag, Value};
+        let mut fields =
+            crate::io::gps::tests::gps_fields([(97, 2), (0, 1), (0, 1)], "N", [(9, 4), (0, 1), (0, 1)], "E");
+        let f = |tag, value| Field {
+            tag,
+            ifd_num: In::PRIMARY,
+            value,
+        };
+        fields.push(f(Tag::Orientation, Value::Short(vec![orientation])));
+        fields.push(f(Tag::FocalLength, Value::Rational(vec![(57u32, 10u32).into()])));
+        fields.push(f(Tag::FocalLengthIn35mmFilm, Value::Short(vec![26])));
+        crate::io::gps::tests::exif_with(&fields)
+    }
+
+    #[test]
+    fn webp_lossless_and_lossy_decode() {
+        let img = rgb(40, 30, |x, y| [(x * 6) as u8, (y * 8) as u8, 77]);
+        let lossless = webp_lossless(&img);
+        let p = decode_photo(&lossless, &no_resize()).unwrap();
+        assert_eq!(p.format, PhotoFormat::WebP);
+        let q = decode_photo(
+            &png(40, 30, image::ExtendedColorType::Rgb8, img.as_raw()),
+            &no_resize(),
+        )
+        .unwrap();
+        assert_eq!(p.image, q.image, "lossless WebP is the PNG's pixels");
+        assert_eq!(probe_dimensions(&lossless).unwrap(), (40, 30, PhotoFormat::WebP));
+        assert_eq!(webp_dimensions(&lossless), Some((40, 30)));
+
+        let lossy = include_bytes!("testdata/lossy-64x48.webp");
+        assert_eq!(webp_dimensions(lossy), Some((64, 48)));
+        let p = decode_photo(lossy, &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height(), p.format), (64, 48, PhotoFormat::WebP));
+        assert!(p.image.get(3, 20) > 0.9 && p.image.get(40, 20) < 0.9);
+        let (rgb, _) = decode_rgb(lossy, &no_resize()).unwrap();
+        // R = 4x, G = 5y, B = 60 away from the bright edge.
+        let px = rgb.get_pixel(40, 20);
+        assert!(
+            (px[0] as i32 - 160).abs() < 16 && (px[1] as i32 - 100).abs() < 16,
+            "{px:?}"
+        );
+    }
+
+    #[test]
+    fn webp_exif_orientation_focal_and_gps() {
+        let stored = webp_lossless(&left_edge(64, 32));
+        let bytes = webp_with_exif(&stored, 64, 32, &phone_exif(6));
+        assert_eq!(webp_dimensions(&bytes), Some((64, 32)));
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert_eq!((p.exif_orientation, p.width(), p.height()), (6, 32, 64));
+        assert!(p.image.get(16, 2) > 0.9 && p.image.get(16, 40) < 0.1);
+        let gps = p.gps.unwrap();
+        assert_eq!((gps.latitude_deg, gps.longitude_deg), (48.5, 2.25));
+        assert_eq!((p.focal_length_mm, p.focal_length_35mm), (Some(5.7), Some(26.0)));
+        assert_eq!(p.focal_prior.unwrap().source, FocalSource::Equivalent35mm);
+        assert_eq!(p.as_query(None, None).gps, Some(gps));
+    }
+
+    #[test]
+    fn webp_damage_and_bombs_are_refused() {
+        let o = PhotoOptions::default();
+        let lossy = include_bytes!("testdata/lossy-64x48.webp");
+        let lossless = webp_lossless(&rgb(64, 48, |x, y| [(x * 3) as u8, (y * 2) as u8, 9]));
+        for bytes in [&lossy[..], &lossless[..]] {
+            for cut in [bytes.len() - 1, bytes.len() / 2, 20, 13] {
+                let err = decode_photo(&bytes[..cut], &o).map(|p| p.width());
+                assert!(
+                    matches!(err, Err(IoError::CorruptImage { .. })),
+                    "cut at {cut}: {err:?}"
+                );
+                assert!(probe_dimensions(&bytes[..cut]).is_err());
+            }
+        }
+        // An extended header claiming a 60,000 × 60,000 canvas.
+        let bomb = webp_with_exif(&lossless, 60_000, 60_000, &phone_exif(1));
+        let started = std::time::Instant::now();
+        assert!(matches!(
+            decode_photo(&bomb, &o),
+            Err(IoError::ImageTooLarge { width: 60_000, .. })
+        ));
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+    }
+
+    fn heic(img: &image::RgbImage, orientation: u8, exif: Option<Vec<u8>>) -> Vec<u8> {
+        crate::io::heif::encode_heif(
+            img,
+            &crate::io::heif::HeifEncoding {
+                orientation,
+                exif,
+                quality: 95,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn heic_portrait_is_turned_upright_once() {
+        // Stored 64 × 32 landscape, `irot` says turn 90° clockwise, and the
+        // EXIF repeats it (as iPhones write): shown 32 wide, 64 high.
+        let bytes = heic(&left_edge(64, 32), 6, Some(phone_exif(6)));
+        assert_eq!(detect_format(&bytes).unwrap(), PhotoFormat::Heic);
+        assert_eq!(probe_dimensions(&bytes).unwrap(), (32, 64, PhotoFormat::Heic));
+        let p = decode_photo(&bytes, &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height()), (32, 64));
+        assert_eq!((p.original_width, p.original_height), (32, 64));
+        // The stored bright left edge is now the top, and only once turned.
+        assert!(
+            p.image.get(16, 2) > 0.85 && p.image.get(16, 40) < 0.15,
+            "{}",
+            p.image.get(16, 2)
+        );
+        assert_eq!(p.exif_orientation, 6);
+        let gps = p.gps.unwrap();
+        assert_eq!((gps.latitude_deg, gps.longitude_deg), (48.5, 2.25));
+        assert_eq!(p.focal_length_35mm, Some(26.0));
+        let f = p.focal_prior.unwrap();
+        assert!((f.focal_px - 26.0 * 32f64.hypot(64.0) / 36f64.hypot(24.0)).abs() < 1e-9);
+        // The colour path agrees.
+        let (rgb, _) = decode_rgb(&bytes, &no_resize()).unwrap();
+        assert_eq!(rgb.dimensions(), (32, 64));
+        assert!(rgb.get_pixel(16, 2)[0] > 200 && rgb.get_pixel(16, 40)[0] < 60);
+        // Half a turn and a mirror image.
+        let p = decode_photo(&heic(&left_edge(64, 32), 3, None), &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height()), (64, 32));
+        assert!(p.image.get(60, 16) > 0.85 && p.image.get(3, 16) < 0.15);
+        let p = decode_photo(&heic(&left_edge(64, 32), 2, None), &no_resize()).unwrap();
+        assert!(p.image.get(60, 16) > 0.85 && p.image.get(3, 16) < 0.15);
+        // No orientation: as stored, and no GPS without EXIF.
+        let p = decode_photo(&heic(&left_edge(64, 32), 1, None), &no_resize()).unwrap();
+        assert_eq!((p.width(), p.height(), p.exif_orientation), (64, 32, 1));
+        assert!(p.image.get(3, 16) > 0.85 && p.gps.is_none() && p.gps_ignored.is_none());
+    }
+
+    #[test]
+    fn heic_damage_and_bombs_are_refused() {
+        let o = PhotoOptions::default();
+        let bytes = heic(&rgb(64, 48, |x, y| [(x * 4) as u8, (y * 5) as u8, 60]), 1, None);
+        assert!(decode_photo(&bytes, &o).is_ok());
+        for cut in [bytes.len() - 1, bytes.len() - 40, bytes.len() / 2, 40, 12] {
+            let err = decode_photo(&bytes[..cut], &o).map(|p| p.width());
+            assert!(
+                matches!(err, Err(IoError::CorruptImage { .. })),
+                "cut at {cut}: {err:?}"
+            );
+        }
+        // A configured limit, and a header (ispe) edited to claim 60,000 × 60,000.
+        let small = PhotoOptions {
+            max_side: 32,
+            ..Default::default()
+        };
+        assert!(matches!(
+            decode_photo(&bytes, &small),
+            Err(IoError::ImageTooLarge {
+                width: 64,
+                height: 48,
+                ..
+            })
+        ));
+        // (libheif writes an `ispe` for the coded image and, when it crops
+        // to an odd size, one more.)
+        let claiming = |w: u32, h: u32| {
+            let mut bomb = bytes.clone();
+            let spots: Vec<usize> = bomb
+                .windows(4)
+                .enumerate()
+                .filter(|(_, b)| *b == b"ispe")
+                .map(|(i, _)| i)
+                .collect();
+            for at in spots {
+                bomb[at + 8..at + 12].copy_from_slice(&w.to_be_bytes());
+                bomb[at + 12..at + 16].copy_from_slice(&h.to_be_bytes());
+            }
+            bomb
+        };
+        let started = std::time::Instant::now();
+        // Over our side limit, and over our pixel limit: refused by us.
+        for (w, h) in [(30_001, 100), (20_000, 20_000)] {
+            let err = decode_photo(&claiming(w, h), &o).map(|p| p.width());
+            assert!(
+                matches!(err, Err(IoError::ImageTooLarge { width, height, .. }) if (width, height) == (w, h)),
+                "{err:?}"
+            );
+            assert!(decode_rgb(&claiming(w, h), &o).is_err());
+        }
+        // Past libheif's own limit (32,768 a side): refused while parsing.
+        let err = decode_photo(&claiming(60_000, 60_000), &o).map(|p| p.width());
+        assert!(
+            matches!(err, Err(IoError::CorruptImage { ref reason }) if reason.contains("limit")),
+            "{err:?}"
+        );
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+        // An MP4 is not a photo, an ftyp with nothing after it is damaged.
+        let mut mp4 = b"\0\0\0\x14ftypisom\0\0\0\0mp41".to_vec();
+        mp4.extend_from_slice(&[0; 16]);
+        assert!(decode_photo(&mp4, &o).is_err());
+        let err = decode_photo(b"\0\0\0\x14ftypheic\0\0\0\0mif1", &o).map(|p| p.width());
+        assert!(matches!(err, Err(IoError::CorruptImage { .. })), "{err:?}");
     }
 
     #[test]
