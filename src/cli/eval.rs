@@ -72,7 +72,7 @@ pub struct EvalArgs {
     #[arg(long, value_enum)]
     pub principal_point: Option<PrincipalPointArg>,
     /// The calibration keeps a lens only where it lowers the RMS over the
-    /// pinhole's inliers by this share (default 0.1; a negative share: always).
+    /// pinhole's inliers by this share (default 0.25; 0: always).
     #[arg(long)]
     pub radial_min_gain: Option<f64>,
     /// The local SfM keeps the query's freed principal point only where it

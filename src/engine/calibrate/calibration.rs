@@ -151,15 +151,16 @@ pub struct CalibrationOptions {
     /// centre absorb the distortion. `Fixed`: the paper's pinhole.
     pub radial: RadialMode,
     /// … kept only where it lowers the RMS reprojection error over the
-    /// pinhole's inliers by at least this share (default 0.1): a lens the
+    /// pinhole's inliers by at least this share (default 0.25): a lens the
     /// data do not ask for trades against the focal length and the pose.
     /// Measured by `gail eval` (lens always kept, the gain printed): the ten
-    /// undistorted sceaux photos gain 1–14 % (keeping the lens always moved
-    /// their median position error from 0.0034 to 0.0074 units; at 0.1,
-    /// 0.0037), the same photos as the camera wrote them (`k1` ≈ −0.25,
-    /// `k2` ≈ 0.33) 50–56 %, at `distort:-0.05` 4–37 % (0.25 registered 3
-    /// of them, two 0.24 and 0.36 units off; 0.1 registers 8, median
-    /// 0.0123). Fountain and the synthetic site do not move.
+    /// undistorted sceaux photos gain 1–14 % (keeping the lens moved their
+    /// median position error from 0.0034 to 0.0074 units), the same photos
+    /// as the camera wrote them (`k1` ≈ −0.25, `k2` ≈ 0.33) 50–56 %. At
+    /// 0.1, sceaux at `distort:-0.05` (gains 4–37 %) registers 8 of 10
+    /// instead of 3 (median 0.0123 units, plain 0.0037), but fountain at
+    /// `distort:-0.12` and `-0.2` accepts 1 and 3 wrong cameras (none at
+    /// 0.25): fountain's mesh points do not pin a lens of their own.
     pub radial_min_gain: f64,
     /// With `radial` asking for tangential terms, they are kept only where
     /// they lower the RMS over the radial camera's inliers by this share.
@@ -234,7 +235,7 @@ impl Default for CalibrationOptions {
         Self {
             method: CalibrationMethod::default(),
             radial: default_radial(),
-            radial_min_gain: 0.1,
+            radial_min_gain: 0.25,
             tangential_min_gain: 0.005,
             borrowed_lens_min_gain: 0.02,
             pose: default_pose_options(),
