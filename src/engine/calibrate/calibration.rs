@@ -270,6 +270,9 @@ pub fn with_borrowed_lens(
         return None;
     }
     let (pixels, points) = (&corr.pixels[..], &corr.points[..]);
+    // The principal point stays the calibration's: freed with the borrowed
+    // lens (the policy's prior), `gail eval` on fountain at `distort:-0.12`
+    // and `-0.2` accepted 1 and 2 wrong cameras (none held).
     let mut start = calibration.camera;
     start.intrinsics.distortion = distortion;
     let max_error = options.pose.ransac.max_error;
@@ -1261,6 +1264,44 @@ mod tests {
             );
             assert!(p.reprojection_rms_px > 2.0 * c.reprojection_rms_px, "{method:?}");
         }
+    }
+
+    #[test]
+    fn a_pinhole_calibration_takes_a_lens_found_elsewhere_only_where_it_explains_its_points() {
+        let caster = RayCaster::new(&room(), &Default::default());
+        // Barrel distortion about a centred principal point (held by the
+        // borrowing).
+        let mut k = Intrinsics::centred(1200, 900, 1000.0);
+        k.distortion.k1 = -0.15;
+        k.distortion.k2 = 0.05;
+        let truth = true_camera(k);
+        let corr = correspondences(&caster, &truth, 4, 800, 0.3, 0.0);
+        let pinhole = CalibrationOptions {
+            radial: RadialMode::Fixed,
+            ..options(CalibrationMethod::Improved)
+        };
+        let own = run(&corr, &caster, &k, None, &pinhole, &NoDeadline).unwrap();
+        assert!(own.camera.intrinsics.distortion.is_zero());
+        // The true lens: taken, and the camera comes near the truth.
+        let (borrowed, gain) =
+            with_borrowed_lens(&own, &corr, k.distortion, &pinhole).expect("the true lens");
+        assert!(gain > 0.2, "gain {gain}");
+        assert_eq!(borrowed.camera.intrinsics.distortion, k.distortion);
+        let (e, own_e) = (borrowed.camera.error_to(&truth), own.camera.error_to(&truth));
+        assert!(
+            e.position < 0.5 * own_e.position && e.focal_rel < 0.5 * own_e.focal_rel,
+            "borrowed {e:?}, own {own_e:?}"
+        );
+        assert!(borrowed.reprojection_rms_px < own.reprojection_rms_px);
+        // No lens, or a calibration that has its own: nothing to take.
+        assert!(with_borrowed_lens(&own, &corr, Default::default(), &pinhole).is_none());
+        assert!(with_borrowed_lens(&borrowed, &corr, k.distortion, &pinhole).is_none());
+        // An undistorted photo offered a lens it does not have: refused.
+        let plain = Intrinsics::centred(1200, 900, 1000.0);
+        let plain_truth = true_camera(plain);
+        let plain_corr = correspondences(&caster, &plain_truth, 5, 500, 0.3, 0.0);
+        let plain_own = run(&plain_corr, &caster, &plain, None, &pinhole, &NoDeadline).unwrap();
+        assert!(with_borrowed_lens(&plain_own, &plain_corr, k.distortion, &pinhole).is_none());
     }
 
     #[test]
