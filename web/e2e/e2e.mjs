@@ -79,7 +79,9 @@ try {
     );
     assert(unlabelled.length === 0, `controls without a label: ${unlabelled}`);
     const accept = await page.getAttribute('#photo', 'accept');
-    assert(accept === 'image/*', `accept=${accept}`);
+    // Any image a phone sends, and HEIC/HEIF/AVIF/WebP by extension where
+    // the browser does not map them to image/* (issue 23).
+    assert(accept === 'image/*,.heic,.heif,.avif,.webp', `accept=${accept}`);
     assert((await page.getAttribute('#photo', 'capture')) !== null, 'no capture attribute');
     console.log(`     server pipeline: ${pipeline ? 'yes' : 'no (CatalogOnly)'}`);
     assert(pipeline || !requirePipeline, 'GAIL_E2E_REQUIRE_PIPELINE=1 but /readyz says pipeline: false');
