@@ -65,14 +65,14 @@ pub struct EvalArgs {
     #[arg(long)]
     pub support_refinement_max_rms: Option<f64>,
     /// The query camera's lens model, in the calibration and the local SfM
-    /// (default: radial).
+    /// (default: opencv, the tangential terms tried last in the calibration).
     #[arg(long, value_enum)]
     pub lens: Option<super::localize::LensArg>,
     /// The calibration's principal point policy (default: auto).
     #[arg(long, value_enum)]
     pub principal_point: Option<PrincipalPointArg>,
     /// The calibration keeps a lens only where it lowers the RMS over the
-    /// pinhole's inliers by this share (default 0.25; 0: always).
+    /// pinhole's inliers by this share (default 0.25; a negative share: always).
     #[arg(long)]
     pub radial_min_gain: Option<f64>,
     /// The local SfM keeps the query's freed principal point only where it

@@ -64,21 +64,23 @@ pub enum LensArg {
     /// Radial k1 and k2 (COLMAP's RADIAL).
     Radial,
     /// Radial k1, k2 and tangential p1, p2 (COLMAP's OPENCV) in the
-    /// calibration; the local SfM stays radial.
+    /// calibration, the tangential terms tried last (the default); the
+    /// local SfM stays radial.
     Opencv,
 }
-
-/// The tangential coefficients' prior standard deviation (`--lens opencv`):
-/// lenses decentre by a few thousandths at most (sceaux's Kodak: 0.002).
-const TANGENTIAL_SIGMA: f64 = 0.003;
 
 impl LensArg {
     pub fn apply(self, options: &mut PipelineOptions) {
         use crate::engine::optim::RadialMode;
         let default = crate::engine::calibrate::default_radial();
-        let sigma_k1 = match default {
-            RadialMode::Prior { sigma_k1, .. } => sigma_k1,
-            RadialMode::Fixed => 0.25,
+        // The default's priors (`opencv` is the default model itself).
+        let (sigma_k1, sigma_tangential) = match default {
+            RadialMode::Prior {
+                sigma_k1,
+                sigma_tangential,
+                ..
+            } => (sigma_k1, sigma_tangential.unwrap_or(0.01)),
+            RadialMode::Fixed => (0.25, 0.01),
         };
         options.calibration.radial = match self {
             LensArg::Pinhole => RadialMode::Fixed,
@@ -95,7 +97,7 @@ impl LensArg {
             LensArg::Opencv => RadialMode::Prior {
                 sigma_k1,
                 sigma_k2: Some(sigma_k1),
-                sigma_tangential: Some(TANGENTIAL_SIGMA),
+                sigma_tangential: Some(sigma_tangential),
             },
         };
         options.sfm.query_radial = !matches!(self, LensArg::Pinhole);

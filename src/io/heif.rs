@@ -341,6 +341,26 @@ impl Default for HeifEncoding {
     }
 }
 
+/// A copy of the HEIF file `bytes` with every `ispe` (image spatial
+/// extent) box edited to claim `width × height`, for tests of the size
+/// checks: libheif writes one for the coded image and, when it crops to an
+/// odd size, one more.
+pub fn with_claimed_size(bytes: &[u8], width: u32, height: u32) -> Vec<u8> {
+    let mut edited = bytes.to_vec();
+    let spots: Vec<usize> = edited
+        .windows(4)
+        .enumerate()
+        .filter(|(_, b)| *b == b"ispe")
+        .map(|(i, _)| i)
+        .collect();
+    let len = edited.len();
+    for at in spots.into_iter().filter(|at| at + 16 <= len) {
+        edited[at + 8..at + 12].copy_from_slice(&width.to_be_bytes());
+        edited[at + 12..at + 16].copy_from_slice(&height.to_be_bytes());
+    }
+    edited
+}
+
 /// Encodes an RGB image as a HEIF file (HEIC or AVIF), for test fixtures and
 /// benchmarks: the service only reads HEIF.
 ///

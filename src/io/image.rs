@@ -1394,22 +1394,7 @@ mod tests {
                 ..
             })
         ));
-        // (libheif writes an `ispe` for the coded image and, when it crops
-        // to an odd size, one more.)
-        let claiming = |w: u32, h: u32| {
-            let mut bomb = bytes.clone();
-            let spots: Vec<usize> = bomb
-                .windows(4)
-                .enumerate()
-                .filter(|(_, b)| *b == b"ispe")
-                .map(|(i, _)| i)
-                .collect();
-            for at in spots {
-                bomb[at + 8..at + 12].copy_from_slice(&w.to_be_bytes());
-                bomb[at + 12..at + 16].copy_from_slice(&h.to_be_bytes());
-            }
-            bomb
-        };
+        let claiming = |w: u32, h: u32| crate::io::heif::with_claimed_size(&bytes, w, h);
         let started = std::time::Instant::now();
         // Over our side limit, and over our pixel limit: refused by us.
         for (w, h) in [(30_001, 100), (20_000, 20_000)] {

@@ -4,7 +4,7 @@
 //! error per unreadable photo). The fixtures are made here: HEIC by libheif's
 //! encoder (`io::heif::encode_heif`), WebP by the image crate's.
 
-use gail::io::heif::{HeifEncoding, encode_heif};
+use gail::io::heif::{HeifEncoding, encode_heif, with_claimed_size};
 use serde_json::Value;
 
 use crate::both_backends;
@@ -29,18 +29,7 @@ fn webp(w: u32, h: u32) -> Vec<u8> {
 
 /// The HEIC with every `ispe` (image size) box edited to claim `w × h`.
 fn heic_claiming(w: u32, h: u32) -> Vec<u8> {
-    let mut b = heic(64, 48);
-    let spots: Vec<usize> = b
-        .windows(4)
-        .enumerate()
-        .filter(|(_, x)| *x == b"ispe")
-        .map(|(i, _)| i)
-        .collect();
-    for at in spots {
-        b[at + 8..at + 12].copy_from_slice(&w.to_be_bytes());
-        b[at + 12..at + 16].copy_from_slice(&h.to_be_bytes());
-    }
-    b
+    with_claimed_size(&heic(64, 48), w, h)
 }
 
 async fn raw(srv: &TestServer, ctype: &str, body: Vec<u8>) -> reqwest::Response {
