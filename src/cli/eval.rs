@@ -82,6 +82,18 @@ pub struct EvalArgs {
     /// … and at least this many standard deviations from it (0: no test).
     #[arg(long)]
     pub sfm_principal_point_min_z: Option<f64>,
+    /// The local SfM keeps the query's lens only where it lowers the query's
+    /// RMS by this share (default 0.5).
+    #[arg(long)]
+    pub sfm_radial_min_gain: Option<f64>,
+    /// The calibration tries the reconstruction's lens when the
+    /// reconstruction's lens gain reaches this share (default 0.3; 0: off).
+    #[arg(long)]
+    pub borrow_lens_min_gain: Option<f64>,
+    /// Refuse a pinhole the model check refuses at once, without refitting
+    /// it with a lens first.
+    #[arg(long)]
+    pub no_lens_refit: bool,
     /// Transform every evaluated photo, and its true camera with it, as a
     /// camera or a phone would have sent it: `distort:K1` (radial, on
     /// normalised coordinates), `crop:SHARE` (off-centre), `small:PX`,
@@ -188,6 +200,26 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             "--sfm-principal-point-min-z must be ≥ 0, e.g. 3, or 0 for no test (got {z})"
         );
         options.sfm.query_principal_point_min_z = (z > 0.0).then_some(z);
+    }
+    if let Some(share) = args.sfm_radial_min_gain {
+        anyhow::ensure!(
+            share.is_finite() && share <= 1.0,
+            "--sfm-radial-min-gain must be a share ≤ 1, e.g. 0.5 (got {share})"
+        );
+        options.sfm.query_radial_min_gain = share;
+    }
+    if let Some(share) = args.borrow_lens_min_gain {
+        anyhow::ensure!(
+            share.is_finite() && share >= 0.0,
+            "--borrow-lens-min-gain must be a share ≥ 0, e.g. 0.3, or 0 for off (got {share})"
+        );
+        options.borrow_reconstruction_lens = (share > 0.0).then(|| crate::engine::pipeline::BorrowLens {
+            min_reconstruction_gain: share,
+            ..Default::default()
+        });
+    }
+    if args.no_lens_refit {
+        options.lens_refit_on_model_failure = false;
     }
     let mut positives = Vec::new();
     let cameras = location.cameras();

@@ -457,3 +457,65 @@ fn synthetic_queries_with_lens_distortion_are_localized_with_their_lens() {
         "pinholes {pinholes_accepted}, lens {accepted}"
     );
 }
+
+/// sceaux photos with a mild barrel lens put back (`distort:-0.05`), each
+/// localized with itself left out: the calibration's lens test leaves the
+/// lens out (its gain under 25 %), the model check refuses the pinhole,
+/// and the lens refit (`PipelineOptions::lens_refit_on_model_failure`)
+/// finds it; without the refit they are refused (`gail eval`: 3 of 10
+/// accepted without it, 10 with it, none wrong).
+#[test]
+fn a_mild_lens_the_gain_test_leaves_out_is_refitted_after_the_model_check() {
+    use gail::engine::variant::PhotoVariant;
+    let Some(s) = sceaux() else { return };
+    let distort: PhotoVariant = "distort:-0.05".parse().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let no_refit = PipelineOptions {
+        lens_refit_on_model_failure: false,
+        ..PipelineOptions::default()
+    };
+    let (mut refitted, mut refused_without) = (0, 0);
+    // Photos 1–3: refused without the refit in `gail eval`.
+    for i in 1..=3 {
+        let bytes = std::fs::read(&s.photos[i]).unwrap();
+        let (bytes, truth) = gail::io::variant::apply_variants(&bytes, &s.cameras[i], &[distort]).unwrap();
+        let file = dir.path().join(format!("{i}.jpg"));
+        std::fs::write(&file, bytes).unwrap();
+        let exclude = vec![
+            s.sites
+                .photo_id(gail::engine::pipeline::SupportRef { site: 0, photo: i })
+                .unwrap(),
+        ];
+        let scope = Scope { site: None, exclude };
+        let (l, _) = run_on(&s.sites, &file, &PipelineOptions::default(), &scope);
+        eprintln!(
+            "sceaux {i} at distort:-0.05: {:?} {:?} {}",
+            l.result.status,
+            l.result.reason,
+            l.trace.summary()
+        );
+        if l.result.is_accepted() {
+            let c = gail::engine::pipeline::camera_from_result(l.result.camera.as_ref().unwrap());
+            let e = c.error_to(&truth);
+            // 1 % of the 7–9 units to the façade.
+            assert!(e.position < 0.08, "photo {i}: {} units off", e.position);
+            assert!(
+                c.intrinsics.distortion.k1 < -0.02,
+                "photo {i}: {:?}",
+                c.intrinsics
+            );
+            if l.trace.lens_refit == Some(true) {
+                refitted += 1;
+            }
+        }
+        let (p, _) = run_on(&s.sites, &file, &no_refit, &scope);
+        if !p.result.is_accepted() {
+            refused_without += 1;
+        }
+    }
+    assert!(refitted >= 2, "only {refitted} of 3 refitted and accepted");
+    assert!(
+        refused_without >= 2,
+        "only {refused_without} of 3 refused without the refit"
+    );
+}

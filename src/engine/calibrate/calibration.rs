@@ -306,6 +306,72 @@ pub fn with_borrowed_lens(
     })
 }
 
+/// `calibration`'s pinhole camera refitted with the lens of
+/// `CalibrationOptions::radial` (radial terms only), its focal length free
+/// and its principal point as the calibration decided (the policy's prior
+/// where it was freed, held otherwise), the inliers re-selected. The
+/// pipeline calls it when the validation's model check refuses the pinhole
+/// (its residuals keep a radial structure) although the lens test did not
+/// keep a lens: a mild lens whose gain stays under
+/// `CalibrationOptions::radial_min_gain` (sceaux at `distort:-0.05`: 10–24 %)
+/// is the likeliest cause, and the photo is refused without it. The
+/// refitted camera then faces the same model check and validation. `None`
+/// for a camera that already has a lens, a fixed lens mode, or a refit that
+/// moves nothing.
+pub fn with_lens_refit(
+    calibration: &Calibration,
+    corr: &Correspondences,
+    width: u32,
+    height: u32,
+    options: &CalibrationOptions,
+) -> Option<Calibration> {
+    if !calibration.camera.intrinsics.distortion.is_zero() {
+        return None;
+    }
+    let radial = match options.radial {
+        RadialMode::Fixed => return None,
+        RadialMode::Prior {
+            sigma_k1, sigma_k2, ..
+        } => RadialMode::Prior {
+            sigma_k1,
+            sigma_k2,
+            sigma_tangential: None,
+        },
+    };
+    let size = width.max(height) as f64;
+    let principal_point = match options.improved.principal_point {
+        PrincipalPointPolicy::Prior { sigma_ratio } | PrincipalPointPolicy::Auto { sigma_ratio, .. }
+            if calibration.principal_point_free =>
+        {
+            PrincipalPointMode::Prior {
+                sigma_px: sigma_ratio * size,
+            }
+        }
+        _ => PrincipalPointMode::Fixed,
+    };
+    let (pixels, points) = (&corr.pixels[..], &corr.points[..]);
+    let (camera, inliers) = refit(
+        &calibration.camera,
+        &calibration.inliers,
+        pixels,
+        points,
+        principal_point,
+        radial,
+        options.improved.loss,
+        options.pose.ransac.max_error,
+    );
+    if camera == calibration.camera || camera.intrinsics.distortion.is_zero() || inliers.len() < 8 {
+        return None;
+    }
+    let reprojection_rms_px = reprojection_rms(&camera, pixels, points, &inliers);
+    Some(Calibration {
+        camera,
+        inliers,
+        reprojection_rms_px,
+        ..calibration.clone()
+    })
+}
+
 /// The query camera's radial distortion prior: `k1` and `k2` free, each with
 /// a zero-mean prior of standard deviation 0.25 (consumer lenses reach
 /// `|k1|` ≈ 0.1–0.3 on normalised coordinates; the prior only matters where
@@ -378,6 +444,12 @@ pub struct Calibration {
     /// The lens test's gain on every correspondence (truncated at the
     /// RANSAC threshold), beside `radial_rms_gain`'s on the pinhole's inliers.
     pub radial_robust_gain: Option<f64>,
+    /// What freeing the lens did to the pinhole camera in the lens test:
+    /// its centre's move as a share of the mean distance to the pinhole's
+    /// inliers' points, and its focal length's relative change. A large move
+    /// the gain does not decide means the camera depends on a lens the data
+    /// cannot tell.
+    pub lens_sensitivity: Option<LensSensitivity>,
 }
 
 /// Why no camera came out.
@@ -593,6 +665,13 @@ fn centre_shift(a: &Camera, b: &Camera, points: &[Point3<f64>], subset: &[usize]
     (b.position() - c).norm() / mean.max(1e-12)
 }
 
+/// [`Calibration::lens_sensitivity`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LensSensitivity {
+    pub centre_shift: f64,
+    pub focal_change: f64,
+}
+
 /// Whether the data ask for a lens: the RMS gain of `with_lens` over
 /// `pinhole` on the pinhole's inliers, and whether it reaches
 /// `radial_min_gain`. (The pinhole's radial residual structure,
@@ -700,6 +779,7 @@ fn improved<R: Rng + ?Sized>(
     let mut pp_shift = None;
     let mut free_pp = None;
     let mut robust_gain = None;
+    let mut lens_sensitivity = None;
     // The radial part first; the tangential terms are tried last, with
     // the principal point as decided (held at the centre, they would
     // stand in for an off-centre principal point).
@@ -748,6 +828,10 @@ fn improved<R: Rng + ?Sized>(
             let with_lens = fit(&pinhole.0, &pinhole.1, PrincipalPointMode::Fixed);
             let (gain, asks) = lens_asked_for(&pinhole, &with_lens, pixels, points, options);
             radial_gain = Some(gain);
+            lens_sensitivity = Some(LensSensitivity {
+                centre_shift: centre_shift(&pinhole.0, &with_lens.0, points, &pinhole.1),
+                focal_change: with_lens.0.intrinsics.fx / pinhole.0.intrinsics.fx - 1.0,
+            });
             robust_gain = Some(lens_robust_gain(
                 &pinhole.0,
                 &with_lens.0,
@@ -846,6 +930,7 @@ fn improved<R: Rng + ?Sized>(
         free_principal_point: free_pp,
         tangential_rms_gain: tangential_gain,
         radial_robust_gain: robust_gain,
+        lens_sensitivity,
     })
 }
 
@@ -1002,6 +1087,7 @@ fn paper<R: Rng + ?Sized>(
         free_principal_point: None,
         tangential_rms_gain: None,
         radial_robust_gain: None,
+        lens_sensitivity: None,
     })
 }
 
@@ -1302,6 +1388,46 @@ mod tests {
         let plain_corr = correspondences(&caster, &plain_truth, 5, 500, 0.3, 0.0);
         let plain_own = run(&plain_corr, &caster, &plain, None, &pinhole, &NoDeadline).unwrap();
         assert!(with_borrowed_lens(&plain_own, &plain_corr, k.distortion, &pinhole).is_none());
+    }
+
+    #[test]
+    fn a_lens_refit_recovers_a_mild_lens_the_gain_test_left_out_and_passes_the_model_check() {
+        use crate::engine::validate::{RadialBiasOptions, radial_bias};
+        let caster = RayCaster::new(&room(), &Default::default());
+        let mut k = Intrinsics::centred(1200, 900, 1000.0);
+        k.distortion.k1 = -0.08;
+        let truth = true_camera(k);
+        let corr = correspondences(&caster, &truth, 4, 800, 0.3, 0.0);
+        // A lens test that never keeps a lens: the pinhole goes on.
+        let strict = CalibrationOptions {
+            radial_min_gain: 2.0,
+            ..options(CalibrationMethod::Improved)
+        };
+        let own = run(&corr, &caster, &k, None, &strict, &NoDeadline).unwrap();
+        assert!(own.camera.intrinsics.distortion.is_zero());
+        let bias_options = RadialBiasOptions::default();
+        let bias =
+            |c: &Calibration| radial_bias(&c.camera, &corr.pixels, &corr.points, &c.inliers, &bias_options);
+        assert!(!bias(&own).fits(&bias_options), "{:?}", bias(&own));
+        let refit = with_lens_refit(&own, &corr, 1200, 900, &strict).expect("a lens");
+        assert!(bias(&refit).fits(&bias_options), "{:?}", bias(&refit));
+        assert!(
+            (refit.camera.intrinsics.distortion.k1 + 0.08).abs() < 0.02,
+            "{:?}",
+            refit.camera.intrinsics
+        );
+        let (e, own_e) = (refit.camera.error_to(&truth), own.camera.error_to(&truth));
+        assert!(
+            e.position < 0.5 * own_e.position,
+            "refit {e:?}, pinhole {own_e:?}"
+        );
+        // A camera with a lens already, or no lens mode: nothing to refit.
+        assert!(with_lens_refit(&refit, &corr, 1200, 900, &strict).is_none());
+        let fixed = CalibrationOptions {
+            radial: RadialMode::Fixed,
+            ..strict
+        };
+        assert!(with_lens_refit(&own, &corr, 1200, 900, &fixed).is_none());
     }
 
     #[test]

@@ -20,8 +20,9 @@ pub mod paper;
 pub mod points;
 
 pub use calibration::{
-    Calibration, CalibrationError, CalibrationMethod, CalibrationOptions, ImprovedOptions, PaperOptions,
-    PrincipalPointPolicy, calibrate, default_pose_options, default_radial, with_borrowed_lens,
+    Calibration, CalibrationError, CalibrationMethod, CalibrationOptions, ImprovedOptions, LensSensitivity,
+    PaperOptions, PrincipalPointPolicy, calibrate, default_pose_options, default_radial, with_borrowed_lens,
+    with_lens_refit,
 };
 pub use points::{
     PointOptions, PointSource, PointStats, SupportView, ViewMatches, correspondences_from_matches,

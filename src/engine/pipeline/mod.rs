@@ -79,6 +79,16 @@ pub struct PipelineOptions {
     /// When a pinhole calibration takes the reconstruction's lens
     /// ([`BorrowLens`]; `None`: never).
     pub borrow_reconstruction_lens: Option<BorrowLens>,
+    /// A pinhole calibration the model check refuses is refitted with a
+    /// lens (`calibrate::with_lens_refit`) and checked again, instead of
+    /// being refused at once, where the support cameras agree with their
+    /// own matches (the refinement on them, `CalibrationOptions::joint`,
+    /// ran). Default true. Measured with `gail eval`: sceaux at
+    /// `distort:-0.05` 30 % → 100 % accepted, none wrong (median 0.0147);
+    /// without the support condition fountain at `distort:-0.12` and `-0.2`
+    /// accepted one more camera each, both wrong (5.2 % and 8.7 % of their
+    /// distance off).
+    pub lens_refit_on_model_failure: bool,
 }
 
 /// A pinhole calibration takes the reconstruction's lens where the
@@ -156,6 +166,7 @@ impl Default for PipelineOptions {
             min_registered_support: 3,
             model_fit: Some(RadialBiasOptions::default()),
             borrow_reconstruction_lens: Some(BorrowLens::default()),
+            lens_refit_on_model_failure: true,
         }
     }
 }
@@ -238,6 +249,10 @@ pub struct Trace {
     pub validation: Option<ValidationSummary>,
     /// The calibrated camera's radial residual structure over its inliers.
     pub radial_bias: Option<RadialBias>,
+    /// The model check refused the pinhole and a lens was refitted
+    /// (`PipelineOptions::lens_refit_on_model_failure`): whether the refit
+    /// passed it (and replaced the calibration).
+    pub lens_refit: Option<bool>,
 }
 
 #[derive(Clone, Debug)]
@@ -258,6 +273,8 @@ pub struct CalibrationSummary {
     pub tangential_rms_gain: Option<f64>,
     /// `Calibration::radial_robust_gain`.
     pub radial_robust_gain: Option<f64>,
+    /// `Calibration::lens_sensitivity`.
+    pub lens_sensitivity: Option<crate::engine::calibrate::LensSensitivity>,
 }
 
 #[derive(Clone, Debug)]
@@ -362,9 +379,17 @@ impl Trace {
                 let cal = self.calibration.as_ref().and_then(|c| c.radial_rms_gain);
                 if cal.is_some() || self.reconstruction_radial_gain.is_some() {
                     format!(
-                        "; lens gain: calibration {} (on all {}){}, reconstruction {}",
+                        "; lens gain: calibration {} (on all {}{}){}, reconstruction {}",
                         lens(cal),
                         lens(self.calibration.as_ref().and_then(|c| c.radial_robust_gain)),
+                        self.calibration.as_ref().and_then(|c| c.lens_sensitivity).map_or(
+                            String::new(),
+                            |s| format!(
+                                "; freed, centre {:.1} % and focal {:+.1} %",
+                                100.0 * s.centre_shift,
+                                100.0 * s.focal_change
+                            )
+                        ),
                         self.calibration
                             .as_ref()
                             .and_then(|c| c.tangential_rms_gain)
@@ -390,7 +415,12 @@ impl Trace {
             self.radial_bias
                 .as_ref()
                 .map(|b| format!(
-                    "; radial bias {:.2} px, {:.0} % of the RMS (ring {}; rings {})",
+                    "; {}radial bias {:.2} px, {:.0} % of the RMS (ring {}; rings {})",
+                    match self.lens_refit {
+                        Some(true) => "the pinhole refused by the model check, refitted with a lens: ",
+                        Some(false) => "the pinhole refused by the model check, a lens refit refused too: ",
+                        None => "",
+                    },
                     b.worst_px,
                     100.0 * b.share(),
                     b.worst_ring + 1,
@@ -764,7 +794,7 @@ pub fn localize(
         }
         _ => calibration,
     };
-    let focal_borrowed = calibration.camera.intrinsics.fx != free_focal;
+    let mut focal_borrowed = calibration.camera.intrinsics.fx != free_focal;
     // The calibrated camera and its inliers' points refined against the
     // fixed support cameras, where those agree with their own matches
     // (`calibrate::joint`). The focal length moves with it only when it is
@@ -801,21 +831,49 @@ pub fn localize(
         free_principal_point: calibration.free_principal_point,
         tangential_rms_gain: calibration.tangential_rms_gain,
         radial_robust_gain: calibration.radial_robust_gain,
+        lens_sensitivity: calibration.lens_sensitivity,
     });
 
     // 4. Validation.
     (env.progress)(Stage::Validation);
     let t = clock.now();
-    let bias = options.model_fit.as_ref().map(|o| {
-        let b = radial_bias(
-            &calibration.camera,
-            &corr.pixels,
-            &corr.points,
-            &calibration.inliers,
-            o,
-        );
-        (b.fits(o), b)
-    });
+    let bias_of = |c: &Calibration| {
+        options.model_fit.as_ref().map(|o| {
+            let b = radial_bias(&c.camera, &corr.pixels, &corr.points, &c.inliers, o);
+            (b.fits(o), b)
+        })
+    };
+    let mut bias = bias_of(&calibration);
+    // Only where the support cameras agree with their own matches (the
+    // refinement on them ran): on fountain, whose support poses reproject
+    // to 2 px, the refit's lens chased their errors (`gail eval` at
+    // `distort:-0.12` and `-0.2`: one more camera accepted each, both
+    // wrong); on sceaux at `distort:-0.05` it took 7 refused photos to
+    // right cameras.
+    let supports_agree = matches!(trace.joint, Some(Ok(_)));
+    if matches!(bias, Some((false, _)))
+        && options.lens_refit_on_model_failure
+        && supports_agree
+        && query.intrinsics.is_none()
+    {
+        if let Some(refit) = crate::engine::calibrate::with_lens_refit(
+            &calibration,
+            &corr,
+            width,
+            height,
+            &options.calibration,
+        ) {
+            let refit_bias = bias_of(&refit);
+            trace.lens_refit = Some(refit_bias.as_ref().is_some_and(|(fits, _)| *fits));
+            if let Some((true, _)) = &refit_bias {
+                calibration = refit;
+                bias = refit_bias;
+                focal_borrowed = false;
+                lens_borrowed = false;
+                trace.calibrated = Some(calibration.camera);
+            }
+        }
+    }
     trace.radial_bias = bias.as_ref().map(|(_, b)| b.clone());
     if let Some((false, b)) = &bias {
         clock.record(Stage::Validation, t);
@@ -995,6 +1053,7 @@ fn with_reconstruction_focal(
             known.radial_rms_gain = calibration.radial_rms_gain;
             known.tangential_rms_gain = calibration.tangential_rms_gain;
             known.radial_robust_gain = calibration.radial_robust_gain;
+            known.lens_sensitivity = calibration.lens_sensitivity;
             known.free_principal_point = calibration.free_principal_point;
             known
         }
