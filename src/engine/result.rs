@@ -60,6 +60,139 @@ impl Stage {
     }
 }
 
+/// Why a photo was rejected, as a stable machine-readable code (kebab-case
+/// in JSON, beside the words of `reason`). Each code belongs to one stage
+/// ([`RejectionCode::stage`]); new codes may be added, existing ones keep
+/// their meaning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum RejectionCode {
+    /// Retrieval: too few SIFT features in the photo (blank, blurred, tiny).
+    TooFewFeatures,
+    /// Retrieval: no location is loaded.
+    NoLocationLoaded,
+    /// Retrieval: the retrieval index holds no support photo (all excluded).
+    EmptyIndex,
+    /// Retrieval: no support photo shares a visual word with the photo.
+    NoSimilarPhoto,
+    /// Retrieval: too few support photos of one location look like the photo.
+    TooFewSimilar,
+    /// Retrieval: the winning location is indexed but not loaded.
+    LocationNotLoaded,
+    /// Reconstruction: the local structure from motion failed.
+    ReconstructionFailed,
+    /// Reconstruction: the photo could not be registered among its neighbours.
+    QueryNotRegistered,
+    /// Reconstruction: too few support photos registered with it.
+    TooFewRegisteredSupport,
+    /// Calibration: no camera from the photo's 2D–3D correspondences.
+    NoCamera,
+    /// Validation: the calibrated camera's residuals keep a radial
+    /// structure (a lens its model lacks).
+    LensModelMisfit,
+    /// Validation: the two branches' principal points lie too far apart
+    /// (a cropped photo held at the centre).
+    PrincipalPointDisagreement,
+    /// Validation: the local reconstruction cannot be aligned with the
+    /// support cameras (too few, no similarity, mirrored).
+    NoAlignment,
+    /// Validation: the two cameras' range maps of the mesh disagree
+    /// (E_XOR or E_SSD over its threshold, or no shared foreground).
+    RangeMapsDisagree,
+    /// Validation: the maps agree but the two cameras differ directly by
+    /// more than the pose agreement allows.
+    CamerasDisagree,
+}
+
+impl RejectionCode {
+    pub const ALL: [RejectionCode; 15] = [
+        RejectionCode::TooFewFeatures,
+        RejectionCode::NoLocationLoaded,
+        RejectionCode::EmptyIndex,
+        RejectionCode::NoSimilarPhoto,
+        RejectionCode::TooFewSimilar,
+        RejectionCode::LocationNotLoaded,
+        RejectionCode::ReconstructionFailed,
+        RejectionCode::QueryNotRegistered,
+        RejectionCode::TooFewRegisteredSupport,
+        RejectionCode::NoCamera,
+        RejectionCode::LensModelMisfit,
+        RejectionCode::PrincipalPointDisagreement,
+        RejectionCode::NoAlignment,
+        RejectionCode::RangeMapsDisagree,
+        RejectionCode::CamerasDisagree,
+    ];
+
+    /// The stage the code belongs to.
+    pub fn stage(self) -> Stage {
+        use RejectionCode::*;
+        match self {
+            TooFewFeatures | NoLocationLoaded | EmptyIndex | NoSimilarPhoto | TooFewSimilar
+            | LocationNotLoaded => Stage::Retrieval,
+            ReconstructionFailed | QueryNotRegistered | TooFewRegisteredSupport => Stage::Reconstruction,
+            NoCamera => Stage::Calibration,
+            LensModelMisfit
+            | PrincipalPointDisagreement
+            | NoAlignment
+            | RangeMapsDisagree
+            | CamerasDisagree => Stage::Validation,
+        }
+    }
+
+    /// The code as it appears in JSON.
+    pub fn as_str(self) -> &'static str {
+        use RejectionCode::*;
+        match self {
+            TooFewFeatures => "too-few-features",
+            NoLocationLoaded => "no-location-loaded",
+            EmptyIndex => "empty-index",
+            NoSimilarPhoto => "no-similar-photo",
+            TooFewSimilar => "too-few-similar",
+            LocationNotLoaded => "location-not-loaded",
+            ReconstructionFailed => "reconstruction-failed",
+            QueryNotRegistered => "query-not-registered",
+            TooFewRegisteredSupport => "too-few-registered-support",
+            NoCamera => "no-camera",
+            LensModelMisfit => "lens-model-misfit",
+            PrincipalPointDisagreement => "principal-point-disagreement",
+            NoAlignment => "no-alignment",
+            RangeMapsDisagree => "range-maps-disagree",
+            CamerasDisagree => "cameras-disagree",
+        }
+    }
+}
+
+/// The unit of the location's frame, as its `location.json` says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Units {
+    /// Metres.
+    M,
+    /// Arbitrary structure-from-motion units (a similarity away from metres).
+    Sfm,
+}
+
+impl Units {
+    /// `"m"` is metres; anything else is arbitrary units.
+    pub fn of(location_units: &str) -> Self {
+        if location_units == "m" {
+            Units::M
+        } else {
+            Units::Sfm
+        }
+    }
+}
+
+/// The frame the camera is given in: always the location's mesh frame;
+/// `geo-referenced` when that frame has a known place on the Earth (the
+/// result then carries a `geopose` too), `local` otherwise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Frame {
+    Local,
+    GeoReferenced,
+}
+
 /// `cam_from_world`: x_in_cam = R·x_in_world + t, R as a unit quaternion `[w, x, y, z]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PoseJson {
@@ -220,6 +353,16 @@ pub struct LocalizationResult {
     pub stage: Option<Stage>,
     /// Why the photo was rejected; `null` when accepted.
     pub reason: Option<String>,
+    /// The reason as a stable code ([`RejectionCode`]); `null` when
+    /// accepted (and in results stored before codes existed).
+    #[serde(default)]
+    pub code: Option<RejectionCode>,
+    /// The unit of the location's frame (`null` when no location was chosen).
+    #[serde(default)]
+    pub units: Option<Units>,
+    /// The frame of `camera` (`null` when no location was chosen).
+    #[serde(default)]
+    pub frame: Option<Frame>,
     pub camera: Option<CameraResult>,
     pub validation: Option<ValidationResult>,
     pub timings_ms: Timings,
@@ -228,13 +371,16 @@ pub struct LocalizationResult {
 }
 
 impl LocalizationResult {
-    /// A rejection at `stage`, with everything else empty.
-    pub fn rejected(location: Option<String>, stage: Stage, reason: impl Into<String>) -> Self {
+    /// A rejection at `code`'s stage, with everything else empty.
+    pub fn rejected(location: Option<String>, code: RejectionCode, reason: impl Into<String>) -> Self {
         Self {
             status: Status::Rejected,
             location,
-            stage: Some(stage),
+            stage: Some(code.stage()),
             reason: Some(reason.into()),
+            code: Some(code),
+            units: None,
+            frame: None,
             camera: None,
             validation: None,
             timings_ms: Timings::default(),
@@ -258,6 +404,9 @@ mod tests {
             location: Some("sceaux".into()),
             stage: None,
             reason: None,
+            code: None,
+            units: Some(Units::Sfm),
+            frame: Some(Frame::Local),
             camera: Some(CameraResult {
                 width: 2832,
                 height: 2128,
@@ -292,6 +441,8 @@ mod tests {
         assert_eq!(v["timings_ms"]["total"], 260);
         assert!(v.get("geopose").is_none());
         assert_eq!(v["camera"]["focal_source"], "calibration");
+        assert_eq!(v["units"], "sfm");
+        assert_eq!(v["frame"], "local");
         let back: LocalizationResult = serde_json::from_value(v.clone()).unwrap();
         assert_eq!(back, r);
         // A result stored before `focal_source` existed still reads.
@@ -300,10 +451,34 @@ mod tests {
         let back: LocalizationResult = serde_json::from_value(old).unwrap();
         assert_eq!(back.camera.unwrap().focal_source, None);
 
-        let rej = LocalizationResult::rejected(None, Stage::Validation, "E_XOR 0.4 > 0.15");
+        // A result stored before codes, units and frames still reads.
+        let mut old = serde_json::to_value(&r).unwrap();
+        for key in ["code", "units", "frame"] {
+            old.as_object_mut().unwrap().remove(key);
+        }
+        let back: LocalizationResult = serde_json::from_value(old).unwrap();
+        assert_eq!((back.code, back.units, back.frame), (None, None, None));
+
+        let rej = LocalizationResult::rejected(None, RejectionCode::RangeMapsDisagree, "E_XOR 0.4 > 0.15");
         let v = serde_json::to_value(&rej).unwrap();
         assert_eq!(v["status"], "rejected");
         assert_eq!(v["stage"], "validation");
+        assert_eq!(v["code"], "range-maps-disagree");
         assert!(v["camera"].is_null());
+    }
+
+    #[test]
+    fn every_rejection_code_serialises_as_its_documented_name_and_belongs_to_one_stage() {
+        for code in RejectionCode::ALL {
+            let v = serde_json::to_value(code).unwrap();
+            assert_eq!(v, code.as_str(), "{code:?}");
+            let back: RejectionCode = serde_json::from_value(v).unwrap();
+            assert_eq!(back, code);
+            assert!(Stage::ALL.contains(&code.stage()));
+        }
+        // The list is complete: every stage has at least one code.
+        for stage in Stage::ALL {
+            assert!(RejectionCode::ALL.iter().any(|c| c.stage() == stage), "{stage:?}");
+        }
     }
 }

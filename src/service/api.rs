@@ -16,8 +16,14 @@ pub struct JobDoc {
     pub state: JobState,
     /// While running: the stage in progress; when rejected: the stage that rejected it.
     pub stage: Option<String>,
-    /// The location asked for (null: every loaded location).
+    /// The location the photo was localized on once the result names one
+    /// (`result.location`), the location asked for until then (null: none
+    /// asked for and no result yet).
     pub location: Option<String>,
+    /// The location asked for at submission (null: every loaded location
+    /// was searched).
+    #[serde(default)]
+    pub requested_location: Option<String>,
     pub focal_px: Option<f64>,
     pub client_ref: Option<String>,
     pub callback_url: Option<String>,
@@ -63,7 +69,11 @@ impl JobDoc {
             id: j.id.clone(),
             state: j.state,
             stage: j.stage.clone(),
-            location: j.location.clone(),
+            location: result
+                .as_ref()
+                .and_then(|r| r.location.clone())
+                .or_else(|| j.location.clone()),
+            requested_location: j.location.clone(),
             focal_px: j.focal_px,
             client_ref: j.client_ref.clone(),
             callback_url: j.callback_url.clone(),

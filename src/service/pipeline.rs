@@ -354,6 +354,9 @@ mod tests {
             location: Some(location.into()),
             stage: None,
             reason: None,
+            code: None,
+            units: None,
+            frame: None,
             camera: Some(CameraResult {
                 width,
                 height,
@@ -390,8 +393,11 @@ mod tests {
     fn only_an_accepted_photo_of_a_loaded_location_of_its_size_is_promoted() {
         let localizer = PipelineLocalizer::new(PipelineOptions::default());
         let photo = png(40, 30);
-        let rejected =
-            LocalizationResult::rejected(Some("plaza".into()), Stage::Validation, "E_XOR too high");
+        let rejected = LocalizationResult::rejected(
+            Some("plaza".into()),
+            crate::engine::result::RejectionCode::RangeMapsDisagree,
+            "E_XOR too high",
+        );
         assert!(matches!(
             localizer.promote(&photo, &rejected),
             Err(LocalizeError::Conflict(_))

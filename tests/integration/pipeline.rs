@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 use gail::engine::deadline::{NoDeadline, NoStopwatch, PollBudget};
 use gail::engine::geometry::Camera;
 use gail::engine::pipeline::{Env, Localization, PipelineOptions, Scope, Sites, localize};
-use gail::engine::result::{FocalSource, Stage};
+use gail::engine::result::{FocalSource, Frame, RejectionCode, Stage, Units};
 use gail::engine::synth::{SynthOptions, generate};
 use gail::io::image::{PhotoOptions, load_photo};
 use gail::io::location::Location;
@@ -165,6 +165,9 @@ fn every_rejection_stage_is_reachable() {
         .unwrap();
     let (l, _) = run_on(&sceaux.sites, &blank, &PipelineOptions::default(), &scope);
     assert_eq!(l.result.stage, Some(Stage::Retrieval), "{:?}", l.result.reason);
+    assert_eq!(l.result.code, Some(RejectionCode::TooFewFeatures));
+    // Before a location is chosen the result names no frame.
+    assert_eq!((l.result.units, l.result.frame), (None, None));
 
     // Reconstruction: more registered support photos demanded than selected.
     let mut options = PipelineOptions::default();
@@ -176,12 +179,19 @@ fn every_rejection_stage_is_reachable() {
         "{:?}",
         l.result.reason
     );
+    assert_eq!(l.result.code, Some(RejectionCode::TooFewRegisteredSupport));
+    // sceaux is in SfM units, not geo-referenced.
+    assert_eq!(
+        (l.result.units, l.result.frame),
+        (Some(Units::Sfm), Some(Frame::Local))
+    );
 
     // Calibration: more correspondences demanded than there are.
     let mut options = PipelineOptions::default();
     options.calibration.min_correspondences = 1_000_000;
     let (l, _) = run_on(&sceaux.sites, path, &options, &scope);
     assert_eq!(l.result.stage, Some(Stage::Calibration), "{:?}", l.result.reason);
+    assert_eq!(l.result.code, Some(RejectionCode::NoCamera));
 
     // Validation: thresholds no real pair of range maps meets.
     let mut options = PipelineOptions::default();
@@ -194,6 +204,21 @@ fn every_rejection_stage_is_reachable() {
         .as_ref()
         .expect("the figures come with a rejection");
     assert!(v.e_xor >= 0.0 && !v.passed);
+    assert_eq!(l.result.code, Some(RejectionCode::RangeMapsDisagree));
+
+    // The maps agree, the two cameras may not differ at all.
+    let mut options = PipelineOptions::default();
+    options.validation.agreement = Some(gail::engine::validate::PoseAgreement {
+        max_rotation_deg: -1.0,
+        max_position_ratio: -1.0,
+    });
+    let (l, _) = run_on(&sceaux.sites, path, &options, &scope);
+    assert_eq!(
+        l.result.code,
+        Some(RejectionCode::CamerasDisagree),
+        "{:?}",
+        l.result.reason
+    );
 }
 
 #[test]

@@ -275,7 +275,11 @@ mod tests {
     }
 
     fn case(kind: CaseKind, accepted: bool, calibrated: Option<Camera>) -> EvalCase {
-        let mut result = LocalizationResult::rejected(None, Stage::Validation, "no");
+        let mut result = LocalizationResult::rejected(
+            None,
+            crate::engine::result::RejectionCode::RangeMapsDisagree,
+            "no",
+        );
         if accepted {
             result.status = crate::engine::result::Status::Accepted;
             result.stage = None;

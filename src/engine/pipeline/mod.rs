@@ -40,10 +40,10 @@ use crate::engine::geometry::geo::geopose;
 use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::optim::bundle::BundleReport;
 use crate::engine::result::{
-    CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson, Stage,
-    Status, Timings, ValidationResult,
+    CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson,
+    RejectionCode, Stage, Status, Timings, ValidationResult,
 };
-use crate::engine::retrieval::{MatchRerankOptions, PhotoId, SelectionOptions};
+use crate::engine::retrieval::{MatchRerankOptions, PhotoId, RejectionReason, SelectionOptions};
 use crate::engine::sfm::{
     Reconstruction, SfmOptions, SfmView, VerifiedPair, VerifyOptions, ViewPair, reconstruct_around,
     verify_pair,
@@ -487,11 +487,16 @@ pub fn localize(
             Ok(())
         }
     };
-    let reject = |clock: Clock, trace: Trace, location: Option<String>, stage: Stage, reason: String| {
-        let mut result = LocalizationResult::rejected(location, stage, reason);
-        result.timings_ms = clock.finish();
-        Localization { result, trace }
-    };
+    let reject =
+        |clock: Clock, trace: Trace, location: Option<String>, code: RejectionCode, reason: String| {
+            let mut result = LocalizationResult::rejected(location, code, reason);
+            result.timings_ms = clock.finish();
+            // The chosen site's frame, once there is one.
+            if let Some(site) = trace.site.map(|i| &sites.sites[i]) {
+                (result.units, result.frame) = (Some(site.units()), Some(site.frame()));
+            }
+            Localization { result, trace }
+        };
 
     // 1. Retrieval.
     (env.progress)(Stage::Retrieval);
@@ -505,7 +510,7 @@ pub fn localize(
             features.len(),
             options.min_query_features
         );
-        return Ok(reject(clock, trace, None, Stage::Retrieval, reason));
+        return Ok(reject(clock, trace, None, RejectionCode::TooFewFeatures, reason));
     }
     check(Stage::Retrieval)?;
     let mut exclude = scope.exclude.clone();
@@ -515,7 +520,13 @@ pub fn localize(
     let Some(index) = &sites.index else {
         clock.record(Stage::Retrieval, t);
         let reason = "no location is loaded".to_string();
-        return Ok(reject(clock, trace, None, Stage::Retrieval, reason));
+        return Ok(reject(
+            clock,
+            trace,
+            None,
+            RejectionCode::NoLocationLoaded,
+            reason,
+        ));
     };
     let support_descriptors = |id: PhotoId| -> Option<&[crate::engine::features::Descriptor]> {
         let r = sites.support_of(id)?;
@@ -540,20 +551,25 @@ pub fn localize(
                 .first()
                 .and_then(|(l, _)| index.location_name(*l))
                 .map(str::to_owned);
-            return Ok(reject(
-                clock,
-                trace,
-                location,
-                Stage::Retrieval,
-                reason.to_string(),
-            ));
+            let code = match reason {
+                RejectionReason::EmptyIndex => RejectionCode::EmptyIndex,
+                RejectionReason::NoSimilarPhoto => RejectionCode::NoSimilarPhoto,
+                RejectionReason::TooFewSimilar { .. } => RejectionCode::TooFewSimilar,
+            };
+            return Ok(reject(clock, trace, location, code, reason.to_string()));
         }
     };
     let site_index = match sites.find(&selected.location_name) {
         Some(s) => s,
         None => {
             let reason = format!("location {:?} is indexed but not loaded", selected.location_name);
-            return Ok(reject(clock, trace, None, Stage::Retrieval, reason));
+            return Ok(reject(
+                clock,
+                trace,
+                None,
+                RejectionCode::LocationNotLoaded,
+                reason,
+            ));
         }
     };
     let site = &sites.sites[site_index];
@@ -640,7 +656,13 @@ pub fn localize(
         Ok(r) => r,
         Err(e) => {
             let reason = format!("local structure from motion failed: {e}");
-            return Ok(reject(clock, trace, location, Stage::Reconstruction, reason));
+            return Ok(reject(
+                clock,
+                trace,
+                location,
+                RejectionCode::ReconstructionFailed,
+                reason,
+            ));
         }
     };
     trace.registered_views = reconstruction.cameras.iter().flatten().count();
@@ -653,7 +675,13 @@ pub fn localize(
             chosen.len(),
             trace.registered_views
         );
-        return Ok(reject(clock, trace, location, Stage::Reconstruction, reason));
+        return Ok(reject(
+            clock,
+            trace,
+            location,
+            RejectionCode::QueryNotRegistered,
+            reason,
+        ));
     };
     trace.query_in_gamma = Some(query_in_gamma);
     let support_cameras: Vec<(Camera, Camera)> = chosen
@@ -667,7 +695,13 @@ pub fn localize(
             support_cameras.len(),
             options.min_registered_support
         );
-        return Ok(reject(clock, trace, location, Stage::Reconstruction, reason));
+        return Ok(reject(
+            clock,
+            trace,
+            location,
+            RejectionCode::TooFewRegisteredSupport,
+            reason,
+        ));
     }
 
     // 3. Calibration: the verified query–support matches (the 2D–2D matches A)
@@ -729,7 +763,7 @@ pub fn localize(
         Ok(c) => c,
         Err(e) => {
             let reason = format!("no camera from {} 2D–3D correspondences: {e}", corr.len());
-            return Ok(reject(clock, trace, location, Stage::Calibration, reason));
+            return Ok(reject(clock, trace, location, RejectionCode::NoCamera, reason));
         }
     };
     // The focal-length check and the refinement below count as calibration.
@@ -888,7 +922,13 @@ pub fn localize(
             b.rms_px,
             100.0 * o.max_bias_share
         );
-        return Ok(reject(clock, trace, location, Stage::Validation, reason));
+        return Ok(reject(
+            clock,
+            trace,
+            location,
+            RejectionCode::LensModelMisfit,
+            reason,
+        ));
     }
     let mut rng = rng_for(seed, 4);
     let validation = validate(
@@ -904,11 +944,12 @@ pub fn localize(
         Ok(v) => v,
         // The validation words its own refusal of the camera model.
         Err(e @ ValidationError::PrincipalPointDisagreement { .. }) => {
-            return Ok(reject(clock, trace, location, Stage::Validation, e.to_string()));
+            let code = RejectionCode::PrincipalPointDisagreement;
+            return Ok(reject(clock, trace, location, code, e.to_string()));
         }
         Err(e) => {
             let reason = format!("the reconstruction cannot be aligned with the support cameras: {e}");
-            return Ok(reject(clock, trace, location, Stage::Validation, reason));
+            return Ok(reject(clock, trace, location, RejectionCode::NoAlignment, reason));
         }
     };
     trace.validation = Some(ValidationSummary {
@@ -953,6 +994,9 @@ pub fn localize(
             location,
             stage: None,
             reason: None,
+            code: None,
+            units: Some(site.units()),
+            frame: Some(site.frame()),
             geopose: site.geo.as_ref().map(|g| geopose(&camera, g)),
             camera: Some(camera_result),
             validation: Some(validation_result),
@@ -961,6 +1005,7 @@ pub fn localize(
     } else {
         let thresholds = &options.validation.thresholds;
         let mut why = Vec::new();
+        let maps_disagree = !(metrics.e_xor <= thresholds.max_e_xor && metrics.e_ssd <= thresholds.max_e_ssd);
         if metrics.e_xor > thresholds.max_e_xor {
             why.push(format!("E_XOR {:.3} > {}", metrics.e_xor, thresholds.max_e_xor));
         }
@@ -979,6 +1024,7 @@ pub fn localize(
                 ));
             }
         }
+        let only_the_cameras = !maps_disagree && !why.is_empty();
         if why.is_empty() {
             why.push("the two range maps share no foreground pixel".into());
         }
@@ -986,6 +1032,13 @@ pub fn localize(
             status: Status::Rejected,
             location,
             stage: Some(Stage::Validation),
+            code: Some(if only_the_cameras {
+                RejectionCode::CamerasDisagree
+            } else {
+                RejectionCode::RangeMapsDisagree
+            }),
+            units: Some(site.units()),
+            frame: Some(site.frame()),
             reason: Some(format!(
                 "the calibrated camera and the reconstruction's camera disagree on the mesh: {}",
                 why.join(", ")

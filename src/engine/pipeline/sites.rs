@@ -44,6 +44,20 @@ pub struct Site {
 }
 
 impl Site {
+    /// The unit of the site's frame, for results.
+    pub fn units(&self) -> crate::engine::result::Units {
+        crate::engine::result::Units::of(&self.units)
+    }
+
+    /// The site's frame, for results: geo-referenced when it has a geo frame.
+    pub fn frame(&self) -> crate::engine::result::Frame {
+        if self.geo.is_some() {
+            crate::engine::result::Frame::GeoReferenced
+        } else {
+            crate::engine::result::Frame::Local
+        }
+    }
+
     /// Assemble a site, verifying every support pair (essential matrix with
     /// the support intrinsics), in parallel. Deterministic: pair `(a, b)`
     /// draws from its own seeded stream.

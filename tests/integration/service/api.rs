@@ -49,6 +49,11 @@ async fn submit_poll_and_read(b: Backend) {
     assert_eq!(res["validation"]["passed"], true);
     assert_eq!(res["timings_ms"]["total"], 7);
     assert_eq!(
+        (res["units"].as_str(), res["frame"].as_str()),
+        (Some("m"), Some("local"))
+    );
+    assert_eq!(done["requested_location"], "square");
+    assert_eq!(
         done["links"]["overlay"],
         format!("/v1/localizations/{id}/overlay.png")
     );
@@ -65,8 +70,20 @@ async fn submit_poll_and_read(b: Backend) {
     assert_eq!(v["stage"], "validation");
     assert_eq!(v["result"]["status"], "rejected");
     assert_eq!(v["result"]["stage"], "validation");
+    assert_eq!(v["result"]["code"], "range-maps-disagree");
     assert!(v["result"]["camera"].is_null());
     assert!(v["links"]["overlay"].is_null());
+
+    // No location asked for: the job names the one the result found.
+    let r = srv.submit(3, &[]).await;
+    let id3 = r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let v = srv.wait_final(&id3).await;
+    assert_eq!(v["result"]["location"], "square", "{v}");
+    assert_eq!(v["location"], "square");
+    assert!(v["requested_location"].is_null(), "{v}");
 
     // Metrics count them.
     let text = srv

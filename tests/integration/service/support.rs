@@ -137,6 +137,9 @@ pub fn accepted(location: &str, width: u32, height: u32) -> LocalizationResult {
         location: Some(location.into()),
         stage: None,
         reason: None,
+        code: None,
+        units: Some(gail::engine::result::Units::M),
+        frame: Some(gail::engine::result::Frame::Local),
         camera: Some(CameraResult {
             width,
             height,
@@ -204,7 +207,11 @@ impl Localizer for Fake {
                 progress(Stage::Reconstruction);
                 progress(Stage::Calibration);
                 progress(Stage::Validation);
-                let mut r = LocalizationResult::rejected(Some(loc), Stage::Validation, "E_XOR 0.41 > 0.15");
+                let mut r = LocalizationResult::rejected(
+                    Some(loc),
+                    gail::engine::result::RejectionCode::RangeMapsDisagree,
+                    "E_XOR 0.41 > 0.15",
+                );
                 r.validation = Some(ValidationResult {
                     e_xor: 0.41,
                     e_ssd: 0.2,
