@@ -471,4 +471,12 @@ fn print_table(name: &str, units: &str, r: &EvalReport, known: bool, variants: &
         "positives rejected at: retrieval {}, reconstruction {}, calibration {}, validation {}",
         j.retrieval, j.reconstruction, j.calibration, j.validation
     );
+    let c = &r.accuracy_coverage;
+    let share = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.0} %", 100.0 * v));
+    println!(
+        "accuracy coverage (accepted within their stated 68 % accuracy, of {}): position {}, rotation {}",
+        c.cases,
+        share(c.position),
+        share(c.rotation)
+    );
 }

@@ -343,6 +343,32 @@ pub struct GeoPose {
     pub quaternion: GeoQuaternion,
 }
 
+/// How far to trust an accepted camera. The accuracies are the
+/// calibration's covariance from its inliers scaled by factors measured
+/// with `gail eval` so that about 68 % of accepted cameras lie within them
+/// (`PipelineOptions::accuracy`; the README says how).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Quality {
+    /// Radius around `camera.position` holding the true centre with about
+    /// 68 % confidence, in the location's units.
+    pub position_accuracy: f64,
+    /// The same in metres, where the location's units are metres.
+    pub position_accuracy_m: Option<f64>,
+    /// Angle of the true orientation from the camera's, 68 %, degrees.
+    pub rotation_accuracy_deg: f64,
+    /// The focal length's relative accuracy, 68 %, per cent (`null` when
+    /// the focal length was given).
+    pub focal_accuracy_pct: Option<f64>,
+    /// The calibration's inliers among its 2D–3D correspondences.
+    pub inliers: usize,
+    pub correspondences: usize,
+    /// Root mean square reprojection error of the inliers, pixels of the photo.
+    pub inlier_rms_px: f64,
+    /// The validation's thresholds, beside `validation.e_xor` and `e_ssd`.
+    pub max_e_xor: f64,
+    pub max_e_ssd: f64,
+}
+
 /// The answer for one photo (DESIGN.md §4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct LocalizationResult {
@@ -365,6 +391,10 @@ pub struct LocalizationResult {
     pub frame: Option<Frame>,
     pub camera: Option<CameraResult>,
     pub validation: Option<ValidationResult>,
+    /// How far to trust the camera (accepted only; `null` in results
+    /// stored before it existed).
+    #[serde(default)]
+    pub quality: Option<Quality>,
     pub timings_ms: Timings,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geopose: Option<GeoPose>,
@@ -383,6 +413,7 @@ impl LocalizationResult {
             frame: None,
             camera: None,
             validation: None,
+            quality: None,
             timings_ms: Timings::default(),
             geopose: None,
         }
@@ -425,6 +456,7 @@ mod tests {
                 e_ssd: 0.004,
                 passed: true,
             }),
+            quality: None,
             timings_ms: Timings {
                 retrieval: 3,
                 reconstruction: 180,

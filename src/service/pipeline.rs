@@ -371,6 +371,7 @@ mod tests {
                 intrinsics: None,
             }),
             validation: None,
+            quality: None,
             timings_ms: Timings::default(),
             geopose: None,
         }

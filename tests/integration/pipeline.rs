@@ -104,6 +104,22 @@ fn queries_are_accepted_near_their_true_cameras() {
         assert!(e.rotation_deg < 0.5, "{}: {}°", path.display(), e.rotation_deg);
         let v = r.validation.as_ref().unwrap();
         assert!(v.passed && v.e_xor <= 0.15 && v.e_ssd <= 0.05);
+        // The generated site is metric and local; the stated accuracy is a
+        // sane radius (a few per cent of the distance at most) in metres too.
+        assert_eq!((r.units, r.frame), (Some(Units::M), Some(Frame::Local)));
+        let q = r.quality.as_ref().expect("an accepted result states its quality");
+        assert!(
+            q.position_accuracy > 0.0 && q.position_accuracy < 0.05 * distance,
+            "{q:?}"
+        );
+        assert_eq!(q.position_accuracy_m, Some(q.position_accuracy));
+        assert!(
+            q.rotation_accuracy_deg > 0.0 && q.rotation_accuracy_deg < 5.0,
+            "{q:?}"
+        );
+        assert!(q.focal_accuracy_pct.is_some_and(|f| f > 0.0), "{q:?}");
+        assert!(q.inliers > 0 && q.inliers <= q.correspondences && q.inlier_rms_px > 0.0);
+        assert_eq!((q.max_e_xor, q.max_e_ssd), (0.15, 0.05));
         // No intrinsics given: the focal is the calibration's or the
         // reconstruction's, and the result says which.
         let source = r.camera.as_ref().unwrap().focal_source;

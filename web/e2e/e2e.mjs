@@ -117,12 +117,14 @@ try {
     await page.fill('#opacity', '80');
     assert((await page.textContent('#opacity-value')) === '80 %', 'the slider does not answer');
     const cam = await page.textContent('#camera-figures');
-    for (const w of ['Position', 'Heading', 'Focal length', 'Focal length from', 'Principal point', 'Principal point from', 'Lens distortion', 'Lens distortion from']) {
+    for (const w of ['Position', 'Accuracy', 'Heading', 'Focal length', 'Focal length from', 'Principal point', 'Principal point from', 'Lens distortion', 'Lens distortion from']) {
       assert(cam.includes(w), `no ${w} in ${cam}`);
     }
     const figure = (name) =>
       page.evaluate((n) => [...document.querySelectorAll('#camera-figures dt')].find((d) => d.textContent === n)?.nextElementSibling.textContent, name);
-    for (const w of ['Principal point', 'Lens distortion', 'Lens distortion from']) console.log(`     ${w}: ${await figure(w)}`);
+    for (const w of ['Accuracy', 'Principal point', 'Lens distortion', 'Lens distortion from']) console.log(`     ${w}: ${await figure(w)}`);
+    // The synthetic site is metric: "within about 4 cm and 0.31° …".
+    assert(/^within about [0-9.]+ (mm|cm|m) and /.test(await figure('Accuracy')), `accuracy: ${await figure('Accuracy')}`);
     const val = await page.textContent('#validation-figures');
     assert(/E_XOR/.test(val), `validation: ${val}`);
     await page.waitForFunction(() => window.gail.queryDrawn, null, { timeout: TIMEOUT });

@@ -93,3 +93,25 @@ export function lensWords(m) {
   return `${k}: ${kind}, the farthest corner drawn ${fmt(Math.abs(shift), 1)} % ${shift < 0 ? 'nearer the centre' : 'farther out'} than through a pinhole`;
 }
 
+
+/** A length in plain words: "about 4 cm", "about 1.2 m", "about 0.012 model units". */
+function aboutLength(x, metric) {
+  if (!Number.isFinite(x)) return '—';
+  // Two significant digits: a stated accuracy is not more exact than that.
+  const round = (v) => String(Number(v.toPrecision(2)));
+  if (!metric) return `about ${round(x)} model units`;
+  if (x < 0.01) return `about ${round(x * 1000)} mm`;
+  if (x < 1) return `about ${round(x * 100)} cm`;
+  return `about ${round(x)} m`;
+}
+
+/**
+ * How far to trust the camera (LocalizationResult::quality), in plain
+ * words: "within about 4 cm and 0.3° (68 % of such answers)"; null without one.
+ */
+export function accuracyWords(quality, units) {
+  if (!quality) return null;
+  const metric = units === 'm' || Number.isFinite(quality.position_accuracy_m);
+  const position = metric && Number.isFinite(quality.position_accuracy_m) ? quality.position_accuracy_m : quality.position_accuracy;
+  return `within ${aboutLength(position, metric)} and ${fmt(quality.rotation_accuracy_deg, quality.rotation_accuracy_deg < 1 ? 2 : 1)}° (about 68 % of such answers are that close)`;
+}

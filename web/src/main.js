@@ -2,7 +2,7 @@
 // see the result (overlay, camera, validation or the reason for a refusal) and
 // the location in 3D. Talks only to this server's /v1 API.
 import { intrinsicsOf, viewDirection } from './camera.js';
-import { cameraModelRows, deg, fmt } from './camera_words.js';
+import { accuracyWords, cameraModelRows, deg, fmt } from './camera_words.js';
 import { Viewer } from './viewer.js';
 
 const $ = (id) => document.getElementById(id);
@@ -480,6 +480,7 @@ async function showResult(job, file) {
       ['Position', `x ${fmt(cam.position[0])}, y ${fmt(cam.position[1])}, z ${fmt(cam.position[2])} (${units})`],
       ['Heading', `${fmt(heading, 1)}° (0° = the model's +y axis${scene && scene.up_source === 'location' ? '' : ', up guessed from the photos'})`],
       ['Tilt', `${fmt(tilt, 1)}° ${tilt >= 0 ? 'up' : 'down'}`],
+      ...(accuracyWords(r.quality, scene && scene.units) ? [['Accuracy', accuracyWords(r.quality, scene && scene.units)]] : []),
       ...cameraModelRows(cam, m, diag),
       ['Image size', `${cam.width} × ${cam.height} px`],
     ];

@@ -173,3 +173,13 @@ test('the result table names fx and fy, the principal point\'s offset, the lens 
   assert.equal(old['Lens distortion'], undefined, 'a result without intrinsics says nothing of a lens');
   assert.equal(lensWords({ ...PINHOLE }), 'none (k1 0.0000, k2 0.0000: a pinhole)');
 });
+
+test('the stated accuracy reads in plain words, in the units of the location', async () => {
+  const { accuracyWords } = await import('../src/camera_words.js');
+  const q = { position_accuracy: 0.043, position_accuracy_m: 0.043, rotation_accuracy_deg: 0.31 };
+  assert.equal(accuracyWords(q, 'm'), 'within about 4.3 cm and 0.31° (about 68 % of such answers are that close)');
+  assert.match(accuracyWords({ ...q, position_accuracy: 2.5, position_accuracy_m: 2.5 }, 'm'), /^within about 2\.5 m /);
+  assert.match(accuracyWords({ ...q, position_accuracy: 0.004, position_accuracy_m: 0.004 }, 'm'), /^within about 4 mm /);
+  assert.match(accuracyWords({ ...q, position_accuracy_m: null, position_accuracy: 0.0123 }, 'sfm'), /^within about 0\.012 model units /);
+  assert.equal(accuracyWords(null, 'm'), null);
+});

@@ -474,6 +474,33 @@ fn parameter_std(
     principal_point_free: bool,
     min_points: usize,
 ) -> Option<Vec<f64>> {
+    let cov = parameter_covariance(
+        camera,
+        pixels,
+        points,
+        subset,
+        true,
+        principal_point_free,
+        min_points,
+    )?;
+    Some((0..cov.nrows()).map(|i| cov[(i, i)].sqrt()).collect())
+}
+
+/// The covariance `σ²·(JᵀJ)⁻¹` of the plain least-squares fit of `camera`
+/// to `pixels[i] ↔ points[i]` (all, or `subset`), over the rotation (a
+/// left increment, radians), the translation, then the focal length when
+/// `focal_free` and the principal point when `principal_point_free`; the
+/// distortion held. `σ²` is the residual cost over the degrees of freedom.
+/// `None` as [`parameter_std`].
+fn parameter_covariance(
+    camera: &Camera,
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    subset: Option<&[usize]>,
+    focal_free: bool,
+    principal_point_free: bool,
+    min_points: usize,
+) -> Option<DMatrix<f64>> {
     let k = &camera.intrinsics;
     let used = subset.map_or(points.len(), <[usize]>::len);
     let positive = |v: f64| v > 0.0 && v.is_finite();
@@ -486,7 +513,7 @@ fn parameter_std(
         subset,
         loss: RobustLoss::Trivial,
         aspect: k.fy / k.fx,
-        refine_focal: true,
+        refine_focal: focal_free,
         // A zero-weight prior frees the principal point without pulling it.
         pp_prior: principal_point_free.then(|| (Vector2::new(k.cx, k.cy), 0.0)),
         // The distortion is held as the camera has it.
@@ -504,11 +531,77 @@ fn parameter_std(
     let d: Vec<f64> = (0..n).map(|i| jtj[(i, i)].max(1e-300).sqrt().recip()).collect();
     let scaled = DMatrix::from_fn(n, n, |i, j| jtj[(i, j)] * d[i] * d[j]);
     let inv = scaled.cholesky()?.inverse();
-    Some(
-        (0..n)
-            .map(|i| (sigma_sq * inv[(i, i)] * d[i] * d[i]).sqrt())
-            .collect(),
-    )
+    Some(DMatrix::from_fn(n, n, |i, j| {
+        sigma_sq * inv[(i, j)] * d[i] * d[j]
+    }))
+}
+
+/// How well the correspondences pin a camera, from
+/// [`pose_uncertainty`]: one standard deviation each, before any scaling
+/// to observed errors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseUncertainty {
+    /// `√trace` of the camera centre's covariance, world units: the RMS
+    /// distance of the centre from its estimate.
+    pub position: f64,
+    /// `√trace` of the rotation increment's covariance, degrees.
+    pub rotation_deg: f64,
+    /// The focal length's standard deviation as a share of it (`None`:
+    /// the focal length was held).
+    pub focal_rel: Option<f64>,
+}
+
+/// The camera centre's, rotation's and focal length's uncertainty of the
+/// least-squares fit of `camera` to `pixels[i] ↔ points[i]` (all, or
+/// `subset`), the focal length free when `focal_free` and the principal
+/// point when `principal_point_free` (the distortion held; a freed
+/// principal point trades with the rotation): the covariance `σ²·(JᵀJ)⁻¹` propagated to the
+/// centre `C = −Rᵀt` (`∂C/∂ω = −Rᵀ[t]×` for the left increment, `∂C/∂t =
+/// −Rᵀ`). It sees the noise of the pixels only: errors shared by many
+/// correspondences (the support cameras', the mesh's, a lens) come on top,
+/// which is why callers scale it by a measured factor.
+pub fn pose_uncertainty(
+    camera: &Camera,
+    pixels: &[Point2<f64>],
+    points: &[Point3<f64>],
+    subset: Option<&[usize]>,
+    focal_free: bool,
+    principal_point_free: bool,
+) -> Option<PoseUncertainty> {
+    let cov = parameter_covariance(
+        camera,
+        pixels,
+        points,
+        subset,
+        focal_free,
+        principal_point_free,
+        6,
+    )?;
+    let r = camera.cam_from_world.rotation.to_rotation_matrix().into_inner();
+    let t = camera.cam_from_world.translation;
+    let rt = r.transpose();
+    // J = [∂C/∂ω | ∂C/∂t], 3 × 6.
+    let d_omega = -rt * t.cross_matrix();
+    let mut j = DMatrix::zeros(3, 6);
+    for a in 0..3 {
+        for b in 0..3 {
+            j[(a, b)] = d_omega[(a, b)];
+            j[(a, b + 3)] = -rt[(a, b)];
+        }
+    }
+    let pose_cov = cov.view((0, 0), (6, 6)).into_owned();
+    let centre_cov = &j * pose_cov * j.transpose();
+    let position = centre_cov.trace().max(0.0).sqrt();
+    let rotation_deg = (cov[(0, 0)] + cov[(1, 1)] + cov[(2, 2)])
+        .max(0.0)
+        .sqrt()
+        .to_degrees();
+    let focal_rel = focal_free.then(|| cov[(6, 6)].max(0.0).sqrt() / camera.intrinsics.fx);
+    (position.is_finite() && rotation_deg.is_finite()).then_some(PoseUncertainty {
+        position,
+        rotation_deg,
+        focal_rel,
+    })
 }
 
 /// Standard deviation (pixels) of the focal length of a camera fitted to
@@ -805,6 +898,56 @@ mod tests {
         assert!(deep / 1400.0 < 0.002, "deep scene: std {deep} px");
         assert!(shallow > 5.0 * deep, "shallow {shallow} vs deep {deep}");
         assert_eq!(focal_std(&cam, &px[..4], &pts[..4], None), None);
+    }
+
+    #[test]
+    fn the_pose_uncertainty_matches_the_spread_of_refits_on_noisy_pixels() {
+        // The camera refitted to 60 independent draws of pixel noise: the
+        // RMS distance of the refitted centres from the truth, and their
+        // rotation and focal errors, against the predicted deviations at
+        // the truth (the same noise, so the same σ).
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let (cam, clean_px, pts) = scene(&mut rng, 200, 0.0);
+        let opts = AbsolutePoseRefineOptions {
+            loss: RobustLoss::Trivial,
+            refine_focal: true,
+            ..AbsolutePoseRefineOptions::default()
+        };
+        let noisy = |rng: &mut ChaCha8Rng| -> Vec<Point2<f64>> {
+            clean_px
+                .iter()
+                .map(|u| u + Vector2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)))
+                .collect()
+        };
+        let predicted = pose_uncertainty(&cam, &noisy(&mut rng), &pts, None, true, false).unwrap();
+        let (mut sq_pos, mut sq_rot, mut sq_focal) = (0.0, 0.0, 0.0);
+        let draws = 60;
+        for _ in 0..draws {
+            let px = noisy(&mut rng);
+            let r = refine_absolute_pose(&cam, &px, &pts, None, &opts).unwrap().camera;
+            sq_pos += (r.position() - cam.position()).norm_squared();
+            sq_rot += r
+                .cam_from_world
+                .rotation
+                .angle_to(&cam.cam_from_world.rotation)
+                .powi(2);
+            sq_focal += (r.intrinsics.fx / cam.intrinsics.fx - 1.0).powi(2);
+        }
+        let n = draws as f64;
+        let ratio = |observed: f64, stated: f64| (observed / n).sqrt() / stated;
+        let pos = ratio(sq_pos, predicted.position);
+        let rot = ratio(sq_rot.to_degrees().to_degrees(), predicted.rotation_deg);
+        let focal = ratio(sq_focal, predicted.focal_rel.unwrap());
+        for (name, r) in [("position", pos), ("rotation", rot), ("focal", focal)] {
+            assert!(
+                (0.7..1.4).contains(&r),
+                "{name}: observed / predicted {r:.2} ({predicted:?})"
+            );
+        }
+        // Held focal: smaller position uncertainty, no focal figure.
+        let held = pose_uncertainty(&cam, &noisy(&mut rng), &pts, None, false, false).unwrap();
+        assert!(held.focal_rel.is_none() && held.position < predicted.position);
+        assert!(pose_uncertainty(&cam, &clean_px[..4], &pts[..4], None, true, false).is_none());
     }
 
     #[test]

@@ -10,7 +10,8 @@ pub mod loss;
 pub mod relative_pose;
 
 pub use abs_pose::{
-    AbsolutePoseRefineOptions, AbsolutePoseRefinement, PrincipalPointMode, RadialMode, refine_absolute_pose,
+    AbsolutePoseRefineOptions, AbsolutePoseRefinement, PoseUncertainty, PrincipalPointMode, RadialMode,
+    pose_uncertainty, refine_absolute_pose,
 };
 pub use lm::{LeastSquaresProblem, LmOptions, LmSummary, LmTermination, levenberg_marquardt};
 pub use loss::RobustLoss;

@@ -78,6 +78,9 @@ pub struct CaseReport {
     pub position_error_before_validation: Option<f64>,
     pub rotation_error_deg: Option<f64>,
     pub focal_error_pct: Option<f64>,
+    /// The result's stated accuracies (`LocalizationResult::quality`).
+    pub position_accuracy: Option<f64>,
+    pub rotation_accuracy_deg: Option<f64>,
     pub e_xor: Option<f64>,
     pub e_ssd: Option<f64>,
     /// Accepted with an error over the tolerance (or an accepted negative).
@@ -107,6 +110,9 @@ pub struct EvalReport {
     /// The tolerance, as a fraction of the camera's distance to the scene.
     pub tolerance: f64,
     pub negatives: Negatives,
+    /// The share of accepted positives whose true error lies within their
+    /// stated accuracy (a well-stated 68 % accuracy holds for about 0.68).
+    pub accuracy_coverage: AccuracyCoverage,
     /// Over the positives (the location's own photos).
     pub seconds_per_query: MeanMedian,
     /// Median milliseconds per stage over the positives.
@@ -114,6 +120,16 @@ pub struct EvalReport {
     /// Rejected positives by stage.
     pub rejected_at: StageCounts,
     pub cases: Vec<CaseReport>,
+}
+
+/// [`EvalReport::accuracy_coverage`]: `None` with no accepted positive
+/// that states its accuracy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct AccuracyCoverage {
+    pub position: Option<f64>,
+    pub rotation: Option<f64>,
+    /// Accepted positives that state an accuracy.
+    pub cases: usize,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -141,6 +157,7 @@ pub fn summarize(cases: &[EvalCase], tolerance: f64) -> EvalReport {
     let mut negatives = Negatives::default();
     let (mut pos, mut pos_before, mut rot, mut focal, mut secs) = (vec![], vec![], vec![], vec![], vec![]);
     let mut rejected_at = StageCounts::default();
+    let (mut stated, mut within_position, mut within_rotation) = (0usize, 0usize, 0usize);
     let mut stage = [vec![], vec![], vec![], vec![], vec![]];
     for case in cases {
         let accepted = case.result.is_accepted();
@@ -174,6 +191,8 @@ pub fn summarize(cases: &[EvalCase], tolerance: f64) -> EvalReport {
             position_error_before_validation: None,
             rotation_error_deg: None,
             focal_error_pct: None,
+            position_accuracy: r.quality.as_ref().map(|q| q.position_accuracy),
+            rotation_accuracy_deg: r.quality.as_ref().map(|q| q.rotation_accuracy_deg),
             e_xor: r.validation.as_ref().map(|v| v.e_xor),
             e_ssd: r.validation.as_ref().map(|v| v.e_ssd),
             wrong: false,
@@ -216,6 +235,11 @@ pub fn summarize(cases: &[EvalCase], tolerance: f64) -> EvalReport {
                         pos.push(e.position);
                         rot.push(e.rotation_deg);
                         focal.push(100.0 * e.focal_rel.abs());
+                        if let Some(q) = &r.quality {
+                            stated += 1;
+                            within_position += usize::from(e.position <= q.position_accuracy);
+                            within_rotation += usize::from(e.rotation_deg <= q.rotation_accuracy_deg);
+                        }
                         let limit = tolerance * case.scene_distance.unwrap_or(f64::INFINITY);
                         if e.position > limit {
                             wrong += 1;
@@ -246,6 +270,11 @@ pub fn summarize(cases: &[EvalCase], tolerance: f64) -> EvalReport {
         wrongly_accepted: wrong,
         tolerance,
         negatives,
+        accuracy_coverage: AccuracyCoverage {
+            position: (stated > 0).then(|| within_position as f64 / stated as f64),
+            rotation: (stated > 0).then(|| within_rotation as f64 / stated as f64),
+            cases: stated,
+        },
         seconds_per_query: MeanMedian::of(&secs),
         stage_ms_median: StageMs {
             retrieval: median(&stage[0]),
@@ -326,6 +355,44 @@ mod tests {
         assert_eq!(r.rejected_at.validation, 2);
         // Before validation: 0.1, 0.3, 1.0, 2.0.
         assert!((r.position_error_before_validation.median.unwrap() - 0.65).abs() < 1e-6);
+        // No result stated an accuracy.
+        assert_eq!(r.accuracy_coverage, AccuracyCoverage::default());
+    }
+
+    #[test]
+    fn accuracy_coverage_counts_accepted_positives_within_their_stated_accuracy() {
+        let with_quality = |mut c: EvalCase, position_accuracy: f64| {
+            c.result.quality = Some(crate::engine::result::Quality {
+                position_accuracy,
+                position_accuracy_m: None,
+                rotation_accuracy_deg: 3.0,
+                focal_accuracy_pct: None,
+                inliers: 10,
+                correspondences: 12,
+                inlier_rms_px: 1.0,
+                max_e_xor: 0.15,
+                max_e_ssd: 0.05,
+            });
+            c
+        };
+        let cases = vec![
+            // 0.1 off, stated 0.2: within.
+            with_quality(case(CaseKind::Positive, true, Some(camera(0.1, 500.0))), 0.2),
+            // 0.3 off, stated 0.2: outside.
+            with_quality(case(CaseKind::Positive, true, Some(camera(0.3, 500.0))), 0.2),
+            // 0.5 off, stated 1: within.
+            with_quality(case(CaseKind::Positive, true, Some(camera(0.5, 500.0))), 1.0),
+            // Rejected and negatives do not count.
+            with_quality(case(CaseKind::Positive, false, Some(camera(9.0, 500.0))), 0.1),
+            with_quality(case(CaseKind::Negative, true, Some(camera(0.0, 500.0))), 0.1),
+        ];
+        let r = summarize(&cases, 0.05);
+        assert_eq!(r.accuracy_coverage.cases, 3);
+        assert!((r.accuracy_coverage.position.unwrap() - 2.0 / 3.0).abs() < 1e-12);
+        // The cameras look at the origin from 0.1, 0.3 and 0.5 beside the
+        // truth at 10: turned 0.6°, 1.7° and 2.9°, all within 3°.
+        assert_eq!(r.accuracy_coverage.rotation, Some(1.0));
+        assert_eq!(r.cases[1].position_accuracy, Some(0.2));
     }
 
     #[test]

@@ -40,8 +40,8 @@ use crate::engine::geometry::geo::geopose;
 use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::optim::bundle::BundleReport;
 use crate::engine::result::{
-    CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson,
-    RejectionCode, Stage, Status, Timings, ValidationResult,
+    CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson, Quality,
+    RejectionCode, Stage, Status, Timings, Units, ValidationResult,
 };
 use crate::engine::retrieval::{MatchRerankOptions, PhotoId, RejectionReason, SelectionOptions};
 use crate::engine::sfm::{
@@ -89,6 +89,9 @@ pub struct PipelineOptions {
     /// accepted one more camera each, both wrong (5.2 % and 8.7 % of their
     /// distance off).
     pub lens_refit_on_model_failure: bool,
+    /// The factors from the calibration's covariance to the stated
+    /// accuracies of `LocalizationResult::quality`.
+    pub accuracy: AccuracyOptions,
 }
 
 /// A pinhole calibration takes the reconstruction's lens where the
@@ -108,6 +111,46 @@ pub struct PipelineOptions {
 /// 21 % to 79 % but accepted two wrong cameras, their focal lengths 5.2 and
 /// 5.3 % from the reconstruction's (focal 7 % off); the right ones were
 /// within 4.9 % but one (6.8 %).
+/// `PipelineOptions::accuracy`: the stated accuracies of
+/// `LocalizationResult::quality`. The position's is
+/// `√((position_factor·σ)² + (support_share·c)² + (gap_share·g)²)`: `σ` the
+/// centre's deviation from the calibration's inliers
+/// (`optim::pose_uncertainty`, pixel noise only), `c` the RMS distance of
+/// the support cameras' centres from their mapped reconstruction centres
+/// (the location's own calibration errors, which no pixel noise model
+/// sees), `g` the distance between the two branches' query centres. The
+/// rotation's and focal length's are their deviations times a factor.
+///
+/// Fitted with `gail eval` (the `quality` of every accepted photo against
+/// its true error) on shared sceaux and fountain and the synthetic site,
+/// with 7 parameters and with known intrinsics, for the least spread of the
+/// share within its stated accuracy around 0.7: position 0.65–0.81 on
+/// fountain, 0.80–1.00 on sceaux, 0.83–1.00 on the synthetic site, 0.70 on
+/// the sceaux originals; rotation 0.65–1.00. The pixel-noise deviation
+/// alone held for 1.0× (sceaux) to 11× (fountain, known intrinsics) of the
+/// errors, one scalar cannot fit both: the statement errs on the safe side
+/// where the location's calibration is good.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccuracyOptions {
+    pub position_factor: f64,
+    pub support_share: f64,
+    pub gap_share: f64,
+    pub rotation_factor: f64,
+    pub focal_factor: f64,
+}
+
+impl Default for AccuracyOptions {
+    fn default() -> Self {
+        Self {
+            position_factor: 2.25,
+            support_share: 1.5,
+            gap_share: 0.1,
+            rotation_factor: 9.0,
+            focal_factor: 2.25,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BorrowLens {
     pub min_reconstruction_gain: f64,
@@ -167,6 +210,7 @@ impl Default for PipelineOptions {
             model_fit: Some(RadialBiasOptions::default()),
             borrow_reconstruction_lens: Some(BorrowLens::default()),
             lens_refit_on_model_failure: true,
+            accuracy: AccuracyOptions::default(),
         }
     }
 }
@@ -253,6 +297,9 @@ pub struct Trace {
     /// (`PipelineOptions::lens_refit_on_model_failure`): whether the refit
     /// passed it (and replaced the calibration).
     pub lens_refit: Option<bool>,
+    /// The calibrated camera's uncertainty from its inliers, unscaled
+    /// (`optim::pose_uncertainty`).
+    pub uncertainty: Option<crate::engine::optim::PoseUncertainty>,
 }
 
 #[derive(Clone, Debug)]
@@ -431,6 +478,16 @@ impl Trace {
                         .join(" ")
                 ))
                 .unwrap_or_default()
+                + &self.validation.as_ref().map_or(String::new(), |v| format!(
+                    "; validation: {} support centres at {:.3e} RMS, the two query centres {:.3e} apart",
+                    v.centre_inliers, v.centre_rms, v.position_gap
+                ))
+                + &self.uncertainty.map_or(String::new(), |u| format!(
+                    "; uncertainty: centre {:.3e}, rotation {:.4}°, focal {:.3} %",
+                    u.position,
+                    u.rotation_deg,
+                    100.0 * u.focal_rel.unwrap_or(f64::NAN)
+                ))
         )
     }
 }
@@ -909,6 +966,14 @@ pub fn localize(
         }
     }
     trace.radial_bias = bias.as_ref().map(|(_, b)| b.clone());
+    trace.uncertainty = crate::engine::optim::pose_uncertainty(
+        &calibration.camera,
+        &corr.pixels,
+        &corr.points,
+        Some(&calibration.inliers),
+        query.intrinsics.is_none(),
+        query.intrinsics.is_none() && calibration.principal_point_free,
+    );
     if let Some((false, b)) = &bias {
         clock.record(Stage::Validation, t);
         let o = options.model_fit.as_ref().expect("checked");
@@ -988,8 +1053,26 @@ pub fn localize(
         passed: metrics.passed,
     };
     let timings = clock.finish();
+    let quality = trace.uncertainty.map(|u| {
+        let a = &options.accuracy;
+        let position_accuracy = (a.position_factor * u.position)
+            .hypot(a.support_share * validation.centre_rms)
+            .hypot(a.gap_share * validation.position_gap);
+        Quality {
+            position_accuracy,
+            position_accuracy_m: (site.units() == Units::M).then_some(position_accuracy),
+            rotation_accuracy_deg: a.rotation_factor * u.rotation_deg,
+            focal_accuracy_pct: u.focal_rel.map(|f| 100.0 * a.focal_factor * f),
+            inliers: calibration.inliers.len(),
+            correspondences: corr.len(),
+            inlier_rms_px: calibration.reprojection_rms_px / query.scale,
+            max_e_xor: options.validation.thresholds.max_e_xor,
+            max_e_ssd: options.validation.thresholds.max_e_ssd,
+        }
+    });
     let result = if metrics.passed {
         LocalizationResult {
+            quality,
             status: Status::Accepted,
             location,
             stage: None,
@@ -1045,6 +1128,7 @@ pub fn localize(
             )),
             camera: None,
             validation: Some(validation_result),
+            quality: None,
             timings_ms: timings,
             geopose: None,
         }

@@ -158,6 +158,7 @@ pub fn accepted(location: &str, width: u32, height: u32) -> LocalizationResult {
             e_ssd: 0.001,
             passed: true,
         }),
+        quality: None,
         timings_ms: Timings {
             retrieval: 1,
             reconstruction: 2,
