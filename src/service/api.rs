@@ -99,7 +99,32 @@ pub struct JobPage {
 
 #[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct LocationList {
-    pub items: Vec<LocationInfo>,
+    pub items: Vec<ClusterLocation>,
+}
+
+/// A location of the cluster: as this node has it (`ready`: loaded here), or as the
+/// node holding it (or the catalog) describes it, with the nodes that hold it.
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct ClusterLocation {
+    #[serde(flatten)]
+    pub info: LocationInfo,
+    /// The catalog's version: the SHA-256 of the location's manifest (its files and their
+    /// hashes). Null for a location in no catalog (only its node has it).
+    pub version: Option<String>,
+    /// The live nodes holding it loaded, and which version each holds.
+    pub nodes: Vec<LocationHolder>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct LocationHolder {
+    /// The node's id (unique per process start).
+    pub node: String,
+    /// Where it is reached (`cluster.advertise`, else its listening address).
+    pub addr: String,
+    /// The version it holds (null: a location in no catalog).
+    pub version: Option<String>,
+    /// Whether it is the node answering.
+    pub this_node: bool,
 }
 
 /// Register a location stored on the server, under the configured locations root.
@@ -125,4 +150,11 @@ pub struct Readiness {
     pub locations: usize,
     /// Whether this build can localize (false until the pipeline, issue 7, is wired in).
     pub pipeline: bool,
+    /// Whether the locations there were at start (configured folders, the catalog) have
+    /// been loaded (or failed to).
+    pub loaded: bool,
+    /// Locations being loaded in the background now (names, or folders).
+    pub loading: Vec<String>,
+    /// Locations that failed to load, and why.
+    pub failed: std::collections::BTreeMap<String, String>,
 }

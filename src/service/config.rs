@@ -24,6 +24,7 @@ pub struct Settings {
     pub auth: AuthSettings,
     pub cors: CorsSettings,
     pub webhooks: WebhookSettings,
+    pub cluster: ClusterSettings,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -92,6 +93,16 @@ pub struct LocationSettings {
     pub max_unpacked_bytes: u64,
     pub max_upload_entries: u64,
     pub upload_timeout_seconds: u64,
+    pub serve: Vec<String>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClusterSettings {
+    pub heartbeat_ms: u64,
+    pub node_timeout_ms: u64,
+    pub poll_interval_ms: u64,
+    pub advertise: String,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -240,6 +251,23 @@ impl Settings {
         if self.jobs.lease_seconds < 3 || self.jobs.max_attempts == 0 {
             return bad("jobs.lease_seconds must be at least 3 and jobs.max_attempts at least 1".into());
         }
+        if self.cluster.heartbeat_ms == 0 || self.cluster.node_timeout_ms < 2 * self.cluster.heartbeat_ms {
+            return bad(
+                "cluster.heartbeat_ms must be at least 1 and cluster.node_timeout_ms at least twice it"
+                    .into(),
+            );
+        }
+        if self.cluster.poll_interval_ms == 0 {
+            return bad("cluster.poll_interval_ms must be at least 1".into());
+        }
+        for p in &self.locations.serve {
+            let name = p.strip_suffix('*').unwrap_or(p);
+            if name.contains('*') || (p != "*" && name.is_empty()) {
+                return bad(format!(
+                    "locations.serve: {p:?} is neither a location name, a prefix ending in *, nor *"
+                ));
+            }
+        }
         if self.database.max_connections < 2 {
             return bad("database.max_connections must be at least 2".into());
         }
@@ -271,6 +299,15 @@ impl Settings {
         }
     }
 
+    /// Whether this node serves the location `name` (`locations.serve`: names, prefixes
+    /// ending in `*`, or `*` for all).
+    pub fn serves(&self, name: &str) -> bool {
+        self.locations.serve.iter().any(|p| match p.strip_suffix('*') {
+            Some(prefix) => name.starts_with(prefix),
+            None => p == name,
+        })
+    }
+
     pub fn anonymous(&self) -> bool {
         self.auth.keys.is_empty()
     }
@@ -286,6 +323,16 @@ mod tests {
         assert!(s.server.listen.ip().is_loopback());
         assert!(s.anonymous());
         assert_eq!(s.database.url, "");
+        assert!(s.serves("anything"), "every location by default");
+    }
+
+    #[test]
+    fn serve_patterns_shard_the_catalog() {
+        let s = Settings::from_toml("[locations]\nserve = [\"paris\", \"it-*\"]").unwrap();
+        assert!(s.serves("paris") && s.serves("it-roma") && s.serves("it-"));
+        assert!(!s.serves("paris-2") && !s.serves("fr-lyon") && !s.serves("i"));
+        let none = Settings::from_toml("[locations]\nserve = []").unwrap();
+        assert!(!none.serves("paris"));
     }
 
     #[test]
@@ -296,6 +343,8 @@ mod tests {
             "[server]\nlisten = \"0.0.0.0:8080\"\n[auth]\nkeys = [{ name = \"a\", key = \"0123456789abcdef\", role = \"admin\" }]",
         );
         assert!(ok.is_ok(), "{:?}", ok.err());
+        let e = Settings::from_toml("[locations]\nserve = [\"a*b\"]").unwrap_err();
+        assert!(e.to_string().contains("locations.serve"), "{e}");
         let e = Settings::from_toml("[jobs]\nworkerz = 3").unwrap_err();
         assert!(e.to_string().contains("workerz"), "{e}");
     }

@@ -4,6 +4,8 @@
 //!   [`http`]: the listener (header read timeout, connection cap);
 //! - [`routes`]: the `/v1` API, health, metrics, OpenAPI; [`problem`]: RFC 9457 errors;
 //! - [`jobs`]: worker pool and queue housekeeping; [`db`]: SQLite / PostgreSQL job store;
+//! - [`cluster`]: nodes on one database: the catalog of locations, what each node holds,
+//!   location files and photos as blobs in PostgreSQL;
 //! - [`photo`]: upload checks and the content-addressed photo store;
 //! - [`auth`]: API keys and roles; [`webhook`]: signed callbacks; [`telemetry`]: logs.
 //!
@@ -14,6 +16,7 @@ pub mod api;
 pub mod assets;
 pub mod auth;
 pub mod catalog;
+pub mod cluster;
 pub mod config;
 pub mod db;
 pub mod error;

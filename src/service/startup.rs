@@ -1,10 +1,9 @@
-//! Building and running the server: bind, connect and migrate, recover jobs,
-//! load locations, serve until told to stop, then stop gracefully.
+//! Building and running the server: bind, connect and migrate, recover jobs, serve
+//! (loading locations in the background) until told to stop, then stop gracefully.
 
 use std::collections::BTreeMap;
 use std::future::Future;
 use std::net::SocketAddr;
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,13 +13,14 @@ use tokio::net::TcpListener;
 use tokio::sync::Notify;
 
 use super::auth::Auth;
+use super::cluster::Cluster;
 use super::config::Settings;
 use super::db::Db;
 use super::error::ServiceError;
 use super::localizer::Localizer;
 use super::photo::PhotoStore;
 use super::state::{AppState, Inner, prometheus};
-use super::{jobs, routes, webhook};
+use super::{cluster, jobs, routes, webhook};
 
 pub struct Application {
     listener: TcpListener,
@@ -29,8 +29,8 @@ pub struct Application {
 
 impl Application {
     /// Bind the listener (port 0 picks a free one), open the data directory and database
-    /// (migrating it), re-queue jobs a crashed server left running, and load the
-    /// configured and registered locations.
+    /// (migrating it), re-queue jobs a crashed server left running. Locations are loaded
+    /// by [`Application::run`], in the background.
     pub async fn build(settings: Settings, localizer: Arc<dyn Localizer>) -> Result<Self, ServiceError> {
         settings.validate()?;
         let data_dir = settings.server.data_dir.clone();
@@ -45,12 +45,14 @@ impl Application {
             .map_err(|source| ServiceError::Bind { addr: listen, source })?;
         let http = super::webhook::http_client(&settings.webhooks)
             .map_err(|e| ServiceError::Config(format!("HTTP client: {e}")))?;
+        let instance_id = format!("{:016x}", rand::random::<u64>());
         let state = AppState::new(Inner {
             auth: Auth::new(&settings.auth.keys),
             db,
             photos,
             localizer,
-            instance_id: format!("{:016x}", rand::random::<u64>()),
+            cluster: Cluster::new(instance_id.clone()),
+            instance_id,
             work_queued: Notify::new(),
             job_ended: Notify::new(),
             leased_jobs: Mutex::new(Default::default()),
@@ -66,26 +68,17 @@ impl Application {
         // SQLite belongs to one server: whatever is `running` was left by a crash.
         // A shared PostgreSQL queue re-queues only jobs whose lease has expired.
         jobs::recover(&state, state.db.is_sqlite()).await;
-
-        let mut dirs: Vec<(PathBuf, bool)> = state
-            .settings
-            .locations
-            .paths
-            .iter()
-            .map(|p| (p.clone(), true))
-            .collect();
-        for (_, dir) in state.db.saved_locations().await? {
-            dirs.push((PathBuf::from(dir), false));
-        }
-        for (dir, required) in dirs {
-            match routes::locations::load(&state, dir.clone()).await {
-                Ok(info) => tracing::info!(location = %info.name, dir = %dir.display(), "location loaded"),
-                Err(e) if required => return Err(ServiceError::Location(e)),
-                Err(e) => {
-                    tracing::warn!(dir = %dir.display(), error = %e, "a registered location failed to load")
-                }
-            }
-        }
+        let advertise = &state.settings.cluster.advertise;
+        state.cluster.set_addr(if advertise.is_empty() {
+            listener
+                .local_addr()
+                .map(|a| format!("http://{a}"))
+                .unwrap_or_default()
+        } else {
+            advertise.clone()
+        });
+        // Locations load in the background once the server runs (`cluster::spawn`):
+        // /healthz answers at once, /readyz names what is loading.
         Ok(Self { listener, state })
     }
 
@@ -110,6 +103,7 @@ impl Application {
         if !state.localizer.can_localize() {
             tracing::warn!("no localization pipeline in this build: serving locations only");
         }
+        let node = cluster::spawn(&state);
         let workers = jobs::spawn_workers(&state);
         let housekeeping = jobs::spawn_housekeeping(&state);
         let dispatcher = webhook::spawn_dispatcher(&state);
@@ -146,9 +140,10 @@ impl Application {
         }
         let _ = tokio::time::timeout(Duration::from_secs(5), server).await;
         dispatcher.abort();
-        for h in housekeeping {
+        for h in housekeeping.into_iter().chain(node) {
             h.abort();
         }
+        cluster::leave(&state).await;
         state.db.close().await;
         tracing::info!("stopped");
         Ok(())

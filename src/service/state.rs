@@ -10,8 +10,10 @@ use metrics_exporter_prometheus::{PrometheusBuilder, PrometheusHandle};
 use tokio::sync::Notify;
 
 use super::auth::Auth;
+use super::cluster::Cluster;
 use super::config::Settings;
 use super::db::Db;
+use super::error::ServiceError;
 use super::localizer::Localizer;
 use super::photo::PhotoStore;
 
@@ -45,6 +47,8 @@ pub struct Inner {
     pub location_admin: tokio::sync::Mutex<()>,
     pub http: reqwest::Client,
     pub metrics: PrometheusHandle,
+    /// This node in the cluster: what it holds, what it is loading.
+    pub cluster: Cluster,
 }
 
 impl std::ops::Deref for AppState {
@@ -61,6 +65,56 @@ impl AppState {
 
     pub fn is_stopping(&self) -> bool {
         self.stopping.load(Ordering::SeqCst)
+    }
+
+    /// Store a photo durably: in the local store, and in a cluster (PostgreSQL) as a
+    /// content-addressed blob in the database too, so that any node can run its job.
+    pub async fn store_photo(&self, bytes: axum::body::Bytes) -> Result<String, ServiceError> {
+        let photos = self.photos.clone();
+        let b = bytes.clone();
+        let sha = tokio::task::spawn_blocking(move || photos.put(&b))
+            .await
+            .map_err(|e| ServiceError::Corrupt(format!("storing a photo panicked: {e}")))??;
+        if super::cluster::blobs_in_db(self) {
+            self.db.put_blob(&sha, &bytes, now_ms()).await?;
+        }
+        Ok(sha)
+    }
+
+    /// A stored photo: from the local store, else (a photo another node took) from the
+    /// database, kept locally from then on.
+    pub async fn load_photo(&self, sha: &str) -> Result<Vec<u8>, ServiceError> {
+        let photos = self.photos.clone();
+        let s = sha.to_string();
+        let local = tokio::task::spawn_blocking(move || photos.get(&s))
+            .await
+            .map_err(|e| ServiceError::Corrupt(format!("reading a photo panicked: {e}")))?;
+        match local {
+            Ok(b) => Ok(b),
+            Err(e) if super::cluster::blobs_in_db(self) => match self.db.get_blob(sha).await? {
+                Some(b) => {
+                    let photos = self.photos.clone();
+                    let copy = b.clone();
+                    let _ = tokio::task::spawn_blocking(move || photos.put(&copy)).await;
+                    Ok(b)
+                }
+                None => Err(e),
+            },
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Remove a photo no job refers to any more, here and from the database.
+    pub async fn remove_photo(&self, sha: &str) -> Result<(), ServiceError> {
+        let photos = self.photos.clone();
+        let s = sha.to_string();
+        tokio::task::spawn_blocking(move || photos.remove(&s))
+            .await
+            .map_err(|e| ServiceError::Corrupt(format!("removing a photo panicked: {e}")))??;
+        if super::cluster::blobs_in_db(self) {
+            self.db.delete_blob(sha).await?;
+        }
+        Ok(())
     }
 }
 

@@ -50,8 +50,8 @@ trap cleanup EXIT
 "$BIN" serve --listen 127.0.0.1:0 --data-dir "$WORK/data" --location "$WORK/site" 2>"$OUT/server.log" &
 SERVER=$!
 BASE=""
-# The server listens once it has loaded the site (SIFT of every support photo,
-# pairs, index): a minute alone, several on a machine busy with builds.
+# The server listens at once and loads the site in the background (SIFT of every
+# support photo, pairs, index): a minute alone, several on a machine busy with builds.
 for _ in $(seq 1 3000); do
   BASE="$(sed -n 's/.*listening on \(http:\/\/[0-9.:]*\).*/\1/p' "$OUT/server.log" | head -1)"
   [ -n "$BASE" ] && break
@@ -59,6 +59,13 @@ for _ in $(seq 1 3000); do
   sleep 0.2
 done
 [ -n "$BASE" ] || { echo "e2e: no 'listening on' line from the server" >&2; exit 1; }
+# It loads the site in the background: ready once /readyz says 200.
+for _ in $(seq 1 3000); do
+  curl -sf "$BASE/readyz" >/dev/null && break
+  if ! kill -0 "$SERVER" 2>/dev/null; then cat "$OUT/server.log" >&2; echo "e2e: the server stopped" >&2; exit 1; fi
+  sleep 0.2
+done
+curl -sf "$BASE/readyz" >/dev/null || { curl -s "$BASE/readyz" >&2; echo "e2e: the server did not get ready" >&2; exit 1; }
 
 shopt -s nullglob
 QUERIES=("$WORK"/site/queries/*.png "$WORK"/site/queries/*.jpg)

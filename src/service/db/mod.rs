@@ -22,7 +22,9 @@ use sqlx::sqlite::{
 use sqlx::{Row, SqlStr};
 
 use super::config::DatabaseSettings;
+
 use super::error::ServiceError;
+pub use cluster::{CATALOG_CHANNEL, CHUNK_BYTES, CatalogEntry, Holding};
 
 #[derive(Clone, Debug)]
 enum Pool {
@@ -292,6 +294,11 @@ fn sqlite_migrator() -> Migrator {
             "write_probe",
             include_str!("../../../migrations/sqlite/0002_write_probe.sql"),
         ),
+        migration(
+            3,
+            "cluster",
+            include_str!("../../../migrations/sqlite/0003_cluster.sql"),
+        ),
     ])
 }
 
@@ -307,17 +314,26 @@ fn postgres_migrator() -> Migrator {
             "write_probe",
             include_str!("../../../migrations/postgres/0002_write_probe.sql"),
         ),
+        migration(
+            3,
+            "cluster",
+            include_str!("../../../migrations/postgres/0003_cluster.sql"),
+        ),
     ])
 }
 
 const CLAIM_SQLITE: &str = "UPDATE jobs SET state = 'running', worker_id = $1, instance_id = $2, lease_until = $3, \
      started_at = $4, attempts = attempts + 1, stage = NULL \
-     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1) RETURNING *";
+     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' \
+     AND (location IN (SELECT value FROM json_each($5)) OR (location IS NULL AND json_array_length($5) > 0)) \
+     ORDER BY id LIMIT 1) RETURNING *";
 
 const CLAIM_POSTGRES: &str = "UPDATE jobs SET state = 'running', worker_id = $1, instance_id = $2, lease_until = $3, \
      started_at = $4, attempts = attempts + 1, stage = NULL \
-     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1 FOR UPDATE SKIP LOCKED) \
-     RETURNING *";
+     WHERE id = (SELECT id FROM jobs WHERE state = 'queued' \
+     AND (location IN (SELECT jsonb_array_elements_text($5::jsonb)) \
+          OR (location IS NULL AND jsonb_array_length($5::jsonb) > 0)) \
+     ORDER BY id LIMIT 1 FOR UPDATE SKIP LOCKED) RETURNING *";
 
 const CLAIM_WEBHOOK_SQLITE: &str = "UPDATE jobs SET webhook_next_at = $1 WHERE id = (SELECT id FROM jobs \
      WHERE webhook_state = 'pending' AND webhook_next_at <= $2 ORDER BY webhook_next_at LIMIT 1) RETURNING *";
@@ -543,14 +559,19 @@ impl Db {
         .map(|r| r.rows_affected() == 1))
     }
 
-    /// Claim the oldest queued job for `worker_id` until `lease_until`.
+    /// Claim the oldest queued job this node can run for `worker_id` until `lease_until`:
+    /// a job for one of the locations `held` (loaded here), or a job naming no location
+    /// when `held` is not empty. Jobs for other locations stay queued for the nodes that
+    /// hold them.
     pub async fn claim(
         &self,
         worker_id: &str,
         instance_id: &str,
         now: i64,
         lease_until: i64,
+        held: &[String],
     ) -> Result<Option<JobRecord>, sqlx::Error> {
+        let held = serde_json::to_string(held).expect("names serialise");
         optional_job!(
             self,
             sqlite: CLAIM_SQLITE,
@@ -558,7 +579,8 @@ impl Db {
             worker_id,
             instance_id,
             lease_until,
-            now
+            now,
+            &held
         )
     }
 
@@ -784,3 +806,6 @@ impl Db {
         })
     }
 }
+
+// After the macros above, which it uses.
+mod cluster;

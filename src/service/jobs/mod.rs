@@ -47,10 +47,19 @@ async fn worker_loop(state: AppState, index: usize) {
     let poll = Duration::from_millis(state.settings.jobs.poll_interval_ms.max(10));
     let lease = state.settings.jobs.lease_seconds as i64 * 1000;
     while !state.is_stopping() {
+        // Only jobs this node can run: for the locations it holds loaded (see `Db::claim`).
+        let held = state.cluster.held(&state);
+        if held.is_empty() {
+            tokio::select! {
+                _ = state.work_queued.notified() => {}
+                _ = tokio::time::sleep(poll) => {}
+            }
+            continue;
+        }
         let now = now_ms();
         match state
             .db
-            .claim(&worker_id, &state.instance_id, now, now + lease)
+            .claim(&worker_id, &state.instance_id, now, now + lease, &held)
             .await
         {
             Ok(Some(job)) => run_job(&state, &worker_id, job).await,
@@ -125,18 +134,10 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
     let started = Instant::now();
     let webhook = job.callback_url.is_some();
     tracing::info!(job = %job.id, worker = %worker_id, attempt = job.attempts, "job started");
-    let photos = state.photos.clone();
-    let sha = job.photo_sha256.clone();
-    let photo = match tokio::task::spawn_blocking(move || photos.get(&sha)).await {
-        Ok(Ok(p)) => p,
-        Ok(Err(e)) => {
-            let f = failed(format!("the stored photo cannot be read: {e}"), webhook);
-            drop(lease);
-            end_job(state, worker_id, &job, f, started).await;
-            return;
-        }
+    let photo = match state.load_photo(&job.photo_sha256).await {
+        Ok(p) => p,
         Err(e) => {
-            let f = failed(format!("internal error reading the photo: {e}"), webhook);
+            let f = failed(format!("the stored photo cannot be read: {e}"), webhook);
             drop(lease);
             end_job(state, worker_id, &job, f, started).await;
             return;
@@ -204,6 +205,24 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
                 Ok(false) => tracing::warn!(job = %job.id, "job interrupted by shutdown; claim was lost"),
                 Err(e) => tracing::warn!(job = %job.id, error = %e, "re-queueing failed; the lease will"),
             }
+            return;
+        }
+        // The location went between the claim and the run (removed, or being replaced
+        // by a new version): not this job's fault. It goes back to the queue, for a node
+        // that holds the location.
+        Ok(Err(LocalizeError::UnknownLocation(name))) => {
+            drop(lease);
+            match state.db.requeue(&job.id, worker_id, job.attempts).await {
+                Ok(_) => tracing::info!(job = %job.id, location = %name,
+                    "the location is not loaded here any more; job re-queued"),
+                Err(e) => tracing::warn!(job = %job.id, error = %e, "re-queueing failed; the lease will"),
+            }
+            // Not at once: this node's view of what it holds catches up first.
+            tokio::time::sleep(Duration::from_millis(
+                state.settings.jobs.poll_interval_ms.max(10),
+            ))
+            .await;
+            state.work_queued.notify_one();
             return;
         }
         Ok(Err(LocalizeError::Interrupted)) => failed(
@@ -351,16 +370,12 @@ pub async fn cleanup(state: &AppState) {
     match state.db.cleanup(before).await {
         Ok((0, _)) => {}
         Ok((deleted, orphans)) => {
-            let photos = state.photos.clone();
             let n = orphans.len();
-            let _ = tokio::task::spawn_blocking(move || {
-                for sha in orphans {
-                    if let Err(e) = photos.remove(&sha) {
-                        tracing::warn!(error = %e, "removing an old photo failed");
-                    }
+            for sha in orphans {
+                if let Err(e) = state.remove_photo(&sha).await {
+                    tracing::warn!(error = %e, "removing an old photo failed");
                 }
-            })
-            .await;
+            }
             tracing::info!(deleted, photos = n, "retention cleanup");
         }
         Err(e) => tracing::warn!(error = %e, "retention cleanup failed"),
@@ -397,6 +412,21 @@ async fn sweep_unreferenced_photos(state: &AppState, before_ms: i64) {
                 }
             }
             Err(e) => return tracing::warn!(error = %e, "photo sweep stopped"),
+        }
+    }
+    // In a cluster, blobs too: photos stored by any node, and files of location versions
+    // the catalog no longer names.
+    if super::cluster::blobs_in_db(state) {
+        match state.db.unreferenced_blobs(cutoff_ms).await {
+            Ok(shas) => {
+                for sha in shas {
+                    match state.db.delete_blob(&sha).await {
+                        Ok(()) => removed += 1,
+                        Err(e) => tracing::warn!(error = %e, "removing an unreferenced blob failed"),
+                    }
+                }
+            }
+            Err(e) => tracing::warn!(error = %e, "listing unreferenced blobs failed"),
         }
     }
     if removed > 0 {

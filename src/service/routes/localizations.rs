@@ -13,6 +13,7 @@ use serde::Deserialize;
 use crate::engine::result::LocalizationResult;
 use crate::service::api::{JobDoc, JobPage, LocationList};
 use crate::service::auth::Caller;
+use crate::service::cluster;
 use crate::service::db::{Inserted, JobFilter, JobRecord, JobState, NewJob, QueueBounds};
 use crate::service::localizer::LocalizeError;
 use crate::service::photo::{PhotoError, probe, sha256_hex};
@@ -260,14 +261,38 @@ pub async fn submit(
             ),
         ));
     }
-    if let Some(loc) = &fields.location {
-        if loc.is_empty() {
-            fields.location = None;
-        } else if !state.localizer.locations().iter().any(|l| &l.name == loc) {
-            return Err(Problem::unprocessable(
-                "unknown-location",
-                format!("no location named {loc:?} is loaded"),
-            ));
+    if fields.location.as_deref() == Some("") {
+        fields.location = None;
+    }
+    // Admitted only when some live node of the cluster holds the location loaded (this
+    // one, or another by its heartbeat): a job no node can run is refused now rather
+    // than left queued, or failed by a node that lacks it.
+    match &fields.location {
+        Some(loc) => {
+            if !cluster::admits(&state, Some(loc.as_str())).await? {
+                if cluster::is_known(&state, loc).await? {
+                    return Err(Problem::unavailable(
+                        "location-unavailable",
+                        format!(
+                            "no live node holds the location {loc:?} loaded now (it is loading, or every node serving it is down)"
+                        ),
+                    )
+                    .retry_after(state.settings.jobs.retry_after_seconds));
+                }
+                return Err(Problem::unprocessable(
+                    "unknown-location",
+                    format!("no location named {loc:?} is loaded"),
+                ));
+            }
+        }
+        None => {
+            if !cluster::admits(&state, None).await? {
+                return Err(Problem::unavailable(
+                    "no-location-loaded",
+                    "no live node holds any location loaded now",
+                )
+                .retry_after(state.settings.jobs.retry_after_seconds));
+            }
         }
     }
     if let Some(r) = &fields.client_ref
@@ -334,10 +359,7 @@ pub async fn submit(
     // Durable before the 202: the photo on disk, then the row. A submission refused
     // by the atomic check below leaves its photo in the store (content-addressed: a
     // retry reuses it; see `jobs::cleanup`).
-    let photos = state.photos.clone();
-    tokio::task::spawn_blocking(move || photos.put(&image))
-        .await
-        .map_err(Problem::internal)??;
+    state.store_photo(image).await?;
     let (job, replayed) = match state.db.admit_job(&new, bounds).await? {
         Inserted::New(j) => (j, false),
         r @ (Inserted::QueueFull | Inserted::OwnerLimit) => return Err(refused(r, retry)),
@@ -642,9 +664,9 @@ pub async fn overlay(
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
     let (job, result) = accepted_job(&state, &caller, &id).await?;
+    let photo = state.load_photo(&job.photo_sha256).await?;
     let st = state.clone();
     let png = tokio::task::spawn_blocking(move || -> Result<Vec<u8>, Problem> {
-        let photo = st.photos.get(&job.photo_sha256)?;
         st.localizer.overlay(&photo, &result).map_err(localize_problem)
     })
     .await
@@ -691,15 +713,26 @@ pub async fn promote(
     // Not while a location folder is being installed or replaced: the photo
     // goes into the folder its location was loaded from.
     let _one_at_a_time = state.location_admin.lock().await;
+    let photo = state.load_photo(&job.photo_sha256).await?;
     let st = state.clone();
-    let sha = job.photo_sha256.clone();
     let info = tokio::task::spawn_blocking(move || -> Result<_, Problem> {
-        let photo = st.photos.get(&sha)?;
         st.localizer.promote(&photo, &result).map_err(localize_problem)
     })
     .await
     .map_err(Problem::internal)??;
     state.db.mark_promoted(&job.id, now_ms()).await?;
     tracing::info!(job = %job.id, location = %info.name, "photo promoted to the support set");
-    Ok(Json(LocationList { items: vec![info] }))
+    // The location's folder changed: a new version for the catalog, which every other
+    // node holding it loads and swaps in.
+    let dir = state
+        .location_dirs
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .get(&info.name)
+        .cloned();
+    if let Some(dir) = dir {
+        super::locations::publish_or_problem(&state, &info, &dir).await?;
+    }
+    let items = super::locations::cluster_view(&state, Some(info.name.as_str())).await?;
+    Ok(Json(LocationList { items }))
 }

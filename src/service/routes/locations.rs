@@ -1,5 +1,6 @@
-//! `/v1/locations`: list and show (any caller); register (a folder on the server or an
-//! uploaded archive), reload, remove (admin).
+//! `/v1/locations`: list and show the cluster's locations (any caller); register (a folder
+//! on the server or an uploaded archive), reload, remove (admin). Each change is published
+//! to the cluster's catalog (`service::cluster`), which every node follows.
 
 use std::path::{Component, Path as FsPath, PathBuf};
 
@@ -13,8 +14,12 @@ use serde::Deserialize;
 
 use crate::io::archive::{ArchiveError, unpack_location};
 
-use crate::service::api::{LocationList, RegisterLocation};
+use std::collections::{BTreeMap, BTreeSet};
+
+use crate::service::api::{ClusterLocation, LocationHolder, LocationList, RegisterLocation};
 use crate::service::auth::Caller;
+use crate::service::cluster;
+use crate::service::db::{CatalogEntry, Holding};
 use crate::service::localizer::{LocalizeError, LocationInfo};
 use crate::service::problem::{Problem, ProblemDoc};
 use crate::service::state::{AppState, now_ms};
@@ -81,30 +86,101 @@ pub async fn load(state: &AppState, dir: PathBuf) -> Result<LocationInfo, Locali
     .map_err(|e| LocalizeError::Internal(format!("loading failed: {e}")))?
 }
 
-/// The loaded locations.
+/// Publish a location's folder to the catalog (see `cluster::publish`), as a problem
+/// when it fails.
+pub async fn publish_or_problem(state: &AppState, info: &LocationInfo, dir: &FsPath) -> Result<(), Problem> {
+    cluster::publish(state, info, dir)
+        .await
+        .map(|_| ())
+        .map_err(Problem::from)
+}
+
+/// The cluster's locations (or the one named): the catalog's, what live nodes hold and
+/// what this node holds, each with its version and holders.
+pub async fn cluster_view(state: &AppState, only: Option<&str>) -> Result<Vec<ClusterLocation>, Problem> {
+    let alive_since = now_ms() - state.settings.cluster.node_timeout_ms as i64;
+    let local: BTreeMap<String, LocationInfo> = state
+        .localizer
+        .locations()
+        .into_iter()
+        .map(|l| (l.name.clone(), l))
+        .collect();
+    let catalog: BTreeMap<String, CatalogEntry> = state
+        .db
+        .catalog()
+        .await?
+        .into_iter()
+        .map(|e| (e.name.clone(), e))
+        .collect();
+    let mut holders: BTreeMap<String, Vec<Holding>> = BTreeMap::new();
+    for h in state.db.holdings(alive_since).await? {
+        holders.entry(h.name.clone()).or_default().push(h);
+    }
+    let names: BTreeSet<&String> = local.keys().chain(catalog.keys()).chain(holders.keys()).collect();
+    let parse = |json: &str| serde_json::from_str::<LocationInfo>(json).ok();
+    let mut out = Vec::new();
+    for name in names {
+        if only.is_some_and(|o| o != name.as_str()) {
+            continue;
+        }
+        let held = holders.get(name).map(Vec::as_slice).unwrap_or_default();
+        let info = local.get(name).cloned().or_else(|| {
+            held.iter()
+                .find_map(|h| parse(&h.info))
+                .or_else(|| catalog.get(name).and_then(|e| e.info.as_deref()).and_then(parse))
+                .map(|mut i| {
+                    i.ready = false;
+                    i
+                })
+        });
+        let info = info.unwrap_or_else(|| LocationInfo {
+            name: name.clone(),
+            units: String::new(),
+            photos: 0,
+            triangles: None,
+            ready: false,
+            geo_referenced: false,
+        });
+        out.push(ClusterLocation {
+            info,
+            version: catalog.get(name).and_then(|e| e.version.clone()),
+            nodes: held
+                .iter()
+                .map(|h| LocationHolder {
+                    node: h.node_id.clone(),
+                    addr: h.addr.clone(),
+                    version: (!h.version.is_empty()).then(|| h.version.clone()),
+                    this_node: h.node_id == state.cluster.node_id,
+                })
+                .collect(),
+        });
+    }
+    Ok(out)
+}
+
+/// The cluster's locations, with the nodes holding each.
 #[utoipa::path(get, path = "/v1/locations", tag = "locations",
     responses((status = 200, body = LocationList)), security(("api_key" = [])))]
-pub async fn list(State(state): State<AppState>, _caller: Caller) -> Json<LocationList> {
-    Json(LocationList {
-        items: state.localizer.locations(),
-    })
+pub async fn list(State(state): State<AppState>, _caller: Caller) -> Result<Json<LocationList>, Problem> {
+    Ok(Json(LocationList {
+        items: cluster_view(&state, None).await?,
+    }))
 }
 
 /// One location.
 #[utoipa::path(get, path = "/v1/locations/{name}", tag = "locations",
     params(("name" = String, Path, description = "Location name")),
-    responses((status = 200, body = LocationInfo), (status = 404, body = ProblemDoc, content_type = "application/problem+json")),
+    responses((status = 200, body = ClusterLocation), (status = 404, body = ProblemDoc, content_type = "application/problem+json")),
     security(("api_key" = [])))]
 pub async fn show(
     State(state): State<AppState>,
     _caller: Caller,
     Path(name): Path<String>,
-) -> Result<Json<LocationInfo>, Problem> {
-    state
-        .localizer
-        .locations()
+) -> Result<Json<ClusterLocation>, Problem> {
+    cluster_view(&state, Some(&name))
+        .await?
         .into_iter()
-        .find(|l| l.name == name)
+        .next()
         .map(Json)
         .ok_or_else(|| Problem::not_found(format!("no location {name:?}")))
 }
@@ -186,10 +262,7 @@ pub async fn register(
     let root = state.settings.locations_root();
     let dir = resolve_under(&root, &body.path)?;
     let info = load(&state, dir.clone()).await.map_err(location_problem)?;
-    state
-        .db
-        .save_location(&info.name, &dir.to_string_lossy(), now_ms())
-        .await?;
+    publish_or_problem(&state, &info, &dir).await?;
     tracing::info!(location = %info.name, dir = %dir.display(), "location registered");
     Ok((StatusCode::CREATED, Json(info)).into_response())
 }
@@ -316,7 +389,8 @@ async fn install_upload(state: &AppState, replace: bool, archive: Spool) -> Resu
     drop(archive);
     let name = unpacked.name().to_string();
     let (files, bytes) = unpacked.size();
-    if !replace && state.localizer.locations().iter().any(|l| l.name == name) {
+    let in_catalog = state.db.catalog().await?.iter().any(|e| e.name == name);
+    if !replace && (in_catalog || state.localizer.locations().iter().any(|l| l.name == name)) {
         return Err(Problem::conflict(
             "location-exists",
             format!("a location named {name:?} is loaded; pass replace=true"),
@@ -334,10 +408,7 @@ async fn install_upload(state: &AppState, replace: bool, archive: Spool) -> Resu
                 .await
                 .map_err(Problem::internal)?
                 .map_err(archive_problem)?;
-            state
-                .db
-                .save_location(&info.name, &dir.to_string_lossy(), now_ms())
-                .await?;
+            publish_or_problem(state, &info, &dir).await?;
             tracing::info!(location = %info.name, dir = %dir.display(), files, bytes, replaced,
                 "location uploaded and registered");
             Ok((StatusCode::CREATED, Json(info)).into_response())
@@ -376,11 +447,15 @@ pub async fn reload(
         .get(&name)
         .cloned()
         .ok_or_else(|| Problem::not_found(format!("no location {name:?}")))?;
-    let info = load(&state, dir).await.map_err(location_problem)?;
+    let _one_at_a_time = state.location_admin.lock().await;
+    let info = load(&state, dir.clone()).await.map_err(location_problem)?;
+    // What changed in the folder is a new version for the whole cluster.
+    publish_or_problem(&state, &info, &dir).await?;
     Ok(Json(info))
 }
 
-/// Unload a location (admin). Its files stay on disk.
+/// Remove a location from the cluster (admin): out of the catalog, unloaded here, and
+/// unloaded by every other node when notified. Its files stay on disk.
 #[utoipa::path(delete, path = "/v1/locations/{name}", tag = "admin",
     params(("name" = String, Path, description = "Location name")),
     responses((status = 204), (status = 404, body = ProblemDoc, content_type = "application/problem+json")),
@@ -391,18 +466,29 @@ pub async fn remove(
     Path(name): Path<String>,
 ) -> Result<StatusCode, Problem> {
     caller.require_admin()?;
+    let _one_at_a_time = state.location_admin.lock().await;
+    let in_catalog = state.db.catalog().await?.iter().any(|e| e.name == name);
+    // Out of the catalog first: no node takes a new job for it from now on.
+    if in_catalog {
+        cluster::unpublish(&state, &name).await?;
+    }
     let loc = state.localizer.clone();
     let n = name.clone();
-    tokio::task::spawn_blocking(move || loc.remove_location(&n))
+    let unloaded = tokio::task::spawn_blocking(move || loc.remove_location(&n))
         .await
-        .map_err(Problem::internal)?
-        .map_err(location_problem)?;
+        .map_err(Problem::internal)?;
+    match unloaded {
+        Ok(()) => {}
+        // Held by other nodes only: they unload it when notified.
+        Err(LocalizeError::UnknownLocation(_)) if in_catalog => {}
+        Err(e) => return Err(location_problem(e)),
+    }
     state
         .location_dirs
         .lock()
         .unwrap_or_else(|e| e.into_inner())
         .remove(&name);
-    state.db.delete_location(&name).await?;
+    let _ = cluster::report(&state).await;
     Ok(StatusCode::NO_CONTENT)
 }
 

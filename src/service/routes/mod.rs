@@ -285,8 +285,8 @@ pub async fn healthz() -> Json<Health> {
     Json(Health { status: "ok".into() })
 }
 
-/// Readiness: database reachable and writable, photo store writable, locations
-/// loaded, pipeline present.
+/// Readiness: database reachable and writable, photo store writable, the locations
+/// there were at start loaded (`loading` names what is still loading), pipeline present.
 #[utoipa::path(get, path = "/readyz", tag = "operations",
     responses((status = 200, body = Readiness), (status = 503, description = "Not ready", body = Readiness)))]
 pub async fn readyz(State(state): State<AppState>) -> Response {
@@ -310,7 +310,9 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
     .is_ok_and(|r| r.is_ok_and(|w| w.is_ok()));
     let locations = state.localizer.locations().len();
     let pipeline = state.localizer.can_localize();
-    let ready = database && storage && locations > 0 && pipeline && !state.is_stopping();
+    let loaded = state.cluster.initial_load_done();
+    let loading = state.cluster.loading();
+    let ready = database && storage && locations > 0 && pipeline && loaded && !state.is_stopping();
     let status = if ready {
         StatusCode::OK
     } else {
@@ -324,6 +326,9 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
             storage,
             locations,
             pipeline,
+            loaded,
+            loading,
+            failed: state.cluster.failed(),
         }),
     )
         .into_response()

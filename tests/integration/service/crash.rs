@@ -48,6 +48,21 @@ impl Serve {
         Self { child, base }
     }
 
+    /// Wait until `/readyz` says 200: the location, loaded in the background, is in.
+    async fn ready(&self, c: &reqwest::Client) -> Value {
+        let deadline = Instant::now() + Duration::from_secs(300);
+        loop {
+            let r = c.get(self.url("/readyz")).send().await.unwrap();
+            let status = r.status();
+            let v: Value = r.json().await.unwrap();
+            if status == 200 {
+                return v;
+            }
+            assert!(Instant::now() < deadline, "gail serve did not get ready: {v}");
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    }
+
     fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }
@@ -138,14 +153,7 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
         .unwrap();
 
     let first = Serve::start(&config, &site);
-    let ready: Value = c
-        .get(first.url("/readyz"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let ready = first.ready(&c).await;
     assert_eq!(ready["pipeline"], true, "this build cannot localize: {ready}");
 
     // Every query photo, twice over (so some are still queued at the crash).
@@ -200,6 +208,7 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
 
     // Restart on the same data: the jobs left running are queued again, and all end.
     let second = Serve::start(&config, &site);
+    second.ready(&c).await;
     let deadline = Instant::now() + Duration::from_secs(900);
     let mut rerun = 0;
     for id in &ids {

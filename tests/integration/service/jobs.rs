@@ -205,8 +205,8 @@ async fn two_servers_share_a_postgres_queue() {
 }
 
 /// The shipped binary: `gail serve` runs the pipeline; with no location loaded
-/// it is alive but not ready, still takes a submission (the job is stored,
-/// and rejected at retrieval when it runs), and stops cleanly on SIGTERM.
+/// it is alive but not ready, refuses a submission (no node holds a location to
+/// search: the job could never run), and stops cleanly on SIGTERM.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn gail_serve_binary_runs_the_pipeline() {
     let dir = tempfile::tempdir().unwrap();
@@ -248,7 +248,9 @@ async fn gail_serve_binary_runs_the_pipeline() {
         .send()
         .await
         .unwrap();
-    assert_eq!(r.status(), 202, "a submission is accepted");
+    assert_eq!(r.status(), 503, "a submission no node can run is refused");
+    let p: Value = r.json().await.unwrap();
+    assert_eq!(p["code"], "no-location-loaded", "{p}");
     let (_, v) = (
         200,
         c.get(format!("{base}/v1/locations"))

@@ -7,6 +7,7 @@ pub mod support;
 mod api;
 mod auth;
 mod bad_input;
+mod cluster;
 mod crash;
 mod jobs;
 mod promote;

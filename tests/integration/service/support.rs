@@ -88,14 +88,20 @@ impl Gate {
 }
 
 /// Behaviour by requested location: `square` (or none) accepts, `rejecting` rejects at
-/// validation, `slow` waits for the gate (and honours the deadline), `panicky` panics;
-/// a location folder named `…broken…` fails to load, `…slowload…` loads in 0.8 s.
+/// validation, `slow` waits for the gate (and honours the deadline), `panicky` panics,
+/// `vanishing` (once loaded from a folder of that name) is unknown at a job's first run;
+/// a location folder named `…broken…` fails to load, `…slowload…` loads in 0.8 s,
+/// `…gatedload…` once `load_gate` is open. Promoting a photo of a location loaded from a
+/// folder writes a file into it (`promoted-N.txt`), as the real pipeline changes its folder.
 pub struct Fake {
     pub calls: Mutex<HashMap<String, usize>>,
     pub running: AtomicUsize,
     pub gate: Gate,
+    pub load_gate: Gate,
     locations: Mutex<Vec<LocationInfo>>,
     pub promoted: Mutex<Vec<String>>,
+    /// The folder each location was last loaded from, and how often it was loaded.
+    pub loads: Mutex<HashMap<String, (PathBuf, usize)>>,
 }
 
 fn info(name: &str) -> LocationInfo {
@@ -113,13 +119,27 @@ impl Fake {
     pub fn new() -> Arc<Self> {
         let gate = Gate::default();
         gate.open();
+        let load_gate = Gate::default();
+        load_gate.open();
         Arc::new(Self {
             calls: Mutex::new(HashMap::new()),
             running: AtomicUsize::new(0),
             gate,
+            load_gate,
             locations: Mutex::new(["square", "rejecting", "slow", "panicky"].map(info).to_vec()),
             promoted: Mutex::new(Vec::new()),
+            loads: Mutex::new(HashMap::new()),
         })
+    }
+
+    /// The names of the locations it has loaded now.
+    pub fn names(&self) -> Vec<String> {
+        self.locations
+            .lock()
+            .unwrap()
+            .iter()
+            .map(|l| l.name.clone())
+            .collect()
     }
 
     pub fn calls_of(&self, job: &str) -> usize {
@@ -213,6 +233,8 @@ impl Localizer for Fake {
                 Ok(r)
             }
             "panicky" => panic!("boom in the fake pipeline"),
+            // Gone at its first run (as when a location is removed between claim and run).
+            "vanishing" if self.calls_of(&request.job_id) == 1 => Err(LocalizeError::UnknownLocation(loc)),
             "slow" => {
                 progress(Stage::Calibration);
                 if self.gate.pass(deadline) {
@@ -242,6 +264,14 @@ impl Localizer for Fake {
         if name.contains("slowload") {
             std::thread::sleep(Duration::from_millis(800));
         }
+        if name.contains("gatedload") {
+            self.load_gate.pass(&gail::engine::deadline::NoDeadline);
+        }
+        {
+            let mut loads = self.loads.lock().unwrap();
+            let e = loads.entry(name.clone()).or_insert((dir.to_path_buf(), 0));
+            *e = (dir.to_path_buf(), e.1 + 1);
+        }
         let mut locs = self.locations.lock().unwrap();
         locs.retain(|l| l.name != name);
         locs.push(info(&name));
@@ -260,7 +290,15 @@ impl Localizer for Fake {
 
     fn promote(&self, _photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
         let name = result.location.clone().unwrap_or_default();
-        self.promoted.lock().unwrap().push(name.clone());
+        let n = {
+            let mut p = self.promoted.lock().unwrap();
+            p.push(name.clone());
+            p.len()
+        };
+        if let Some((dir, _)) = self.loads.lock().unwrap().get(&name) {
+            std::fs::write(dir.join(format!("promoted-{n}.txt")), format!("photo {n}"))
+                .map_err(|e| LocalizeError::Location(IoError::invalid(dir, e.to_string())))?;
+        }
         let mut i = info(&name);
         i.photos += 1;
         Ok(i)
@@ -313,6 +351,8 @@ pub struct Opts {
     pub toml: String,
     /// Share the data dir and database of another server (restart, or two instances).
     pub share: Option<Shared>,
+    /// Return only once the locations there were at start are loaded (the default).
+    pub wait_loaded: bool,
 }
 
 impl Opts {
@@ -321,7 +361,13 @@ impl Opts {
             backend,
             toml: String::new(),
             share: None,
+            wait_loaded: true,
         }
+    }
+    /// Return as soon as the server listens (locations may still be loading).
+    pub fn no_wait(mut self) -> Self {
+        self.wait_loaded = false;
+        self
     }
     pub fn toml(mut self, t: &str) -> Self {
         self.toml.push('\n');
@@ -389,6 +435,20 @@ async fn fresh_postgres() -> (String, PgDatabase) {
         .await
         .expect("create a test database");
     (with_db(&url, &name), PgDatabase { admin_url, name })
+}
+
+impl Shared {
+    /// Another node's own data directory on the same database (a cluster: nothing on
+    /// disk is shared).
+    pub fn sibling(&self) -> Shared {
+        let tmp = tempfile::tempdir().unwrap();
+        Shared {
+            data_dir: tmp.path().join("data"),
+            database_url: self.database_url.clone(),
+            _tmp: Arc::new(tmp),
+            _pg: self._pg.clone(),
+        }
+    }
 }
 
 pub async fn shared(backend: Backend) -> Shared {
@@ -465,7 +525,8 @@ impl TestServer {
                     return;
                 }
             };
-            let _ = addr_tx.send(Ok(app.local_addr()));
+            let st = app.state().clone();
+            let _ = addr_tx.send(Ok((app.local_addr(), st)));
             let _ = app
                 .run(async move {
                     let _ = stop_rx.await;
@@ -473,7 +534,12 @@ impl TestServer {
                 .await;
             let _ = done_tx.send(());
         });
-        let addr = addr_rx.await.unwrap().expect("the server starts");
+        let (addr, state) = addr_rx.await.unwrap().expect("the server starts");
+        if opts.wait_loaded {
+            tokio::time::timeout(Duration::from_secs(120), state.cluster.wait_initial_load())
+                .await
+                .expect("the locations there were at start load");
+        }
         TestServer {
             addr,
             base: format!("http://{addr}"),
