@@ -250,7 +250,10 @@ pub async fn is_known(state: &AppState, name: &str) -> Result<bool, sqlx::Error>
 pub async fn report(state: &AppState) -> Result<(), sqlx::Error> {
     let c = &state.cluster;
     let addr = lock(&c.addr).clone();
-    state.db.heartbeat(&c.node_id, &addr, c.started_at, now_ms()).await?;
+    state
+        .db
+        .heartbeat(&c.node_id, &addr, c.started_at, now_ms())
+        .await?;
     let held = c.held(state);
     let infos: BTreeMap<String, LocationInfo> = state
         .localizer
@@ -319,7 +322,9 @@ pub async fn unpublish(state: &AppState, name: &str) -> Result<(), ServiceError>
 /// One file into the blob store, a chunk at a time (checked against its hash).
 async fn upload_file(state: &AppState, path: &Path, f: &ManifestFile) -> Result<(), ServiceError> {
     use tokio::io::AsyncReadExt;
-    let mut file = tokio::fs::File::open(path).await.map_err(|e| file_error(path, e))?;
+    let mut file = tokio::fs::File::open(path)
+        .await
+        .map_err(|e| file_error(path, e))?;
     let mut h = Sha256::new();
     let (mut seq, mut size) = (0i64, 0u64);
     loop {
@@ -349,7 +354,10 @@ async fn upload_file(state: &AppState, path: &Path, f: &ManifestFile) -> Result<
             path.display()
         )));
     }
-    state.db.finish_blob(&f.sha256, size as i64, seq, now_ms()).await?;
+    state
+        .db
+        .finish_blob(&f.sha256, size as i64, seq, now_ms())
+        .await?;
     Ok(())
 }
 
@@ -363,7 +371,9 @@ pub fn cache_root(state: &AppState) -> PathBuf {
 /// then swapped in. The derived `.gail-cache/` moves over (the loader rebuilds what is stale).
 async fn materialize(state: &AppState, name: &str, manifest_json: &str) -> Result<PathBuf, ServiceError> {
     if !crate::io::archive::is_folder_name(name) {
-        return Err(ServiceError::Corrupt(format!("catalog location name {name:?} is not a folder name")));
+        return Err(ServiceError::Corrupt(format!(
+            "catalog location name {name:?} is not a folder name"
+        )));
     }
     let manifest: Manifest = serde_json::from_str(manifest_json)
         .map_err(|e| ServiceError::Corrupt(format!("the manifest of {name:?}: {e}")))?;
@@ -378,8 +388,9 @@ async fn materialize(state: &AppState, name: &str, manifest_json: &str) -> Resul
     let stage = root.join(format!(".stage-{name}-{:016x}", rand::random::<u64>()));
     let result: Result<PathBuf, ServiceError> = async {
         for f in &manifest.files {
-            let rel = safe_relative(&f.path)
-                .ok_or_else(|| ServiceError::Corrupt(format!("the manifest of {name:?} names {:?}", f.path)))?;
+            let rel = safe_relative(&f.path).ok_or_else(|| {
+                ServiceError::Corrupt(format!("the manifest of {name:?} names {:?}", f.path))
+            })?;
             let dst = stage.join(&rel);
             let parent = dst.parent().expect("has a parent");
             std::fs::create_dir_all(parent).map_err(|e| file_error(parent, e))?;
@@ -426,7 +437,10 @@ async fn download_file(state: &AppState, f: &ManifestFile, dst: &Path) -> Result
     }
     out.sync_all().map_err(|e| file_error(dst, e))?;
     if hex(&h.finalize()) != f.sha256 {
-        return Err(ServiceError::Corrupt(format!("blob {} ({}) does not match its hash", f.sha256, f.path)));
+        return Err(ServiceError::Corrupt(format!(
+            "blob {} ({}) does not match its hash",
+            f.sha256, f.path
+        )));
     }
     Ok(())
 }
@@ -474,7 +488,9 @@ async fn load_configured(state: &AppState) {
                     state.cluster.set_version(&info.name, "");
                 }
             }
-            Err(e) => tracing::error!(dir = %dir.display(), error = %e, "a configured location failed to load"),
+            Err(e) => {
+                tracing::error!(dir = %dir.display(), error = %e, "a configured location failed to load")
+            }
         }
     }
 }
@@ -525,7 +541,9 @@ pub async fn sync_once(state: &AppState) -> Result<(), ServiceError> {
         };
         match load_here(state, &e.name, dir.clone()).await {
             Ok(info) => {
-                state.cluster.set_version(&info.name, e.version.as_deref().unwrap_or(""));
+                state
+                    .cluster
+                    .set_version(&info.name, e.version.as_deref().unwrap_or(""));
                 tracing::info!(location = %info.name, dir = %dir.display(),
                     version = %e.version.as_deref().unwrap_or("-"), "catalog location loaded");
                 state.work_queued.notify_waiters();
@@ -591,7 +609,10 @@ pub fn spawn(state: &AppState) -> Vec<JoinHandle<()>> {
                 if first {
                     first = false;
                     st.cluster.initial.send_replace(true);
-                    tracing::info!(locations = st.localizer.locations().len(), "initial locations loaded");
+                    tracing::info!(
+                        locations = st.localizer.locations().len(),
+                        "initial locations loaded"
+                    );
                 }
                 tokio::select! {
                     _ = st.cluster.changed.notified() => {}
@@ -630,7 +651,11 @@ pub fn spawn(state: &AppState) -> Vec<JoinHandle<()>> {
 /// A node leaving: its rows go (others stop counting on it at once), as do rows of
 /// nodes dead for a day.
 pub async fn leave(state: &AppState) {
-    if let Err(e) = state.db.drop_nodes(&state.cluster.node_id, now_ms() - 86_400_000).await {
+    if let Err(e) = state
+        .db
+        .drop_nodes(&state.cluster.node_id, now_ms() - 86_400_000)
+        .await
+    {
         tracing::warn!(error = %e, "deregistering the node failed");
     }
 }

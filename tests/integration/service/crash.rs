@@ -1,6 +1,7 @@
 //! Crash of the shipped binary (issue 8): `gail serve` on a generated site is killed
 //! with SIGKILL while jobs run, started again on the same data directory, and every
-//! accepted job completes. Unlike `jobs::crash_then_restart_completes_every_job`
+//! accepted job completes; and two `gail serve` nodes on one PostgreSQL database
+//! (issue 18), one of them killed while both run jobs. Unlike `jobs::crash_then_restart_completes_every_job`
 //! (in-process, a fake localizer), this is the real process, the real pipeline and the
 //! real SQLite file, so it covers what only a dead process shows: no destructor, no
 //! graceful shutdown, a WAL file left behind.
@@ -22,12 +23,17 @@ impl Serve {
     /// Start `gail serve --config FILE --listen 127.0.0.1:0 --location SITE` and wait for
     /// the address it prints ("gail serve: listening on http://ADDR").
     fn start(config: &Path, site: &Path) -> Self {
+        Self::start_with(config, &[std::ffi::OsStr::new("--location"), site.as_os_str()])
+    }
+
+    /// `gail serve --config FILE --listen 127.0.0.1:0 ARGS…`.
+    fn start_with(config: &Path, args: &[&std::ffi::OsStr]) -> Self {
         let mut child = Command::new(env!("CARGO_BIN_EXE_gail"))
             .arg("serve")
             .arg("--config")
             .arg(config)
-            .args(["--listen", "127.0.0.1:0", "--location"])
-            .arg(site)
+            .args(["--listen", "127.0.0.1:0"])
+            .args(args)
             .stderr(Stdio::piped())
             .stdout(Stdio::null())
             .spawn()
@@ -241,4 +247,125 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
         "no job ran again (running just before the kill: {running_at_crash:?})"
     );
     second.stop();
+}
+
+async fn wait_done(c: &reqwest::Client, srv: &Serve, ids: &[String]) -> usize {
+    let deadline = Instant::now() + Duration::from_secs(900);
+    let mut rerun = 0;
+    for id in ids {
+        let v = loop {
+            let v = job(c, srv, id).await;
+            if matches!(v["state"].as_str(), Some("done" | "failed" | "cancelled")) {
+                break v;
+            }
+            assert!(Instant::now() < deadline, "job {id} did not end: {v}");
+            tokio::time::sleep(Duration::from_millis(200)).await;
+        };
+        assert_eq!(v["state"], "done", "every job completes: {v}");
+        let attempts = v["attempts"].as_u64().unwrap();
+        assert!((1..=2).contains(&attempts), "{v}");
+        if attempts == 2 {
+            rerun += 1;
+        }
+    }
+    rerun
+}
+
+/// Two `gail serve` processes on one PostgreSQL database, each with its own data
+/// directory: A is given the site, B fetches it from the database (no shared disk). Jobs
+/// are sent to both, and A is SIGKILLed while both run them: B runs A's again once their
+/// leases expire, and every job ends done.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_gail_serve_nodes_share_a_location_through_postgres_and_survive_a_sigkill() {
+    if super::support::postgres_url().is_none() {
+        eprintln!("GAIL_TEST_POSTGRES_URL not set: cluster test skipped");
+        return;
+    }
+    let db = super::support::shared(super::support::Backend::Postgres).await;
+    let tmp = tempfile::tempdir().unwrap();
+    let site = synth_site(tmp.path());
+    let config = |node: &str| {
+        let path = tmp.path().join(format!("{node}.toml"));
+        std::fs::write(
+            &path,
+            format!(
+                "[server]\ndata_dir = {:?}\n[database]\nurl = {:?}\n[jobs]\nworkers = 1\ntimeout_seconds = 600\n\
+                 lease_seconds = 3\npoll_interval_ms = 100\n[cluster]\nheartbeat_ms = 200\nnode_timeout_ms = 1500\n",
+                tmp.path().join(node).to_string_lossy(),
+                db.database_url
+            ),
+        )
+        .unwrap();
+        path
+    };
+    let c = reqwest::Client::builder()
+        .timeout(Duration::from_secs(60))
+        .build()
+        .unwrap();
+    let a = Serve::start(&config("a"), &site);
+    a.ready(&c).await;
+    let b = Serve::start_with(&config("b"), &[]);
+    b.ready(&c).await;
+    let listed: Value = c
+        .get(b.url("/v1/locations/synth-1"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(listed["nodes"].as_array().map(Vec::len), Some(2), "{listed}");
+    assert_eq!(listed["ready"], true, "B loaded it: {listed}");
+    assert!(
+        tmp.path()
+            .join("b/cache/locations/synth-1/location.json")
+            .is_file()
+    );
+
+    let mut queries: Vec<PathBuf> = std::fs::read_dir(site.join("queries"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+        .collect();
+    queries.sort();
+    let mut ids = Vec::new();
+    for (i, q) in queries.iter().chain(&queries).enumerate() {
+        let node = if i % 2 == 0 { &a } else { &b };
+        let r = c
+            .post(node.url(&format!("/v1/localizations?location=synth-1&client_ref=q{i}")))
+            .header("content-type", "image/png")
+            .body(std::fs::read(q).unwrap())
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 202, "{}", r.text().await.unwrap());
+        ids.push(
+            r.json::<Value>().await.unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string(),
+        );
+    }
+    // One worker a node: with two jobs running, one of them is A's.
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let v: Value = c
+            .get(b.url("/v1/localizations?state=running"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if v["items"].as_array().unwrap().len() >= 2 {
+            break;
+        }
+        assert!(Instant::now() < deadline, "no two jobs ran at once");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    a.kill();
+    let rerun = wait_done(&c, &b, &ids).await;
+    assert!(rerun >= 1, "the job A was running ran again on B");
+    b.stop();
 }

@@ -104,6 +104,30 @@ async fn retention_deletes_old_jobs_and_photos(b: Backend) {
     let photos = srv.shared.data_dir.join("photos");
     let count_files = |dir: &std::path::Path| walk(dir).len();
     assert_eq!(count_files(&photos), 1);
+    // In a cluster the photo is a blob in the database too; plant two blobs no job nor
+    // location refers to, an old one (swept) and a young one (spared).
+    let pg = match b {
+        Backend::Postgres => {
+            use sqlx::Connection;
+            let mut c = sqlx::PgConnection::connect(&srv.shared.database_url)
+                .await
+                .unwrap();
+            let now = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .unwrap()
+                .as_millis() as i64;
+            for (sha, at) in [("c".repeat(64), now - 7_200_000), ("d".repeat(64), now)] {
+                sqlx::query("INSERT INTO blobs (sha256, size, chunks, created_at) VALUES ($1, 0, 0, $2)")
+                    .bind(sha)
+                    .bind(at)
+                    .execute(&mut c)
+                    .await
+                    .unwrap();
+            }
+            Some(c)
+        }
+        Backend::Sqlite => None,
+    };
     // Two photos no job refers to (a refused submission's): the one stored
     // two hours ago is swept, the one stored just now is spared.
     let plant = |sha: &str, age: Duration| {
@@ -143,6 +167,24 @@ async fn retention_deletes_old_jobs_and_photos(b: Backend) {
     assert!(!old_orphan.exists(), "an old photo no job refers to is swept");
     assert!(young_orphan.exists(), "a young one is spared");
     assert_eq!(count_files(&photos), 1, "the job's photo was deleted too");
+    if let Some(mut c) = pg {
+        let deadline = std::time::Instant::now() + Duration::from_secs(10);
+        let blobs = loop {
+            let blobs: Vec<String> = sqlx::query_scalar("SELECT sha256 FROM blobs ORDER BY sha256")
+                .fetch_all(&mut c)
+                .await
+                .unwrap();
+            if blobs.len() <= 1 || std::time::Instant::now() > deadline {
+                break blobs;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        };
+        assert_eq!(
+            blobs,
+            ["d".repeat(64)],
+            "the job's photo blob and the old orphan went"
+        );
+    }
     srv.stop().await;
 }
 
