@@ -81,12 +81,13 @@ async fn node(dir: &std::path::Path, db: &str, work: Duration) -> (String, tokio
     )
     .await
     .expect("a node starts");
-    app.state().cluster.wait_initial_load().await;
+    let state = app.state().clone();
     let addr = app.local_addr();
     let (tx, rx) = tokio::sync::oneshot::channel::<()>();
     tokio::spawn(app.run(async move {
         let _ = rx.await;
     }));
+    state.cluster.wait_initial_load().await;
     (format!("http://{addr}"), tx)
 }
 
