@@ -385,6 +385,14 @@ async fn materialize(state: &AppState, name: &str, manifest_json: &str) -> Resul
         .and_then(|b| serde_json::from_slice::<Manifest>(&b).ok())
         .map(|m| m.files.into_iter().map(|f| (f.path, f.sha256)).collect())
         .unwrap_or_default();
+    // What an interrupted fetch (a killed node) left behind.
+    if let Ok(entries) = std::fs::read_dir(&root) {
+        for e in entries.flatten() {
+            if is_leftover(&e.file_name().to_string_lossy(), name) {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
     let stage = root.join(format!(".stage-{name}-{:016x}", rand::random::<u64>()));
     let result: Result<PathBuf, ServiceError> = async {
         for f in &manifest.files {
@@ -420,6 +428,18 @@ async fn materialize(state: &AppState, name: &str, manifest_json: &str) -> Resul
         let _ = std::fs::remove_dir_all(&stage);
     }
     result
+}
+
+/// Whether `entry` is a staged or replaced copy of `name` (`.stage-NAME-` or `.old-NAME-`
+/// and 16 hex digits), not of another location whose name starts like it.
+fn is_leftover(entry: &str, name: &str) -> bool {
+    [".stage-", ".old-"].iter().any(|kind| {
+        entry
+            .strip_prefix(kind)
+            .and_then(|r| r.strip_prefix(name))
+            .and_then(|r| r.strip_prefix('-'))
+            .is_some_and(|r| r.len() == 16 && r.bytes().all(|b| b.is_ascii_hexdigit()))
+    })
 }
 
 async fn download_file(state: &AppState, f: &ManifestFile, dst: &Path) -> Result<(), ServiceError> {
@@ -683,6 +703,18 @@ mod tests {
         assert_eq!(build_manifest(a.path()).unwrap().encode().1, v1);
         std::fs::write(a.path().join("location.json"), b"{ }").unwrap();
         assert_ne!(build_manifest(a.path()).unwrap().encode().1, v1);
+    }
+
+    #[test]
+    fn leftovers_are_told_apart_from_other_locations() {
+        assert!(is_leftover(".stage-a-0123456789abcdef", "a"));
+        assert!(is_leftover(".old-a-0123456789abcdef", "a"));
+        assert!(!is_leftover(".stage-a-b-0123456789abcdef", "a"), "location a-b's");
+        assert!(!is_leftover(
+            ".stage-a-b-0123456789abcdef",
+            "a-b-0123456789abcdef"
+        ));
+        assert!(!is_leftover("a", "a") && !is_leftover(".gail-manifest.json", "a"));
     }
 
     #[test]
