@@ -553,7 +553,10 @@ pub async fn sync_once(state: &AppState) -> Result<(), ServiceError> {
                 Ok(d) => d,
                 Err(err) => {
                     tracing::warn!(location = %e.name, error = %err, "fetching a location from the database failed");
-                    lock(&state.cluster.failed).insert(e.name.clone(), format!("{}: {err}", failure_key(e)));
+                    // Not remembered as that version's failure: tried again at the next sync
+                    // (a database or disk that failed for a while).
+                    lock(&state.cluster.failed)
+                        .insert(e.name.clone(), format!("fetching {}: {err}", failure_key(e)));
                     continue;
                 }
             },

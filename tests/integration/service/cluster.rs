@@ -471,3 +471,62 @@ async fn a_vanished_location_requeues_the_job(backend: Backend) {
 crate::both_backends! {
     vanished_location_requeues => a_vanished_location_requeues_the_job;
 }
+
+/// A catalog entry whose files are not all in the database yet (a fetch that fails) is
+/// named by /readyz and fetched again at the next sync, once they are; the node rebuilds
+/// the folder from the blobs alone (it never saw it).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_failed_fetch_is_retried_until_the_files_are_there() {
+    use sqlx::Connection;
+    if skip_without_postgres() {
+        return;
+    }
+    let a = TestServer::start(
+        Opts::new(Backend::Postgres)
+            .toml("[cluster]\nheartbeat_ms = 200\nnode_timeout_ms = 1500\npoll_interval_ms = 200"),
+    )
+    .await;
+    let body = b"{\"name\": \"reef\"}";
+    let sha = gail::service::photo::sha256_hex(body);
+    let manifest = format!(
+        "{{\"files\":[{{\"path\":\"location.json\",\"sha256\":\"{sha}\",\"size\":{}}}]}}",
+        body.len()
+    );
+    let mut db = sqlx::PgConnection::connect(&a.shared.database_url).await.unwrap();
+    sqlx::query(
+        "INSERT INTO locations (name, dir, registered_at, version, manifest) VALUES ('reef', '/elsewhere', 0, 'v-reef', $1)",
+    )
+    .bind(&manifest)
+    .execute(&mut db)
+    .await
+    .unwrap();
+    let ra = &a;
+    let why = until(30, "the failed fetch named by /readyz", || async move {
+        let (_, v) = ra.get_json("/readyz").await;
+        v["failed"]["reef"].as_str().map(str::to_string)
+    })
+    .await;
+    assert!(why.contains("not stored"), "{why}");
+    assert!(!a.fake.names().iter().any(|n| n == "reef"));
+    sqlx::query("INSERT INTO blob_chunks (sha256, seq, data) VALUES ($1, 0, $2)")
+        .bind(&sha)
+        .bind(&body[..])
+        .execute(&mut db)
+        .await
+        .unwrap();
+    sqlx::query("INSERT INTO blobs (sha256, size, chunks, created_at) VALUES ($1, $2, 1, 0)")
+        .bind(&sha)
+        .bind(body.len() as i64)
+        .execute(&mut db)
+        .await
+        .unwrap();
+    until(30, "reef fetched and loaded", || async move {
+        ra.fake.names().iter().any(|n| n == "reef").then_some(())
+    })
+    .await;
+    let copy = a.shared.data_dir.join("cache/locations/reef/location.json");
+    assert_eq!(std::fs::read(copy).unwrap(), body);
+    let (_, v) = a.get_json("/readyz").await;
+    assert!(v["failed"].get("reef").is_none(), "{v}");
+    a.stop().await;
+}
