@@ -46,7 +46,7 @@ impl Localizer for Fixed {
         }
         Ok(LocalizationResult::rejected(
             request.location.clone(),
-            Stage::Retrieval,
+            gail::engine::result::RejectionCode::NoSimilarPhoto,
             "bench stand-in",
         ))
     }
