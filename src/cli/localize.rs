@@ -8,7 +8,7 @@ use anyhow::Context;
 
 use crate::engine::calibrate::CalibrationMethod;
 use crate::engine::deadline::NoDeadline;
-use crate::engine::pipeline::{Env, PipelineOptions, Scope, Sites, localize};
+use crate::engine::pipeline::{Env, PipelineOptions, PositionHint, Scope, Sites, localize};
 use crate::engine::render::OverlayOptions;
 use crate::io::clock::WallStopwatch;
 use crate::io::image::{PhotoOptions, load_photo};
@@ -33,8 +33,31 @@ pub struct LocalizeArgs {
     /// Write `NAME.overlay.png` for each accepted photo into this folder.
     #[arg(long)]
     pub overlay: Option<PathBuf>,
+    /// Where the photos were taken, `LAT,LON,RADIUS_M` (degrees, metres):
+    /// only geo-referenced locations within the radius are searched, and a
+    /// camera found farther away is refused. Without it, a photo's EXIF GPS
+    /// narrows the geo-referenced locations the same way.
+    #[arg(long, value_parser = parse_near)]
+    pub near: Option<PositionHint>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+}
+
+/// `LAT,LON,RADIUS_M` → a checked [`PositionHint`].
+fn parse_near(text: &str) -> Result<PositionHint, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [lat, lon, radius] = parts[..] else {
+        return Err(format!("expected LAT,LON,RADIUS_M (three numbers), got {text:?}"));
+    };
+    let number = |what: &str, v: &str| {
+        v.parse::<f64>()
+            .map_err(|_| format!("the {what} {v:?} is not a number (LAT,LON,RADIUS_M)"))
+    };
+    PositionHint::new(
+        number("latitude", lat)?,
+        number("longitude", lon)?,
+        number("radius", radius)?,
+    )
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -132,7 +155,15 @@ pub fn run(args: LocalizeArgs) -> anyhow::Result<()> {
     let mut failures = 0;
     let stdout = std::io::stdout();
     for path in &args.photos {
-        let line = match localize_one(&sites, path, scope_site, args.focal_px, &options, args.seed) {
+        let line = match localize_one(
+            &sites,
+            path,
+            scope_site,
+            args.focal_px,
+            args.near,
+            &options,
+            args.seed,
+        ) {
             Ok((mut value, photo, result)) => {
                 if let (Some(dir), true) = (&args.overlay, result.is_accepted()) {
                     match write_overlay(&sites, dir, path, &photo, &result) {
@@ -160,6 +191,7 @@ fn localize_one(
     path: &Path,
     site: Option<usize>,
     focal_px: Option<f64>,
+    near: Option<PositionHint>,
     options: &PipelineOptions,
     seed: u64,
 ) -> anyhow::Result<(
@@ -169,7 +201,8 @@ fn localize_one(
 )> {
     let photo =
         load_photo(path, &PhotoOptions::default()).with_context(|| format!("reading {}", path.display()))?;
-    let query = photo.as_query(focal_px, None);
+    let mut query = photo.as_query(focal_px, None);
+    query.hint = near;
     let stopwatch = WallStopwatch::start();
     let env = Env {
         deadline: &NoDeadline,

@@ -79,6 +79,9 @@ pub enum RejectionCode {
     TooFewSimilar,
     /// Retrieval: the winning location is indexed but not loaded.
     LocationNotLoaded,
+    /// Retrieval: no geo-referenced location lies within the position hint
+    /// (or the photo's GPS position) and its radius.
+    NoLocationNearHint,
     /// Reconstruction: the local structure from motion failed.
     ReconstructionFailed,
     /// Reconstruction: the photo could not be registered among its neighbours.
@@ -102,16 +105,21 @@ pub enum RejectionCode {
     /// Validation: the maps agree but the two cameras differ directly by
     /// more than the pose agreement allows.
     CamerasDisagree,
+    /// Validation: the verified camera stands farther from the position
+    /// hint (or the photo's GPS position) than its radius and the camera's
+    /// own accuracy.
+    FarFromHint,
 }
 
 impl RejectionCode {
-    pub const ALL: [RejectionCode; 15] = [
+    pub const ALL: [RejectionCode; 17] = [
         RejectionCode::TooFewFeatures,
         RejectionCode::NoLocationLoaded,
         RejectionCode::EmptyIndex,
         RejectionCode::NoSimilarPhoto,
         RejectionCode::TooFewSimilar,
         RejectionCode::LocationNotLoaded,
+        RejectionCode::NoLocationNearHint,
         RejectionCode::ReconstructionFailed,
         RejectionCode::QueryNotRegistered,
         RejectionCode::TooFewRegisteredSupport,
@@ -121,6 +129,7 @@ impl RejectionCode {
         RejectionCode::NoAlignment,
         RejectionCode::RangeMapsDisagree,
         RejectionCode::CamerasDisagree,
+        RejectionCode::FarFromHint,
     ];
 
     /// The stage the code belongs to.
@@ -128,14 +137,15 @@ impl RejectionCode {
         use RejectionCode::*;
         match self {
             TooFewFeatures | NoLocationLoaded | EmptyIndex | NoSimilarPhoto | TooFewSimilar
-            | LocationNotLoaded => Stage::Retrieval,
+            | LocationNotLoaded | NoLocationNearHint => Stage::Retrieval,
             ReconstructionFailed | QueryNotRegistered | TooFewRegisteredSupport => Stage::Reconstruction,
             NoCamera => Stage::Calibration,
             LensModelMisfit
             | PrincipalPointDisagreement
             | NoAlignment
             | RangeMapsDisagree
-            | CamerasDisagree => Stage::Validation,
+            | CamerasDisagree
+            | FarFromHint => Stage::Validation,
         }
     }
 
@@ -149,6 +159,7 @@ impl RejectionCode {
             NoSimilarPhoto => "no-similar-photo",
             TooFewSimilar => "too-few-similar",
             LocationNotLoaded => "location-not-loaded",
+            NoLocationNearHint => "no-location-near-hint",
             ReconstructionFailed => "reconstruction-failed",
             QueryNotRegistered => "query-not-registered",
             TooFewRegisteredSupport => "too-few-registered-support",
@@ -158,6 +169,7 @@ impl RejectionCode {
             NoAlignment => "no-alignment",
             RangeMapsDisagree => "range-maps-disagree",
             CamerasDisagree => "cameras-disagree",
+            FarFromHint => "far-from-hint",
         }
     }
 }

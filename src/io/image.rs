@@ -210,6 +210,7 @@ impl Photo {
                 .or(self.focal_prior.as_ref().map(|p| p.focal_px)),
             intrinsics,
             gps: self.gps,
+            hint: None,
         }
     }
 }

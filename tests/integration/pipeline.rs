@@ -560,3 +560,103 @@ fn a_mild_lens_the_gain_test_leaves_out_is_refitted_after_the_model_check() {
         "only {refused_without} of 3 refused without the refit"
     );
 }
+
+/// Position hints (issue 21) on the generated site placed on the Earth (its
+/// origin at 43.7° N, 10.4° E, the frame's axes east, north, up): the right
+/// hint keeps the query accepted; a hint 10 km away is refused before any
+/// feature is extracted; a right hint too tight for the camera refuses the
+/// camera found; a site without a geo reference is left out by a caller's
+/// hint but not by the photo's own GPS.
+#[test]
+fn position_hints_narrow_the_search_and_check_the_camera() {
+    use gail::engine::geometry::geo::{GeoFrame, GpsFix};
+    use gail::engine::pipeline::PositionHint;
+    let mut sites = fixture().sites.clone();
+    let frame = GeoFrame {
+        latitude_deg: 43.7,
+        longitude_deg: 10.4,
+        height_m: 0.0,
+        enu_from_frame: nalgebra::UnitQuaternion::identity(),
+        metres_per_unit: 1.0,
+    };
+    let mut site = (*sites.sites[0]).clone();
+    site.geo = Some(frame);
+    sites.sites[0] = std::sync::Arc::new(site);
+    let (path, truth) = &queries()[2];
+    let truth_geo = frame.geodetic_of(&truth.position());
+    let photo = load_photo(path, &PhotoOptions::default()).unwrap();
+    let env = Env {
+        deadline: &NoDeadline,
+        stopwatch: &NoStopwatch,
+        progress: &|_| {},
+    };
+    let run_with = |sites: &Sites, hint: Option<PositionHint>, gps: Option<GpsFix>| {
+        let mut query = photo.as_query(None, None);
+        query.hint = hint;
+        query.gps = gps;
+        localize(
+            &query,
+            sites,
+            &Scope::default(),
+            &PipelineOptions::default(),
+            7,
+            &env,
+        )
+        .unwrap()
+        .result
+    };
+    let right = PositionHint::new(truth_geo.latitude_deg, truth_geo.longitude_deg, 30.0).unwrap();
+    let r = run_with(&sites, Some(right), None);
+    assert!(r.is_accepted(), "{:?}", r.reason);
+    assert_eq!(r.frame, Some(Frame::GeoReferenced));
+    assert!(r.geopose.is_some());
+
+    // 10 km north: no location near, refused at once.
+    let far = PositionHint::new(truth_geo.latitude_deg + 0.09, truth_geo.longitude_deg, 500.0).unwrap();
+    let t = std::time::Instant::now();
+    let r = run_with(&sites, Some(far), None);
+    let elapsed = t.elapsed();
+    assert_eq!(r.code, Some(RejectionCode::NoLocationNearHint), "{:?}", r.reason);
+    assert_eq!(r.stage, Some(Stage::Retrieval));
+    assert!(elapsed.as_millis() < 100, "{elapsed:?}");
+
+    // About 1 km east, with a radius 5 m short of the true camera that
+    // still reaches the site's mesh: searched, and the camera found is
+    // refused as too far from it.
+    let east = gail::engine::geometry::geo::Geodetic::new(
+        truth_geo.latitude_deg,
+        truth_geo.longitude_deg + 0.0124,
+        0.0,
+    );
+    let east_in_frame = frame.frame_point_of(&east);
+    let to_camera = (truth.position() - east_in_frame).xy().norm();
+    let beside = PositionHint::new(east.latitude_deg, east.longitude_deg, to_camera - 5.0).unwrap();
+    assert!(sites.sites[0].distance_to_hint_m(&beside).unwrap() <= beside.radius_m);
+    let r = run_with(&sites, Some(beside), None);
+    assert_eq!(r.code, Some(RejectionCode::FarFromHint), "{:?}", r.reason);
+    assert!(r.camera.is_none() && r.validation.is_some());
+
+    // The same far position as the photo's own GPS: refused the same way;
+    // on a site without a geo reference the GPS cannot rule it out, while a
+    // caller's hint does.
+    let gps = GpsFix {
+        latitude_deg: far.latitude_deg,
+        longitude_deg: far.longitude_deg,
+        altitude_m: None,
+        horizontal_error_m: Some(10.0),
+    };
+    let r = run_with(&sites, None, Some(gps));
+    assert_eq!(r.code, Some(RejectionCode::NoLocationNearHint), "{:?}", r.reason);
+    let plain = &fixture().sites;
+    let r = run_with(plain, None, Some(gps));
+    assert!(r.is_accepted(), "{:?}", r.reason);
+    let r = run_with(plain, Some(right), None);
+    assert_eq!(r.code, Some(RejectionCode::NoLocationNearHint), "{:?}", r.reason);
+    // Bad hints are refused with words.
+    assert!(
+        PositionHint::new(91.0, 0.0, 10.0)
+            .unwrap_err()
+            .contains("latitude")
+    );
+    assert!(PositionHint::new(0.0, 0.0, -1.0).unwrap_err().contains("radius"));
+}

@@ -230,6 +230,82 @@ pub struct QueryPhoto<'a> {
     pub intrinsics: Option<Intrinsics>,
     /// Where the phone said it was (the photo's EXIF GPS), if it did.
     pub gps: Option<crate::engine::geometry::geo::GpsFix>,
+    /// Where the caller says the photo was taken; the EXIF GPS stands in
+    /// when `None` ([`QueryPhoto::effective_hint`]).
+    pub hint: Option<PositionHint>,
+}
+
+impl QueryPhoto<'_> {
+    /// The caller's hint, or one made of the photo's EXIF GPS: its
+    /// horizontal error times 3 where it states one, at least
+    /// [`PositionHint::MIN_GPS_RADIUS_M`], and [`PositionHint::GPS_RADIUS_M`]
+    /// where it does not.
+    pub fn effective_hint(&self) -> Option<PositionHint> {
+        self.hint.or_else(|| {
+            let g = self.gps?;
+            Some(PositionHint {
+                latitude_deg: g.latitude_deg,
+                longitude_deg: g.longitude_deg,
+                radius_m: g.horizontal_error_m.map_or(PositionHint::GPS_RADIUS_M, |e| {
+                    (3.0 * e).max(PositionHint::MIN_GPS_RADIUS_M)
+                }),
+                from_gps: true,
+            })
+        })
+    }
+}
+
+/// A position hint (issue 21): retrieval searches only the geo-referenced
+/// locations within `radius_m` of it (a location without a geo reference is
+/// searched only when no caller's hint narrows the search: a hint made of
+/// the photo's EXIF GPS leaves such locations in), none near is the
+/// rejection `no-location-near-hint` before any feature is extracted, and
+/// an accepted camera farther from it than `radius_m` plus its stated
+/// position accuracy is refused (`far-from-hint`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionHint {
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub radius_m: f64,
+    /// Made of the photo's EXIF GPS rather than given by the caller.
+    pub from_gps: bool,
+}
+
+impl PositionHint {
+    /// The radius of a hint made of an EXIF GPS fix that states no error:
+    /// a phone's fix in a city street is seldom more than 50 m off, and a
+    /// hint too tight would refuse right cameras.
+    pub const GPS_RADIUS_M: f64 = 200.0;
+    /// The least radius of a hint made of an EXIF GPS fix.
+    pub const MIN_GPS_RADIUS_M: f64 = 50.0;
+
+    pub fn geodetic(&self) -> crate::engine::geometry::geo::Geodetic {
+        crate::engine::geometry::geo::Geodetic::new(self.latitude_deg, self.longitude_deg, 0.0)
+    }
+
+    /// A caller's hint, checked: latitude within ±90°, longitude within
+    /// ±180°, a positive finite radius.
+    pub fn new(latitude_deg: f64, longitude_deg: f64, radius_m: f64) -> Result<Self, String> {
+        if !(latitude_deg.abs() <= 90.0) {
+            return Err(format!("the hint's latitude {latitude_deg} is not within ±90°"));
+        }
+        if !(longitude_deg.abs() <= 180.0) {
+            return Err(format!(
+                "the hint's longitude {longitude_deg} is not within ±180°"
+            ));
+        }
+        if !(radius_m > 0.0 && radius_m.is_finite()) {
+            return Err(format!(
+                "the hint's radius {radius_m} m is not a positive number of metres"
+            ));
+        }
+        Ok(Self {
+            latitude_deg,
+            longitude_deg,
+            radius_m,
+            from_gps: false,
+        })
+    }
 }
 
 /// What to search.
@@ -558,6 +634,46 @@ pub fn localize(
     // 1. Retrieval.
     (env.progress)(Stage::Retrieval);
     let t = clock.now();
+    // A hint narrows the search to the geo-referenced sites near it, before
+    // any feature is extracted.
+    let hint = query.effective_hint();
+    let mut far_sites: Vec<usize> = Vec::new();
+    if let Some(h) = &hint {
+        let near: Vec<bool> = sites
+            .sites
+            .iter()
+            .map(|s| match s.distance_to_hint_m(h) {
+                Some(d) => d <= h.radius_m,
+                // A location without a geo reference cannot be placed: a
+                // caller's hint leaves it out, a photo's own GPS does not
+                // (most phone photos carry one, most locations are in SfM
+                // units).
+                None => h.from_gps,
+            })
+            .collect();
+        far_sites = (0..near.len()).filter(|&i| !near[i]).collect();
+        if !near.iter().any(|&n| n) {
+            clock.record(Stage::Retrieval, t);
+            let reason = format!(
+                "no geo-referenced location lies within {:.0} m of the {} ({:.6}°, {:.6}°)",
+                h.radius_m,
+                if h.from_gps {
+                    "photo's GPS position"
+                } else {
+                    "position hint"
+                },
+                h.latitude_deg,
+                h.longitude_deg
+            );
+            return Ok(reject(
+                clock,
+                trace,
+                None,
+                RejectionCode::NoLocationNearHint,
+                reason,
+            ));
+        }
+    }
     let features = extract_sift(query.image, &options.sift);
     trace.query_features = features.len();
     if features.len() < options.min_query_features {
@@ -573,6 +689,9 @@ pub fn localize(
     let mut exclude = scope.exclude.clone();
     if let Some(site) = scope.site {
         exclude.extend(sites.photos_outside(site));
+    }
+    if !far_sites.is_empty() {
+        exclude.extend(sites.photos_of_sites(|s| far_sites.contains(&s)));
     }
     let Some(index) = &sites.index else {
         clock.record(Stage::Retrieval, t);
@@ -1070,6 +1189,39 @@ pub fn localize(
             max_e_ssd: options.validation.thresholds.max_e_ssd,
         }
     });
+    // A camera farther from the hint than its radius and the camera's own
+    // accuracy contradicts the caller (or the photo's GPS).
+    let hint_distance_m = match (&hint, &site.geo) {
+        (Some(h), Some(geo)) => {
+            let centre = geo.ecef_of(&camera.position());
+            let enu = crate::engine::geometry::geo::enu_from_ecef_point(&h.geodetic(), &centre);
+            Some((h, enu.x.hypot(enu.y)))
+        }
+        _ => None,
+    };
+    if metrics.passed
+        && let Some((h, d)) = hint_distance_m
+    {
+        let accuracy_m = quality.as_ref().map_or(0.0, |q| {
+            q.position_accuracy * site.geo.as_ref().map_or(1.0, |g| g.metres_per_unit)
+        });
+        if d > h.radius_m + accuracy_m {
+            let reason = format!(
+                "the verified camera stands {d:.0} m from the {} ({:.0} m radius, its own accuracy {accuracy_m:.1} m)",
+                if h.from_gps {
+                    "photo's GPS position"
+                } else {
+                    "position hint"
+                },
+                h.radius_m
+            );
+            let mut result = LocalizationResult::rejected(location, RejectionCode::FarFromHint, reason);
+            result.timings_ms = timings;
+            (result.units, result.frame) = (Some(site.units()), Some(site.frame()));
+            result.validation = Some(validation_result);
+            return Ok(Localization { result, trace });
+        }
+    }
     let result = if metrics.passed {
         LocalizationResult {
             quality,

@@ -49,6 +49,18 @@ impl Site {
         crate::engine::result::Units::of(&self.units)
     }
 
+    /// Horizontal distance in metres from `hint` to the site's mesh (its
+    /// bounding sphere, so 0 inside it); `None` for a site that is not
+    /// geo-referenced.
+    pub fn distance_to_hint_m(&self, hint: &super::PositionHint) -> Option<f64> {
+        let geo = self.geo.as_ref()?;
+        let bounds = self.caster.mesh().bounds();
+        let radius_m = 0.5 * bounds.diagonal() * geo.metres_per_unit;
+        let centre = geo.ecef_of(&bounds.centre());
+        let enu = crate::engine::geometry::geo::enu_from_ecef_point(&hint.geodetic(), &centre);
+        Some((enu.x.hypot(enu.y) - radius_m).max(0.0))
+    }
+
     /// The site's frame, for results: geo-referenced when it has a geo frame.
     pub fn frame(&self) -> crate::engine::result::Frame {
         if self.geo.is_some() {
@@ -429,6 +441,16 @@ impl Sites {
             }
         }
         Ok(r)
+    }
+
+    /// Index ids of every photo of the sites `drop` says to leave out.
+    pub fn photos_of_sites(&self, drop: impl Fn(usize) -> bool) -> Vec<PhotoId> {
+        self.ids
+            .iter()
+            .enumerate()
+            .filter(|(s, _)| drop(*s))
+            .flat_map(|(_, ids)| ids.iter().copied())
+            .collect()
     }
 
     /// Index ids of every photo not in site `keep` (to restrict a search to one location).
