@@ -12,6 +12,7 @@ fuzz_target!(|data: &[u8]| {
         max_side: 2048,
         max_pixels: 1 << 20,
         apply_orientation: true,
+        max_decode_bytes: 64 << 20,
     };
     let _ = gail::io::image::decode_photo(data, &options);
 });

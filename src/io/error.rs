@@ -42,6 +42,19 @@ pub enum IoError {
         max_side: u32,
         max_pixels: u64,
     },
+    /// Decoding the image would hold more memory than the budget allows
+    /// (`PhotoOptions::max_decode_bytes`), judged from its header.
+    #[error(
+        "image of {width}×{height} pixels would need about {} MB to decode, over the budget of {} MB",
+        needed_bytes.div_ceil(1 << 20),
+        budget_bytes >> 20
+    )]
+    DecodeOverBudget {
+        width: u32,
+        height: u32,
+        needed_bytes: u64,
+        budget_bytes: u64,
+    },
     /// The data is an image of a supported format but is damaged or cut short.
     #[error("corrupt or truncated image: {reason}")]
     CorruptImage { reason: String },

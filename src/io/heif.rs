@@ -259,6 +259,11 @@ impl<'a> HeifFile<'a> {
         Ok(Some(DynamicImage::ImageLuma16(buf)))
     }
 
+    /// Whether the primary image has more than 8 bits a sample.
+    pub fn is_deep(&self) -> bool {
+        self.primary.luma_bits_per_pixel() > 8
+    }
+
     /// Decodes the primary image to RGB (8 or 16 bits a sample), upright
     /// (`irot`/`imir` applied). The caller has checked [`Self::dimensions`].
     pub fn decode_primary(&self) -> Result<DynamicImage, IoError> {

@@ -11,9 +11,18 @@
 //! not applied again).
 //!
 //! Grey is Rec. 601 luma (`0.299 R + 0.587 G + 0.114 B`), what JPEG's Y
-//! channel and OpenCV use; alpha is ignored; 16-bit samples keep their
-//! precision in the f32 result. CMYK (and YCCK) JPEGs are converted to RGB by
-//! the decoder first.
+//! channel and OpenCV use: a YCbCr or grey JPEG is decoded straight to its
+//! Y plane (8 bits); alpha is ignored; 16-bit samples keep their precision
+//! in the f32 result. CMYK (and YCCK) JPEGs are converted to RGB by the
+//! decoder first.
+//!
+//! Memory: the full-size image never exists in floats. Rows go from the
+//! decoder to a [`RowDownscaler`] that turns them upright and area-averages
+//! them to the working size as they come; a PNG is read row by row, a JPEG
+//! as its 8-bit luma, WebP and HEIF whole (their decoders have no row
+//! interface). [`decode_cost`] says from the header what a photo's decoding
+//! will hold at its peak, and [`PhotoOptions::max_decode_bytes`] refuses
+//! photos over that budget (`IoError::DecodeOverBudget`).
 //!
 //! Every bad input is an [`IoError`], never a panic. The header is read first
 //! and its dimensions checked against [`PhotoOptions::max_side`] and
@@ -28,7 +37,7 @@ use image::{DynamicImage, ImageDecoder, ImageError, ImageFormat, ImageReader, Li
 
 use super::error::IoError;
 use super::heif::{HeifBrand, HeifFile};
-use crate::engine::features::GrayImage;
+use crate::engine::features::{GrayImage, Orientation, RowDownscaler};
 use crate::engine::geometry::Intrinsics;
 use crate::engine::geometry::geo::GpsFix;
 
@@ -114,10 +123,14 @@ pub struct PhotoOptions {
     pub max_working_side: Option<u32>,
     /// Refuse images whose header claims a side longer than this. Default 30,000.
     pub max_side: u32,
-    /// Refuse images whose header claims more pixels than this. Default 100 M.
+    /// Refuse images whose header claims more pixels than this. Default
+    /// 200 M (a 200 MP phone sensor); memory is bounded by `max_decode_bytes`.
     pub max_pixels: u64,
     /// Apply the EXIF orientation tag. Default true.
     pub apply_orientation: bool,
+    /// Refuse photos whose decoding would hold more than this many bytes
+    /// ([`decode_cost`], from the header). Default 512 MiB.
+    pub max_decode_bytes: u64,
 }
 
 impl Default for PhotoOptions {
@@ -125,8 +138,9 @@ impl Default for PhotoOptions {
         Self {
             max_working_side: Some(1600),
             max_side: 30_000,
-            max_pixels: 100_000_000,
+            max_pixels: 200_000_000,
             apply_orientation: true,
+            max_decode_bytes: 512 << 20,
         }
     }
 }
@@ -253,63 +267,552 @@ fn check_size(w: u32, h: u32, options: &PhotoOptions) -> Result<(), IoError> {
     Ok(())
 }
 
-/// Decodes the pixels as stored (no orientation applied, except HEIF's
-/// `irot`/`imir`, which libheif applies), after the size checks. `grey`:
-/// the caller wants grey only, and HEIF may then give its luma plane.
-fn decode_stored(
+/// What decoding a photo costs in memory, from its header alone: the peak
+/// bytes the decoder and our downscaling hold at once (beyond the encoded
+/// bytes, which the caller holds anyway), for the grey path
+/// ([`decode_photo`]) and the colour one ([`decode_rgb`]). An estimate on the
+/// safe side, per format:
+/// - PNG: rows only (a few rows and zlib's window), except an interlaced
+///   PNG, held whole at its expanded sample size;
+/// - JPEG: the output at one byte a pixel (grey from the luma) or three
+///   (colour, and CMYK / YCCK or RGB-coded files), plus two bytes per
+///   coefficient of every component for progressive files and files whose
+///   first scan lacks a component (their coefficients are kept to the end);
+/// - WebP: the RGBA frame and the VP8 planes (5.5 bytes a pixel);
+/// - HEIF: libheif's decoded planes and the HEVC / AV1 decoder's frames,
+///   6 bytes a pixel at 8 bits, 12 above;
+///
+/// plus the working-size image ([`RowDownscaler::bytes_for`], per channel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DecodeCost {
+    pub format: PhotoFormat,
+    pub width: u32,
+    pub height: u32,
+    /// Peak bytes of [`decode_photo`].
+    pub grey_bytes: u64,
+    /// Peak bytes of [`decode_rgb`].
+    pub rgb_bytes: u64,
+}
+
+/// [`DecodeCost`] of `bytes` under `options` (working size), from the header;
+/// the size limits of `options` are checked too (no pixel is decoded).
+pub fn decode_cost(bytes: &[u8], options: &PhotoOptions) -> Result<DecodeCost, IoError> {
+    let format = detect_format(bytes)?;
+    let (w, h) = if format.is_heif() {
+        let file = HeifFile::read(bytes)?;
+        let (w, h) = file.dimensions();
+        let (cw, ch) = file.coded_dimensions();
+        check_size(cw.max(w), ch.max(h), options)?;
+        (w, h)
+    } else {
+        match header_dimensions(bytes, format) {
+            Some(size) => size,
+            None => {
+                if format == PhotoFormat::WebP {
+                    check_webp_complete(bytes)?;
+                }
+                make_decoder(bytes, format)?.dimensions()
+            }
+        }
+    };
+    check_size(w, h, options)?;
+    let px = w as u64 * h as u64;
+    let (wu, hu) = (w as usize, h as usize);
+    let longest = w.max(h);
+    let scale = match options.max_working_side {
+        Some(m) if m > 0 && longest > m => m as f64 / longest as f64,
+        _ => 1.0,
+    };
+    let working = RowDownscaler::bytes_for(wu, hu, scale);
+    let (grey_decoder, rgb_decoder) = match format {
+        PhotoFormat::Png => {
+            let color = *bytes.get(25).unwrap_or(&6);
+            let depth = *bytes.get(24).unwrap_or(&16);
+            let interlaced = bytes.get(28).is_some_and(|&i| i != 0);
+            // After EXPAND: palette and tRNS become RGBA or grey + alpha.
+            let channels: u64 = match color {
+                0 | 4 => 2,
+                _ => 4,
+            };
+            let sample: u64 = if depth == 16 { 2 } else { 1 };
+            let row = w as u64 * channels * sample;
+            let held = if interlaced { px * channels * sample } else { 0 };
+            (held + 4 * row + (1 << 20), held + 4 * row + (1 << 20))
+        }
+        PhotoFormat::Jpeg => {
+            // A header our walk cannot follow (the decoder is more lenient):
+            // the worst case, four full components kept as coefficients.
+            let frame = jpeg_frame(bytes).unwrap_or(JpegFrame {
+                components: 4,
+                keeps_coefficients: true,
+                padded_samples: 4 * (w as u64).div_ceil(16) * 16 * (h as u64).div_ceil(16) * 16,
+                rgb_coded: true,
+            });
+            let coefficients = if frame.keeps_coefficients {
+                2 * frame.padded_samples
+            } else {
+                0
+            };
+            let grey_out = if frame.components <= 3 && !frame.rgb_coded {
+                px
+            } else {
+                3 * px
+            };
+            (coefficients + grey_out, coefficients + 3 * px)
+        }
+        PhotoFormat::WebP => (px * 11 / 2, px * 11 / 2),
+        _ => {
+            let deep = HeifFile::read(bytes).map(|f| f.is_deep()).unwrap_or(true);
+            let per = if deep { 12 } else { 6 };
+            (px * per, px * per)
+        }
+    };
+    Ok(DecodeCost {
+        format,
+        width: w,
+        height: h,
+        grey_bytes: grey_decoder + working,
+        rgb_bytes: rgb_decoder + 3 * working,
+    })
+}
+
+/// What a JPEG's frame header (the first SOF, the one decoders use) and
+/// first scan say about its decoding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct JpegFrame {
+    components: u8,
+    /// Progressive, or a first scan without every component: the decoder
+    /// keeps every coefficient until the end.
+    keeps_coefficients: bool,
+    /// Samples of all components, padded to whole blocks and MCUs.
+    padded_samples: u64,
+    /// Three components named 'R', 'G', 'B' (or an Adobe marker saying
+    /// "no transform"): colour without a luma plane.
+    rgb_coded: bool,
+}
+
+fn jpeg_frame(bytes: &[u8]) -> Option<JpegFrame> {
+    let be16 = |i: usize| -> Option<usize> {
+        Some(u16::from_be_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as usize)
+    };
+    let mut i = 2;
+    let mut frame: Option<(JpegFrame, u8)> = None;
+    let mut adobe_no_transform = false;
+    loop {
+        if *bytes.get(i)? != 0xFF {
+            return None;
+        }
+        while *bytes.get(i)? == 0xFF {
+            i += 1;
+        }
+        let m = *bytes.get(i)?;
+        i += 1;
+        match m {
+            0xD8 | 0x01 | 0xD0..=0xD7 => continue,
+            0xD9 => return None,
+            _ => {}
+        }
+        let len = be16(i)?;
+        let seg = bytes.get(i + 2..i + len.max(2))?;
+        match m {
+            0xEE if seg.starts_with(b"Adobe") && seg.len() >= 12 => adobe_no_transform = seg[11] == 0,
+            0xC0..=0xCF if m != 0xC4 && m != 0xC8 && m != 0xCC && frame.is_none() => {
+                let h = u16::from_be_bytes([*seg.get(1)?, *seg.get(2)?]) as u64;
+                let w = u16::from_be_bytes([*seg.get(3)?, *seg.get(4)?]) as u64;
+                let n = *seg.get(5)?;
+                let comps: Vec<(u8, u64, u64)> = (0..n as usize)
+                    .map(|c| {
+                        let s = *seg.get(7 + 3 * c)?;
+                        Some((
+                            *seg.get(6 + 3 * c)?,
+                            ((s >> 4) as u64).max(1),
+                            ((s & 15) as u64).max(1),
+                        ))
+                    })
+                    .collect::<Option<_>>()?;
+                let hmax = comps.iter().map(|c| c.1).max().unwrap_or(1);
+                let vmax = comps.iter().map(|c| c.2).max().unwrap_or(1);
+                let mcu_x = w.div_ceil(8 * hmax);
+                let mcu_y = h.div_ceil(8 * vmax);
+                let padded_samples = comps.iter().map(|c| mcu_x * 8 * c.1 * mcu_y * 8 * c.2).sum();
+                let ids: Vec<u8> = comps.iter().map(|c| c.0).collect();
+                let progressive = matches!(m, 0xC2 | 0xC6 | 0xCA | 0xCE);
+                frame = Some((
+                    JpegFrame {
+                        components: n,
+                        keeps_coefficients: progressive,
+                        padded_samples,
+                        rgb_coded: n == 3 && (ids == b"RGB" || adobe_no_transform),
+                    },
+                    n,
+                ));
+            }
+            0xDA => {
+                let (mut f, n) = frame?;
+                let in_scan = *seg.first()?;
+                f.keeps_coefficients |= in_scan < n;
+                f.rgb_coded |= n == 3 && adobe_no_transform;
+                return Some(f);
+            }
+            _ => {}
+        }
+        i += len;
+    }
+}
+
+/// The stored image's rows, downscaled (and turned upright) as they come:
+/// one [`RowDownscaler`] per output channel (grey, or R, G and B).
+struct Sink {
+    width: usize,
+    grey: bool,
+    scalers: Vec<RowDownscaler>,
+    rows: [Vec<f32>; 3],
+}
+
+/// How the samples of a row are grouped into pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Layout {
+    L,
+    La,
+    Rgb,
+    Rgba,
+}
+
+impl Layout {
+    fn channels(self) -> usize {
+        match self {
+            Layout::L => 1,
+            Layout::La => 2,
+            Layout::Rgb => 3,
+            Layout::Rgba => 4,
+        }
+    }
+}
+
+impl Sink {
+    fn new(width: u32, height: u32, grey: bool, factor: f64, orientation: Orientation) -> Sink {
+        let (w, h) = (width as usize, height as usize);
+        let n = if grey { 1 } else { 3 };
+        Sink {
+            width: w,
+            grey,
+            scalers: (0..n)
+                .map(|_| RowDownscaler::new(w, h, factor, orientation))
+                .collect(),
+            rows: [
+                vec![0.0; w],
+                if grey { Vec::new() } else { vec![0.0; w] },
+                if grey { Vec::new() } else { vec![0.0; w] },
+            ],
+        }
+    }
+
+    /// One stored row: `row` holds `width` pixels of `layout`, each sample
+    /// `value(s) / max` in `[0, 1]`. Grey is Rec. 601 luma (`0.299 R + 0.587 G + 0.114 B`,
+    /// the 8-bit or 16-bit samples' own precision kept in the floats).
+    fn push<T: Copy>(&mut self, row: &[T], layout: Layout, value: impl Fn(T) -> f32, max: f32) {
+        const R: f32 = 0.299;
+        const G: f32 = 0.587;
+        const B: f32 = 0.114;
+        let c = layout.channels();
+        let pixels = row.chunks_exact(c).take(self.width);
+        if self.grey {
+            let out = &mut self.rows[0];
+            for (d, p) in out.iter_mut().zip(pixels) {
+                *d = match layout {
+                    Layout::L | Layout::La => value(p[0]) / max,
+                    Layout::Rgb | Layout::Rgba => (R * value(p[0]) + G * value(p[1]) + B * value(p[2])) / max,
+                };
+            }
+            self.scalers[0].push_row(&self.rows[0]);
+        } else {
+            let [r, g, b] = &mut self.rows;
+            for (x, p) in pixels.enumerate() {
+                let (vr, vg, vb) = match layout {
+                    Layout::L | Layout::La => (p[0], p[0], p[0]),
+                    Layout::Rgb | Layout::Rgba => (p[0], p[1], p[2]),
+                };
+                r[x] = value(vr) / max;
+                g[x] = value(vg) / max;
+                b[x] = value(vb) / max;
+            }
+            for (s, row) in self.scalers.iter_mut().zip(&self.rows) {
+                s.push_row(row);
+            }
+        }
+    }
+
+    fn rows_seen(&self) -> usize {
+        self.scalers[0].rows_seen()
+    }
+
+    /// Rows of a decoded image, whatever its sample type.
+    fn push_image(&mut self, img: &DynamicImage) {
+        let w = img.width() as usize;
+        let id8 = |v: u8| v as f32;
+        let id16 = |v: u16| v as f32;
+        macro_rules! rows {
+            ($buf:expr, $layout:expr, $value:expr, $max:expr) => {
+                for row in $buf.as_raw().chunks_exact(w * $layout.channels()) {
+                    self.push(row, $layout, $value, $max);
+                }
+            };
+        }
+        match img {
+            DynamicImage::ImageLuma8(b) => rows!(b, Layout::L, id8, 255.0),
+            DynamicImage::ImageLumaA8(b) => rows!(b, Layout::La, id8, 255.0),
+            DynamicImage::ImageRgb8(b) => rows!(b, Layout::Rgb, id8, 255.0),
+            DynamicImage::ImageRgba8(b) => rows!(b, Layout::Rgba, id8, 255.0),
+            DynamicImage::ImageLuma16(b) => rows!(b, Layout::L, id16, 65535.0),
+            DynamicImage::ImageLumaA16(b) => rows!(b, Layout::La, id16, 65535.0),
+            DynamicImage::ImageRgb16(b) => rows!(b, Layout::Rgb, id16, 65535.0),
+            DynamicImage::ImageRgba16(b) => rows!(b, Layout::Rgba, id16, 65535.0),
+            other => {
+                let f = other.to_rgb32f();
+                rows!(f, Layout::Rgb, |v: f32| v, 1.0)
+            }
+        }
+    }
+}
+
+/// The working-size scale of an image `width × height` once upright.
+fn working_scale(width: u32, height: u32, options: &PhotoOptions) -> f64 {
+    let longest = width.max(height);
+    match options.max_working_side {
+        Some(m) if m > 0 && longest > m => m as f64 / longest as f64,
+        _ => 1.0,
+    }
+}
+
+/// The photo decoded, turned upright by `orientation` (HEIF: by libheif
+/// itself) and downscaled to the working size row by row: one channel
+/// (grey) or three (R, G, B). The size limits and the memory budget
+/// ([`PhotoOptions::max_decode_bytes`], against [`decode_cost`]) are
+/// checked from the header before any pixel buffer exists. Returns the
+/// channels, the stored size and the scale.
+fn decode_scaled(
     bytes: &[u8],
     format: PhotoFormat,
     options: &PhotoOptions,
     grey: bool,
-) -> Result<DynamicImage, IoError> {
-    if format.is_heif() {
-        let file = HeifFile::read(bytes)?;
-        let (w, h) = file.dimensions();
-        check_size(w, h, options)?;
-        // The coded image may be larger than the one shown (a crop).
-        let (cw, ch) = file.coded_dimensions();
-        check_size(cw.max(w), ch.max(h), options)?;
-        if grey && let Some(luma) = file.decode_luma()? {
-            return Ok(luma);
-        }
-        return file.decode_primary();
-    }
-    // Our own reading of the header first: nothing of the decoder runs on
-    // a file that claims too many pixels.
-    if let Some((w, h)) = header_dimensions(bytes, format) {
-        check_size(w, h, options)?;
-    }
-    if format == PhotoFormat::WebP {
-        check_webp_complete(bytes)?;
-    }
-    let mut decoder = make_decoder(bytes, format)?;
-    let (w, h) = decoder.dimensions();
-    if w == 0 || h == 0 {
-        return Err(IoError::CorruptImage {
-            reason: format!("header claims {w}×{h} pixels"),
+    orientation: Orientation,
+) -> Result<(Vec<GrayImage>, (u32, u32), f64), IoError> {
+    let cost = decode_cost(bytes, options)?;
+    let needed = if grey { cost.grey_bytes } else { cost.rgb_bytes };
+    if needed > options.max_decode_bytes {
+        return Err(IoError::DecodeOverBudget {
+            width: cost.width,
+            height: cost.height,
+            needed_bytes: needed,
+            budget_bytes: options.max_decode_bytes,
         });
     }
+    let (w, h) = (cost.width, cost.height);
+    let orientation = if format.is_heif() {
+        Orientation::IDENTITY
+    } else {
+        orientation
+    };
+    let (uw, uh) = orientation.upright_size(w as usize, h as usize);
+    let scale = working_scale(uw as u32, uh as u32, options);
+    let mut sink = Sink::new(w, h, grey, scale, orientation);
+    match format {
+        PhotoFormat::Png => png_rows(bytes, w, h, &mut sink)?,
+        PhotoFormat::Jpeg => {
+            check_jpeg_complete(bytes)?;
+            jpeg_rows(bytes, w, h, grey, options, &mut sink)?
+        }
+        PhotoFormat::WebP => {
+            check_webp_complete(bytes)?;
+            let decoded = decode_with_image_crate(bytes, format, options)?;
+            check_decoded_size(&decoded, w, h)?;
+            sink.push_image(&decoded);
+        }
+        _ => {
+            let file = HeifFile::read(bytes)?;
+            let decoded = match if grey { file.decode_luma()? } else { None } {
+                Some(luma) => luma,
+                None => file.decode_primary()?,
+            };
+            check_decoded_size(&decoded, w, h)?;
+            sink.push_image(&decoded);
+        }
+    }
+    if sink.rows_seen() != h as usize {
+        return Err(IoError::CorruptImage {
+            reason: format!("the decoder gave {} rows of {h}", sink.rows_seen()),
+        });
+    }
+    let channels = sink.scalers.into_iter().map(RowDownscaler::finish).collect();
+    Ok((channels, (w, h), scale))
+}
+
+fn check_decoded_size(img: &DynamicImage, w: u32, h: u32) -> Result<(), IoError> {
+    if (img.width(), img.height()) != (w, h) {
+        return Err(IoError::CorruptImage {
+            reason: format!(
+                "the header claims {w}×{h} pixels, the decoded image is {}×{}",
+                img.width(),
+                img.height()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// WebP through the image crate, whole (its decoder has no row interface),
+/// under limits that match the budget's estimate.
+fn decode_with_image_crate(
+    bytes: &[u8],
+    format: PhotoFormat,
+    options: &PhotoOptions,
+) -> Result<DynamicImage, IoError> {
+    let mut decoder = make_decoder(bytes, format)?;
+    let (w, h) = decoder.dimensions();
     let too_large = || IoError::ImageTooLarge {
         width: w,
         height: h,
         max_side: options.max_side,
         max_pixels: options.max_pixels,
     };
-    if w > options.max_side || h > options.max_side || w as u64 * h as u64 > options.max_pixels {
-        return Err(too_large());
-    }
-    // Belt and braces: the decoder itself refuses to allocate past this.
+    check_size(w, h, options)?;
     let mut limits = Limits::default();
     limits.max_image_width = Some(options.max_side);
     limits.max_image_height = Some(options.max_side);
-    limits.max_alloc = Some(options.max_pixels.saturating_mul(16).max(1 << 20));
+    limits.max_alloc = Some(options.max_pixels.saturating_mul(8).max(1 << 20));
     decoder
         .set_limits(limits)
         .map_err(|e| map_image_error(e, format, too_large))?;
-    if format == PhotoFormat::Jpeg {
-        check_jpeg_complete(bytes)?;
-    }
     DynamicImage::from_decoder(decoder).map_err(|e| map_image_error(e, format, too_large))
+}
+
+fn png_error(e: png::DecodingError) -> IoError {
+    match e {
+        png::DecodingError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            IoError::CorruptImage {
+                reason: "truncated file".into(),
+            }
+        }
+        png::DecodingError::LimitsExceeded => IoError::CorruptImage {
+            reason: "PNG: metadata over the decoder's limits".into(),
+        },
+        other => IoError::CorruptImage {
+            reason: format!("PNG: {other}"),
+        },
+    }
+}
+
+/// PNG row by row (palette and low bit depths expanded, 16-bit kept);
+/// an interlaced PNG is assembled whole first (its cost says so).
+fn png_rows(bytes: &[u8], w: u32, h: u32, sink: &mut Sink) -> Result<(), IoError> {
+    // Metadata chunks (text, ICC) are bounded; pixel rows are ours.
+    let mut decoder = png::Decoder::new_with_limits(Cursor::new(bytes), png::Limits { bytes: 64 << 20 });
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().map_err(png_error)?;
+    if reader.info().size() != (w, h) {
+        return Err(IoError::CorruptImage {
+            reason: "PNG: the header read twice disagrees".into(),
+        });
+    }
+    let (color, depth) = reader.output_color_type();
+    let layout = match color {
+        png::ColorType::Grayscale => Layout::L,
+        png::ColorType::GrayscaleAlpha => Layout::La,
+        png::ColorType::Rgb => Layout::Rgb,
+        png::ColorType::Rgba => Layout::Rgba,
+        png::ColorType::Indexed => {
+            return Err(IoError::UnsupportedImageFormat {
+                format: "PNG with an unexpanded palette".into(),
+            });
+        }
+    };
+    let sixteen = depth == png::BitDepth::Sixteen;
+    let mut wide: Vec<u16> = Vec::new();
+    let mut push = |sink: &mut Sink, row: &[u8]| {
+        if sixteen {
+            wide.clear();
+            wide.extend(row.chunks_exact(2).map(|b| u16::from_be_bytes([b[0], b[1]])));
+            sink.push(&wide, layout, |v: u16| v as f32, 65535.0);
+        } else {
+            sink.push(row, layout, |v: u8| v as f32, 255.0);
+        }
+    };
+    if reader.info().interlaced {
+        let size = reader.output_buffer_size().ok_or_else(|| IoError::CorruptImage {
+            reason: "PNG: frame too large".into(),
+        })?;
+        let mut buf = vec![0u8; size];
+        let info = reader.next_frame(&mut buf).map_err(png_error)?;
+        for row in buf.chunks_exact(info.line_size).take(h as usize) {
+            push(sink, row);
+        }
+    } else {
+        while let Some(row) = reader.next_row().map_err(png_error)? {
+            if sink.rows_seen() == h as usize {
+                break;
+            }
+            push(sink, row.data());
+        }
+    }
+    Ok(())
+}
+
+fn jpeg_error(e: zune_jpeg::errors::DecodeErrors) -> IoError {
+    IoError::CorruptImage {
+        reason: format!("JPEG: {e}"),
+    }
+}
+
+/// JPEG through zune-jpeg (the image crate's decoder): grey straight from
+/// the luma of a YCbCr or grey file (no colour conversion, no chroma
+/// upsampling; JPEG's Y is Rec. 601 luma), else RGB.
+fn jpeg_rows(
+    bytes: &[u8],
+    w: u32,
+    h: u32,
+    grey: bool,
+    options: &PhotoOptions,
+    sink: &mut Sink,
+) -> Result<(), IoError> {
+    use zune_core::colorspace::ColorSpace;
+    let zopts = zune_core::options::DecoderOptions::default()
+        .set_strict_mode(false)
+        .set_max_width(options.max_side as usize)
+        .set_max_height(options.max_side as usize);
+    let mut decoder =
+        zune_jpeg::JpegDecoder::new_with_options(zune_core::bytestream::ZCursor::new(bytes), zopts);
+    decoder.decode_headers().map_err(jpeg_error)?;
+    let (dw, dh) = decoder.dimensions().ok_or_else(|| IoError::CorruptImage {
+        reason: "JPEG without a frame header".into(),
+    })?;
+    if (dw as u32, dh as u32) != (w, h) {
+        return Err(IoError::CorruptImage {
+            reason: format!("JPEG: the header claims {w}×{h} pixels, the decoder reads {dw}×{dh}"),
+        });
+    }
+    let input = decoder.input_colorspace().unwrap_or(ColorSpace::YCbCr);
+    let out = if grey && matches!(input, ColorSpace::YCbCr | ColorSpace::Luma) {
+        ColorSpace::Luma
+    } else {
+        ColorSpace::RGB
+    };
+    decoder.set_options(zopts.jpeg_set_out_colorspace(out));
+    let pixels = decoder.decode().map_err(jpeg_error)?;
+    let layout = if out == ColorSpace::Luma {
+        Layout::L
+    } else {
+        Layout::Rgb
+    };
+    let row_len = w as usize * layout.channels();
+    if pixels.len() < row_len * h as usize {
+        return Err(IoError::CorruptImage {
+            reason: "JPEG: the decoder returned fewer pixels than the header claims".into(),
+        });
+    }
+    for row in pixels.chunks_exact(row_len).take(h as usize) {
+        sink.push(row, layout, |v: u8| v as f32, 255.0);
+    }
+    Ok(())
 }
 
 /// The EXIF of a photo of any of our formats, if it has a readable one.
@@ -324,10 +827,12 @@ fn read_exif(bytes: &[u8], format: PhotoFormat) -> Option<exif::Exif> {
         .ok()
 }
 
-/// Decodes a photo held in memory (an upload, a file's bytes).
+/// Decodes a photo held in memory (an upload, a file's bytes): grey,
+/// upright and at the working size, decoded row by row where the format
+/// allows, so that the full-size image never exists in floats (nor, for a
+/// PNG or a JPEG, in colour); see [`decode_cost`] for what it holds.
 pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoError> {
     let format = detect_format(bytes)?;
-    let decoded = decode_stored(bytes, format, options, true)?;
     let exif = read_exif(bytes, format);
     let exif_orientation = exif
         .as_ref()
@@ -335,36 +840,25 @@ pub fn decode_photo(bytes: &[u8], options: &PhotoOptions) -> Result<Photo, IoErr
         .filter(|o| (1..=8).contains(o))
         .unwrap_or(1) as u8;
     // HEIF comes out of libheif upright already.
-    let to_apply = if format.is_heif() { 1 } else { exif_orientation };
-
-    let stored = to_gray(&decoded);
-    drop(decoded);
-    let (stored_w, stored_h) = (stored.width(), stored.height());
-    let upright = if options.apply_orientation {
-        orient(stored, to_apply)
+    let to_apply = if format.is_heif() || !options.apply_orientation {
+        1
     } else {
-        stored
+        exif_orientation
     };
-    let (ow, oh) = (upright.width() as u32, upright.height() as u32);
+    let orientation = Orientation::from_exif(to_apply);
+    let (mut channels, (stored_w, stored_h), scale) =
+        decode_scaled(bytes, format, options, true, orientation)?;
+    let image = channels.pop().expect("one channel");
+    let (ow, oh) = orientation.upright_size(stored_w as usize, stored_h as usize);
+    let (ow, oh) = (ow as u32, oh as u32);
     let (gps, gps_ignored) = match exif.as_ref().map(super::gps::gps_fix) {
         Some(Ok(fix)) => (fix, None),
         Some(Err(why)) => (None, Some(why)),
         None => (None, None),
     };
-    let focal_original = exif
-        .as_ref()
-        .and_then(|e| focal_prior_px(e, stored_w as u32, stored_h as u32));
-
-    let longest = ow.max(oh);
-    let scale = match options.max_working_side {
-        Some(m) if m > 0 && longest > m => m as f64 / longest as f64,
-        _ => 1.0,
-    };
-    let image = if scale < 1.0 {
-        upright.downscale(scale)
-    } else {
-        upright
-    };
+    // The prior of the image as stored (the 35 mm rule uses the diagonal,
+    // the same either way up).
+    let focal_original = exif.as_ref().and_then(|e| focal_prior_px(e, stored_w, stored_h));
     Ok(Photo {
         image,
         original_width: ow,
@@ -570,64 +1064,6 @@ fn check_jpeg_complete(bytes: &[u8]) -> Result<(), IoError> {
     }
 }
 
-fn to_gray(img: &DynamicImage) -> GrayImage {
-    let (w, h) = (img.width() as usize, img.height() as usize);
-    const R: f32 = 0.299;
-    const G: f32 = 0.587;
-    const B: f32 = 0.114;
-    let data: Vec<f32> = match img {
-        DynamicImage::ImageLuma8(b) => b.as_raw().iter().map(|&v| v as f32 / 255.0).collect(),
-        DynamicImage::ImageLumaA8(b) => b.as_raw().chunks_exact(2).map(|p| p[0] as f32 / 255.0).collect(),
-        DynamicImage::ImageRgb8(b) => b
-            .as_raw()
-            .chunks_exact(3)
-            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 255.0)
-            .collect(),
-        DynamicImage::ImageRgba8(b) => b
-            .as_raw()
-            .chunks_exact(4)
-            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 255.0)
-            .collect(),
-        DynamicImage::ImageLuma16(b) => b.as_raw().iter().map(|&v| v as f32 / 65535.0).collect(),
-        DynamicImage::ImageLumaA16(b) => b
-            .as_raw()
-            .chunks_exact(2)
-            .map(|p| p[0] as f32 / 65535.0)
-            .collect(),
-        DynamicImage::ImageRgb16(b) => b
-            .as_raw()
-            .chunks_exact(3)
-            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 65535.0)
-            .collect(),
-        DynamicImage::ImageRgba16(b) => b
-            .as_raw()
-            .chunks_exact(4)
-            .map(|p| (R * p[0] as f32 + G * p[1] as f32 + B * p[2] as f32) / 65535.0)
-            .collect(),
-        other => other
-            .to_rgb32f()
-            .as_raw()
-            .chunks_exact(3)
-            .map(|p| R * p[0] + G * p[1] + B * p[2])
-            .collect(),
-    };
-    GrayImage::from_vec(w, h, data).expect("decoder returned a consistent buffer")
-}
-
-/// Applies an EXIF orientation (1–8) so that the image is upright.
-fn orient(img: GrayImage, exif_orientation: u8) -> GrayImage {
-    match exif_orientation {
-        2 => img.flip_horizontal(),
-        3 => img.rotate180(),
-        4 => img.flip_vertical(),
-        5 => img.rotate90().flip_horizontal(),
-        6 => img.rotate90(),
-        7 => img.rotate270().flip_horizontal(),
-        8 => img.rotate270(),
-        _ => img,
-    }
-}
-
 fn field_uint(exif: &exif::Exif, tag: exif::Tag) -> Option<u32> {
     exif.get_field(tag, exif::In::PRIMARY)?.value.get_uint(0)
 }
@@ -686,30 +1122,29 @@ fn focal_prior_px(exif: &exif::Exif, width: u32, height: u32) -> Option<FocalPri
 }
 
 /// Decodes a photo in colour, upright (EXIF orientation applied when
-/// `options.apply_orientation`), downscaled like [`decode_photo`] so that a
-/// camera of the original becomes `camera.scaled(scale)`: for overlays.
-/// The same header checks as [`decode_photo`] run first.
+/// `options.apply_orientation`), downscaled like [`decode_photo`] (area
+/// averaging, row by row) so that a camera of the original becomes
+/// `camera.scaled(scale)`: for overlays. The same header checks as
+/// [`decode_photo`] run first, and its budget ([`DecodeCost::rgb_bytes`]).
 pub fn decode_rgb(bytes: &[u8], options: &PhotoOptions) -> Result<(image::RgbImage, f64), IoError> {
     let format = detect_format(bytes)?;
-    let mut decoded = decode_stored(bytes, format, options, false)?;
-    if options.apply_orientation
-        && let Some(o) = exif_orientation(bytes)
-    {
-        decoded.apply_orientation(o);
-    }
-    let rgb = decoded.to_rgb8();
-    let longest = rgb.width().max(rgb.height());
-    let scale = match options.max_working_side {
-        Some(m) if m > 0 && longest > m => m as f64 / longest as f64,
-        _ => 1.0,
+    let orientation = match exif_orientation(bytes) {
+        Some(o) if options.apply_orientation => Orientation::from_exif(o.to_exif()),
+        _ => Orientation::IDENTITY,
     };
-    if scale < 1.0 {
-        // The same size rule as `GrayImage::downscale`: round to nearest.
-        let nw = ((rgb.width() as f64 * scale).round() as u32).max(1);
-        let nh = ((rgb.height() as f64 * scale).round() as u32).max(1);
-        let small = image::imageops::resize(&rgb, nw, nh, image::imageops::FilterType::Triangle);
-        return Ok((small, scale));
+    let (channels, _, scale) = decode_scaled(bytes, format, options, false, orientation)?;
+    let (w, h) = (channels[0].width(), channels[0].height());
+    let to_u8 = |v: f32| (v * 255.0).round().clamp(0.0, 255.0) as u8;
+    let mut data = Vec::with_capacity(w * h * 3);
+    for ((r, g), b) in channels[0]
+        .data()
+        .iter()
+        .zip(channels[1].data())
+        .zip(channels[2].data())
+    {
+        data.extend_from_slice(&[to_u8(*r), to_u8(*g), to_u8(*b)]);
     }
+    let rgb = image::RgbImage::from_raw(w as u32, h as u32, data).expect("w × h × 3 bytes");
     Ok((rgb, scale))
 }
 
@@ -889,7 +1324,11 @@ mod tests {
             (8, upright.rotate90()),
         ];
         for (tag, img) in stored {
-            assert_eq!(orient(img, tag), upright, "orientation {tag}");
+            let mut r = RowDownscaler::new(img.width(), img.height(), 1.0, Orientation::from_exif(tag));
+            for y in 0..img.height() {
+                r.push_row(img.row(y));
+            }
+            assert_eq!(r.finish(), upright, "orientation {tag}");
         }
     }
 

@@ -20,8 +20,10 @@ pub fn apply_variants(
     camera: &Camera,
     variants: &[PhotoVariant],
 ) -> Result<(Vec<u8>, Camera), IoError> {
+    // The photo whole, at its own size: a local file of the evaluation, not an upload.
     let full = PhotoOptions {
         max_working_side: None,
+        max_decode_bytes: u64::MAX,
         ..PhotoOptions::default()
     };
     let (mut image, _) = decode_rgb(bytes, &full)?;

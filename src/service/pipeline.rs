@@ -58,6 +58,12 @@ impl PipelineLocalizer {
         }
     }
 
+    /// Photos decoded with these limits and budget (`Settings::photo_options`).
+    pub fn with_photo_options(mut self, options: PhotoOptions) -> Self {
+        self.photo_options = options;
+        self
+    }
+
     /// The current snapshot.
     fn read(&self) -> Arc<Sites> {
         Arc::clone(&self.sites.read().unwrap_or_else(|e| e.into_inner()))

@@ -194,6 +194,192 @@ impl GrayImage {
     }
 }
 
+/// One of the eight turns and mirrors of an image, numbered as the EXIF
+/// orientation tag numbers them (1 = as stored, 6 = turned 90° clockwise to
+/// be upright, …): what [`RowDownscaler`] applies while it downscales.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Orientation(u8);
+
+impl Orientation {
+    /// As stored.
+    pub const IDENTITY: Orientation = Orientation(1);
+
+    /// From an EXIF orientation number; anything outside 1–8 is the identity.
+    pub fn from_exif(n: u8) -> Orientation {
+        Orientation(if (1..=8).contains(&n) { n } else { 1 })
+    }
+
+    /// Whether the stored rows become the upright image's columns (5–8).
+    pub fn transposes(self) -> bool {
+        self.0 >= 5
+    }
+
+    /// Whether the stored x axis runs backwards in the upright image.
+    fn reverses_x(self) -> bool {
+        matches!(self.0, 2 | 3 | 7 | 8)
+    }
+
+    /// Whether the stored y axis runs backwards in the upright image.
+    fn reverses_y(self) -> bool {
+        matches!(self.0, 3 | 4 | 6 | 7)
+    }
+
+    /// The upright size of a stored `width × height` image.
+    pub fn upright_size(self, width: usize, height: usize) -> (usize, usize) {
+        if self.transposes() {
+            (height, width)
+        } else {
+            (width, height)
+        }
+    }
+}
+
+/// [`GrayImage::downscale`] of an image turned upright by an
+/// [`Orientation`], fed one stored row at a time, so that the full-size
+/// image never exists: memory is the output (and one row), whatever the
+/// input's size. The result covers the same source intervals as turning the
+/// whole image first and then downscaling it (a point at `p` in upright
+/// pixel-corner coordinates lands at `p * factor`); as stored (orientation
+/// 1, or 2) it is bit-for-bit what `downscale` gives, and within float
+/// rounding otherwise (the sums run in another order). A factor ≥ 1 keeps
+/// the size (the turn still applies).
+#[derive(Clone, Debug)]
+pub struct RowDownscaler {
+    width: usize,
+    height: usize,
+    orientation: Orientation,
+    /// Output length along the stored x axis and along the stored y axis.
+    nx: usize,
+    ny: usize,
+    /// Horizontal weights along the stored x axis (in its upright direction).
+    wx: Vec<(usize, Vec<f32>)>,
+    /// For each upright coordinate along the stored y axis: the outputs it
+    /// adds to, with their weights, in output order.
+    wy_of: Vec<Vec<(usize, f32)>>,
+    /// `ny × nx` sums, rows along the stored y axis.
+    acc: Vec<f32>,
+    scratch: Vec<f32>,
+    tmp: Vec<f32>,
+    rows_seen: usize,
+}
+
+impl RowDownscaler {
+    pub fn new(width: usize, height: usize, factor: f64, orientation: Orientation) -> RowDownscaler {
+        let (uw, uh) = orientation.upright_size(width, height);
+        let (nuw, nuh) = if factor < 1.0 && uw > 0 && uh > 0 {
+            GrayImage::scaled_size(uw, uh, factor)
+        } else {
+            (uw, uh)
+        };
+        let f = if factor < 1.0 { factor } else { 1.0 };
+        let (nx, ny) = if orientation.transposes() {
+            (nuh, nuw)
+        } else {
+            (nuw, nuh)
+        };
+        let wx = area_weights(width, nx, f);
+        let wy = area_weights(height, ny, f);
+        let mut wy_of = vec![Vec::new(); height];
+        for (o, (start, w)) in wy.iter().enumerate() {
+            for (k, &wk) in w.iter().enumerate() {
+                wy_of[start + k].push((o, wk));
+            }
+        }
+        RowDownscaler {
+            width,
+            height,
+            orientation,
+            nx,
+            ny,
+            wx,
+            wy_of,
+            acc: vec![0.0; nx * ny],
+            scratch: Vec::with_capacity(width),
+            tmp: vec![0.0; nx],
+            rows_seen: 0,
+        }
+    }
+
+    /// The upright size of the result.
+    pub fn output_size(&self) -> (usize, usize) {
+        if self.orientation.transposes() {
+            (self.ny, self.nx)
+        } else {
+            (self.nx, self.ny)
+        }
+    }
+
+    /// Bytes this downscaler holds (its output and scratch), for memory budgets.
+    pub fn bytes_for(width: usize, height: usize, factor: f64) -> u64 {
+        let (nw, nh) = if factor < 1.0 && width > 0 && height > 0 {
+            GrayImage::scaled_size(width, height, factor)
+        } else {
+            (width, height)
+        };
+        // The sums, the finished image (a transposed copy at worst) and the rows.
+        (2 * nw * nh * 4 + 3 * width.max(height) * 4 + height * 32) as u64
+    }
+
+    /// The next stored row, top to bottom (`row.len()` must be the width).
+    pub fn push_row(&mut self, row: &[f32]) {
+        assert_eq!(row.len(), self.width, "a row of the stored width");
+        assert!(self.rows_seen < self.height, "more rows than the height");
+        let y = self.rows_seen;
+        self.rows_seen += 1;
+        let src: &[f32] = if self.orientation.reverses_x() {
+            self.scratch.clear();
+            self.scratch.extend(row.iter().rev());
+            &self.scratch
+        } else {
+            row
+        };
+        for (d, (start, w)) in self.tmp.iter_mut().zip(&self.wx) {
+            *d = w.iter().zip(&src[*start..]).map(|(a, b)| a * b).sum();
+        }
+        let c = if self.orientation.reverses_y() {
+            self.height - 1 - y
+        } else {
+            y
+        };
+        let nx = self.nx;
+        for &(o, wk) in &self.wy_of[c] {
+            let dst = &mut self.acc[o * nx..(o + 1) * nx];
+            for (d, s) in dst.iter_mut().zip(&self.tmp) {
+                *d += wk * s;
+            }
+        }
+    }
+
+    /// Rows pushed so far.
+    pub fn rows_seen(&self) -> usize {
+        self.rows_seen
+    }
+
+    /// The upright, downscaled image; rows never pushed count as black.
+    pub fn finish(self) -> GrayImage {
+        let (nx, ny) = (self.nx, self.ny);
+        if !self.orientation.transposes() {
+            return GrayImage {
+                width: nx,
+                height: ny,
+                data: self.acc,
+            };
+        }
+        // acc[o][i]: upright (x = o, y = i).
+        let mut data = vec![0.0f32; nx * ny];
+        for o in 0..ny {
+            for i in 0..nx {
+                data[i * ny + o] = self.acc[o * nx + i];
+            }
+        }
+        GrayImage {
+            width: ny,
+            height: nx,
+            data,
+        }
+    }
+}
+
 /// For each output index: first source index and normalised overlap weights.
 fn area_weights(n_src: usize, n_dst: usize, factor: f64) -> Vec<(usize, Vec<f32>)> {
     let inv = 1.0 / factor;
@@ -221,6 +407,49 @@ fn area_weights(n_src: usize, n_dst: usize, factor: f64) -> Vec<(usize, Vec<f32>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The turn `orient` gives an EXIF orientation, as the io layer applies it.
+    fn orient(img: &GrayImage, o: u8) -> GrayImage {
+        match o {
+            2 => img.flip_horizontal(),
+            3 => img.rotate180(),
+            4 => img.flip_vertical(),
+            5 => img.rotate90().flip_horizontal(),
+            6 => img.rotate90(),
+            7 => img.rotate270().flip_horizontal(),
+            8 => img.rotate270(),
+            _ => img.clone(),
+        }
+    }
+
+    #[test]
+    fn row_downscaler_is_turn_then_downscale() {
+        let img = GrayImage::from_fn(283, 131, |x, y| {
+            ((x * 7 + y * 13) % 29) as f32 / 29.0 + (x as f32 * 0.01).sin()
+        });
+        for factor in [1.0, 0.5, 160.0 / 283.0, 0.37, 0.1] {
+            for o in 1..=8u8 {
+                let want = orient(&img, o).downscale(factor);
+                let mut r = RowDownscaler::new(283, 131, factor, Orientation::from_exif(o));
+                for y in 0..131 {
+                    r.push_row(img.row(y));
+                }
+                assert_eq!(r.output_size(), (want.width(), want.height()), "o {o} f {factor}");
+                let got = r.finish();
+                assert_eq!((got.width(), got.height()), (want.width(), want.height()));
+                let worst = got
+                    .data()
+                    .iter()
+                    .zip(want.data())
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f32::max);
+                assert!(worst < 1e-5, "orientation {o}, factor {factor}: off by {worst}");
+                if o <= 2 {
+                    assert_eq!(got, want, "as stored it is downscale itself, bit for bit");
+                }
+            }
+        }
+    }
 
     #[test]
     fn downscale_by_half_averages_blocks() {

@@ -14,7 +14,7 @@ pub mod matching;
 pub mod sift;
 mod simd;
 
-pub use image::GrayImage;
+pub use image::{GrayImage, Orientation, RowDownscaler};
 pub use matching::{
     Descriptor, GuidedOptions, Match, MatchKernel, MatchOptions, NearestTwo, match_descriptors,
     match_descriptors_with, match_guided, nearest_two, nearest_two_with, sampson_distance,
