@@ -40,7 +40,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         .build()
         .context("starting the async runtime")?;
     runtime.block_on(async move {
-        let localizer = Arc::new(PipelineLocalizer::new(PipelineOptions::default()));
+        let localizer = Arc::new(
+            PipelineLocalizer::new(PipelineOptions::default()).with_photo_options(settings.photo_options()),
+        );
         let app = Application::build(settings, localizer)
             .await
             .context("gail serve")?;

@@ -36,6 +36,7 @@ pub struct ServerSettings {
     pub shutdown_grace_seconds: u64,
     pub header_read_timeout_seconds: u64,
     pub max_connections: usize,
+    pub metrics_require_admin: bool,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -57,6 +58,7 @@ pub enum LogFormat {
 pub struct DatabaseSettings {
     pub url: String,
     pub max_connections: u32,
+    pub create_if_missing: bool,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -72,6 +74,7 @@ pub struct JobSettings {
     pub poll_interval_ms: u64,
     pub retention_hours: u64,
     pub cleanup_interval_seconds: u64,
+    pub decode_budget_megabytes: u64,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -240,6 +243,9 @@ impl Settings {
         if self.jobs.lease_seconds < 3 || self.jobs.max_attempts == 0 {
             return bad("jobs.lease_seconds must be at least 3 and jobs.max_attempts at least 1".into());
         }
+        if self.jobs.decode_budget_megabytes < 16 {
+            return bad("jobs.decode_budget_megabytes must be at least 16".into());
+        }
         if self.database.max_connections < 2 {
             return bad("database.max_connections must be at least 2".into());
         }
@@ -259,6 +265,16 @@ impl Settings {
             self.server.data_dir.join("locations")
         } else {
             self.locations.root.clone()
+        }
+    }
+
+    /// How photos are decoded (by the workers, and for overlays and promotions):
+    /// the size limits and the per-decode memory budget.
+    pub fn photo_options(&self) -> crate::io::image::PhotoOptions {
+        crate::io::image::PhotoOptions {
+            max_pixels: self.api.max_image_pixels,
+            max_decode_bytes: self.jobs.decode_budget_megabytes.saturating_mul(1 << 20),
+            ..Default::default()
         }
     }
 

@@ -109,6 +109,10 @@ fn probe_jpeg(b: &[u8]) -> Result<PhotoInfo, String> {
             if seg.len() < 5 {
                 return Err("short frame header".into());
             }
+            // The first frame header is the one the decoder reads; it refuses a second.
+            if size.is_some() {
+                return Err(format!("a second frame header at byte {}", i - 2));
+            }
             let h = u16::from_be_bytes([seg[1], seg[2]]) as u32;
             let w = u16::from_be_bytes([seg[3], seg[4]]) as u32;
             size = Some((w, h));
@@ -231,13 +235,14 @@ impl PhotoStore {
     pub fn put(&self, bytes: &[u8]) -> Result<String, ServiceError> {
         let sha = sha256_hex(bytes);
         let path = self.path(&sha);
-        if path.is_file() {
-            // Fresh again: the sweep of unreferenced photos spares young files,
-            // and this one is about to be referenced by a new job.
-            let _ = std::fs::File::options()
-                .append(true)
-                .open(&path)
-                .and_then(|f| f.set_modified(std::time::SystemTime::now()));
+        // Fresh again: the cleanup spares photos touched within the hour
+        // (`remove_if_untouched_since`), and this one is about to be referenced by a
+        // new job. A file the cleanup took away meanwhile is written anew below.
+        let touched = std::fs::File::options()
+            .append(true)
+            .open(&path)
+            .and_then(|f| f.set_modified(std::time::SystemTime::now()));
+        if touched.is_ok() {
             return Ok(sha);
         }
         let dir = path.parent().expect("has a parent");
@@ -296,6 +301,35 @@ impl PhotoStore {
         }
         out.sort_unstable();
         Ok(out)
+    }
+
+    /// Remove the photo `sha` unless it was stored or submitted again at or after
+    /// `cutoff` (its mtime, which [`Self::put`] refreshes): the retention cleanup's
+    /// removal, safe against a submission of the same photo running meanwhile. The file
+    /// is first renamed aside, so a `put` either touched it before (it is then young and
+    /// put back) or finds it gone and writes it again. Returns whether it was removed.
+    pub fn remove_if_untouched_since(
+        &self,
+        sha: &str,
+        cutoff: std::time::SystemTime,
+    ) -> Result<bool, ServiceError> {
+        let path = self.path(sha);
+        let aside = path.with_file_name(format!(".{sha}.{}.removing.tmp", rand::random::<u64>()));
+        match std::fs::rename(&path, &aside) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
+            Err(e) => return Err(ServiceError::file(&path, e)),
+        }
+        let young = std::fs::metadata(&aside)
+            .and_then(|m| m.modified())
+            .map_or(true, |t| t >= cutoff);
+        if young {
+            // Same content as any file a `put` wrote meanwhile: either may win.
+            std::fs::rename(&aside, &path).map_err(|e| ServiceError::file(&path, e))?;
+            return Ok(false);
+        }
+        std::fs::remove_file(&aside).map_err(|e| ServiceError::file(&aside, e))?;
+        Ok(true)
     }
 
     pub fn remove(&self, sha: &str) -> Result<(), ServiceError> {
@@ -383,6 +417,69 @@ mod tests {
         assert!(matches!(probe(&p[..p.len() - 5]), Err(PhotoError::Damaged(..))));
         assert_eq!(probe(b""), Err(PhotoError::Empty));
         assert_eq!(probe(b"hello world"), Err(PhotoError::NotAnImage));
+    }
+
+    /// A JPEG with a second frame header claiming another size: the submit-time check
+    /// and the decoder must read the same size (the first), and the decoder refuses a
+    /// second frame header, so the check refuses it too.
+    #[test]
+    fn a_second_frame_header_is_refused_as_the_decoder_refuses_it() {
+        let j = jpeg(64, 48);
+        let sof = j.windows(2).position(|w| w == [0xFF, 0xC0]).unwrap();
+        let len = u16::from_be_bytes([j[sof + 2], j[sof + 3]]) as usize;
+        let mut frame = j[sof..sof + 2 + len].to_vec();
+        frame[5..7].copy_from_slice(&9000u16.to_be_bytes());
+        frame[7..9].copy_from_slice(&29000u16.to_be_bytes());
+        let mut twice = j[..sof + 2 + len].to_vec();
+        twice.extend_from_slice(&frame);
+        twice.extend_from_slice(&j[sof + 2 + len..]);
+        let check = probe(&twice);
+        assert!(
+            matches!(&check, Err(PhotoError::Damaged("JPEG", m)) if m.contains("second frame header")),
+            "{check:?}"
+        );
+        let decoded = crate::io::image::decode_photo(&twice, &crate::io::image::PhotoOptions::default());
+        assert!(decoded.is_err(), "the decoder refuses it too");
+        // What both read of a file with one frame header.
+        assert_eq!(
+            crate::io::image::probe_dimensions(&j).unwrap().0,
+            probe(&j).unwrap().width
+        );
+    }
+
+    #[test]
+    fn the_cleanup_spares_a_photo_submitted_again_meanwhile() {
+        use std::time::{Duration, SystemTime};
+        let dir = tempfile::tempdir().unwrap();
+        let store = PhotoStore::open(dir.path()).unwrap();
+        let a = store.put(b"photo a").unwrap();
+        let b = store.put(b"photo b").unwrap();
+        let two_hours_ago = SystemTime::now() - Duration::from_secs(7200);
+        for sha in [&a, &b] {
+            std::fs::File::options()
+                .append(true)
+                .open(store.path(sha))
+                .unwrap()
+                .set_modified(two_hours_ago)
+                .unwrap();
+        }
+        // The cleanup found both unreferenced (their jobs deleted); then `a` is submitted
+        // again (stored, about to be admitted) before the cleanup removes it.
+        let cutoff = SystemTime::now() - Duration::from_secs(3600);
+        assert_eq!(store.put(b"photo a").unwrap(), a);
+        assert!(!store.remove_if_untouched_since(&a, cutoff).unwrap());
+        assert!(store.remove_if_untouched_since(&b, cutoff).unwrap());
+        assert_eq!(store.get(&a).unwrap(), b"photo a");
+        assert!(store.get(&b).is_err());
+        // Gone already: nothing to do; and a put after a removal writes it again.
+        assert!(!store.remove_if_untouched_since(&b, cutoff).unwrap());
+        assert_eq!(store.put(b"photo b").unwrap(), b);
+        assert_eq!(store.get(&b).unwrap(), b"photo b");
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path().join(&a[..2]))
+            .unwrap()
+            .flatten()
+            .collect();
+        assert_eq!(leftovers.len(), 1, "no file set aside stays behind");
     }
 
     #[test]

@@ -127,10 +127,48 @@ impl Problem {
             code: self.code,
             title: self.title,
             status: self.status.as_u16(),
-            detail: self.detail.clone(),
+            detail: without_server_paths(&self.detail),
             request_id: REQUEST_ID.try_with(|id| id.clone()).ok(),
         }
     }
+}
+
+/// Folders whose absolute paths never appear in a problem's detail (the data
+/// directory, the locations root, the folders of configured locations, the working
+/// directory): a path under one is shown relative to it. Every server of the process
+/// adds its own ([`hide_server_paths`]).
+static HIDDEN_PATHS: std::sync::RwLock<Vec<String>> = std::sync::RwLock::new(Vec::new());
+
+/// Hide `dirs` (as given and canonical) from problem details from now on.
+pub fn hide_server_paths<'a>(dirs: impl IntoIterator<Item = &'a std::path::Path>) {
+    let mut hidden = HIDDEN_PATHS.write().unwrap_or_else(|e| e.into_inner());
+    for dir in dirs {
+        let absolute = std::path::absolute(dir).ok();
+        let canonical = dir.canonicalize().ok();
+        for p in [Some(dir.to_path_buf()), absolute, canonical]
+            .into_iter()
+            .flatten()
+        {
+            let s = p.to_string_lossy().trim_end_matches('/').to_string();
+            if p.is_absolute() && s.len() > 1 && !hidden.contains(&s) {
+                hidden.push(s);
+            }
+        }
+    }
+    // Longest first, so that a folder inside another is cut at its own end.
+    hidden.sort_by_key(|s| std::cmp::Reverse(s.len()));
+}
+
+/// `detail` with every hidden folder's absolute path cut off the paths under it.
+fn without_server_paths(detail: &str) -> String {
+    let hidden = HIDDEN_PATHS.read().unwrap_or_else(|e| e.into_inner());
+    let mut out = detail.to_string();
+    for dir in hidden.iter() {
+        if out.contains(dir.as_str()) {
+            out = out.replace(&format!("{dir}/"), "").replace(dir.as_str(), ".");
+        }
+    }
+    out
 }
 
 impl std::fmt::Display for Problem {

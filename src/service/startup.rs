@@ -38,7 +38,31 @@ impl Application {
         let root = settings.locations_root();
         std::fs::create_dir_all(&root).map_err(|e| ServiceError::file(&root, e))?;
         let photos = PhotoStore::open(&data_dir.join("photos"))?;
+        // Problem details name files relative to these, never by the server's absolute paths.
+        let cwd = std::env::current_dir().ok();
+        let parents: Vec<&std::path::Path> = settings
+            .locations
+            .paths
+            .iter()
+            .filter_map(|p| p.parent())
+            .filter(|p| !p.as_os_str().is_empty())
+            .collect();
+        super::problem::hide_server_paths(
+            [root.as_path(), data_dir.as_path()]
+                .into_iter()
+                .chain(parents)
+                .chain(cwd.as_deref()),
+        );
         let db = Db::connect(&settings.database, &data_dir).await?;
+        // What a crash left half-written. A SQLite data directory is this server's alone;
+        // one shared through PostgreSQL may hold other servers' uploads in progress, so
+        // there only what is older than an upload's time limit goes.
+        let min_age =
+            (!db.is_sqlite()).then(|| Duration::from_secs(settings.locations.upload_timeout_seconds));
+        let swept = sweep_leftovers(&data_dir, &root, min_age);
+        if swept > 0 {
+            tracing::info!(entries = swept, "removed what an earlier run left half-written");
+        }
         let listen = settings.server.listen;
         let listener = TcpListener::bind(listen)
             .await
@@ -58,6 +82,7 @@ impl Application {
             interrupt: Arc::new(AtomicBool::new(false)),
             location_dirs: Mutex::new(BTreeMap::new()),
             location_admin: tokio::sync::Mutex::new(()),
+            decode_slot: std::sync::Arc::new(tokio::sync::Semaphore::new(1)),
             http,
             metrics: prometheus(),
             settings,
@@ -175,4 +200,92 @@ pub async fn shutdown_signal() {
         _ = ctrl_c => {}
         _ = term => {}
     }
+}
+
+/// Remove what a crash leaves behind: upload spools (`DATA_DIR/uploads/`), staged
+/// location folders (`ROOT/.NAME.partial-PID`) and photos being written
+/// (`DATA_DIR/photos/ab/.SHA.N.tmp`); a location folder set aside while being
+/// replaced (`ROOT/.NAME.previous-PID`) is put back when its replacement never
+/// arrived, else removed. With `min_age`, only entries unmodified for that long.
+/// Returns how many entries were handled.
+pub fn sweep_leftovers(
+    data_dir: &std::path::Path,
+    root: &std::path::Path,
+    min_age: Option<Duration>,
+) -> usize {
+    use std::path::Path;
+    let old_enough = |p: &Path| match min_age {
+        None => true,
+        Some(age) => p
+            .symlink_metadata()
+            .and_then(|m| m.modified())
+            .ok()
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|e| e >= age),
+    };
+    let remove = |p: &Path| {
+        let r = if p.is_dir() {
+            std::fs::remove_dir_all(p)
+        } else {
+            std::fs::remove_file(p)
+        };
+        match r {
+            Ok(()) => 1,
+            Err(e) => {
+                tracing::warn!(path = %p.display(), error = %e, "could not remove a leftover");
+                0
+            }
+        }
+    };
+    let entries = |dir: &Path| -> Vec<(String, std::path::PathBuf)> {
+        std::fs::read_dir(dir)
+            .map(|d| {
+                d.flatten()
+                    .map(|e| (e.file_name().to_string_lossy().into_owned(), e.path()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let mut n = 0;
+    for (name, path) in entries(&data_dir.join("uploads")) {
+        if name.starts_with("location-") && name.ends_with(".tar") && old_enough(&path) {
+            n += remove(&path);
+        }
+    }
+    for (name, path) in entries(root) {
+        let Some(rest) = name.strip_prefix('.') else {
+            continue;
+        };
+        if !old_enough(&path) {
+            continue;
+        }
+        if rest
+            .rsplit_once(".partial-")
+            .is_some_and(|(_, pid)| pid.parse::<u32>().is_ok())
+        {
+            n += remove(&path);
+        } else if let Some((location, pid)) = rest.rsplit_once(".previous-")
+            && pid.parse::<u32>().is_ok()
+            && !location.is_empty()
+        {
+            let target = root.join(location);
+            if target.symlink_metadata().is_ok() {
+                n += remove(&path);
+            } else if std::fs::rename(&path, &target).is_ok() {
+                tracing::warn!(
+                    location,
+                    "put back a location folder whose replacement was interrupted"
+                );
+                n += 1;
+            }
+        }
+    }
+    for (_, dir) in entries(&data_dir.join("photos")) {
+        for (name, path) in entries(&dir) {
+            if name.starts_with('.') && name.ends_with(".tmp") && old_enough(&path) {
+                n += remove(&path);
+            }
+        }
+    }
+    n
 }

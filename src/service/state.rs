@@ -43,6 +43,9 @@ pub struct Inner {
     /// Held while a location is registered: one at a time, so two uploads of one name
     /// cannot stage into the same folder.
     pub location_admin: tokio::sync::Mutex<()>,
+    /// Held while a photo is decoded outside the workers (an overlay, a promotion): one
+    /// at a time, so memory stays within workers + 1 decoding budgets.
+    pub decode_slot: Arc<tokio::sync::Semaphore>,
     pub http: reqwest::Client,
     pub metrics: PrometheusHandle,
 }

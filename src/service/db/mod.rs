@@ -347,6 +347,7 @@ impl Db {
                     "database.url {url:?}: expected empty, sqlite:… or postgres://…"
                 )));
             };
+            refuse_a_lost_database(opts.get_filename(), data_dir, settings.create_if_missing)?;
             let opts = opts
                 .create_if_missing(true)
                 .journal_mode(SqliteJournalMode::Wal)
@@ -782,5 +783,44 @@ impl Db {
             }
             Ok(v)
         })
+    }
+}
+
+/// A missing SQLite file is created only on a first start: when the data directory
+/// holds nothing of an earlier run (no stored photo, no location folder in
+/// `DATA_DIR/locations`, no upload, no SQLite journal), or when the operator says so
+/// (`database.create_if_missing`). Otherwise the file was lost, moved or not mounted, and
+/// starting on an empty queue would silently forget every job and registered location.
+fn refuse_a_lost_database(file: &Path, data_dir: &Path, create_anyway: bool) -> Result<(), ServiceError> {
+    let name = file.to_string_lossy();
+    if create_anyway || name.is_empty() || name == ":memory:" || file.exists() {
+        return Ok(());
+    }
+    let non_empty = |dir: &Path| std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+    let journal = |ext: &str| {
+        let mut p = file.as_os_str().to_owned();
+        p.push(ext);
+        std::path::PathBuf::from(p).exists()
+    };
+    let earlier = if non_empty(&data_dir.join("photos")) {
+        Some("photos/ holds stored photos")
+    } else if non_empty(&data_dir.join("locations")) {
+        Some("locations/ holds location folders")
+    } else if non_empty(&data_dir.join("uploads")) {
+        Some("uploads/ holds uploads")
+    } else if journal("-wal") || journal("-journal") {
+        Some("its journal is still there")
+    } else {
+        None
+    };
+    match earlier {
+        None => Ok(()),
+        Some(why) => Err(ServiceError::Config(format!(
+            "the database {} is missing, but the data directory {} was used before ({why}); \
+             restore the database file, or set database.create_if_missing = true \
+             (GAIL__DATABASE__CREATE_IF_MISSING=true) to start with an empty queue",
+            file.display(),
+            data_dir.display()
+        ))),
     }
 }

@@ -348,19 +348,25 @@ pub async fn recover(state: &AppState, all: bool) {
 /// Delete jobs finished before the retention period, and their photos when unused.
 pub async fn cleanup(state: &AppState) {
     let before = now_ms() - state.settings.jobs.retention_hours as i64 * 3_600_000;
+    // A photo whose last job was just deleted may be being submitted again right now
+    // (stored, not yet admitted): `put` made it young, and young photos stay.
+    let spare_after = std::time::SystemTime::now() - Duration::from_millis(UNREFERENCED_MIN_AGE_MS as u64);
     match state.db.cleanup(before).await {
         Ok((0, _)) => {}
         Ok((deleted, orphans)) => {
             let photos = state.photos.clone();
-            let n = orphans.len();
-            let _ = tokio::task::spawn_blocking(move || {
+            let n = tokio::task::spawn_blocking(move || {
+                let mut n = 0;
                 for sha in orphans {
-                    if let Err(e) = photos.remove(&sha) {
-                        tracing::warn!(error = %e, "removing an old photo failed");
+                    match photos.remove_if_untouched_since(&sha, spare_after) {
+                        Ok(removed) => n += removed as usize,
+                        Err(e) => tracing::warn!(error = %e, "removing an old photo failed"),
                     }
                 }
+                n
             })
-            .await;
+            .await
+            .unwrap_or(0);
             tracing::info!(deleted, photos = n, "retention cleanup");
         }
         Err(e) => tracing::warn!(error = %e, "retention cleanup failed"),
@@ -373,9 +379,11 @@ pub async fn cleanup(state: &AppState) {
 /// older than the retention and at least an hour old are candidates, so a
 /// photo stored for a submission being admitted right now is never one (a
 /// re-submitted photo is made young again by `PhotoStore::put`).
+/// Photos touched (stored or submitted again) within this long are never removed.
+const UNREFERENCED_MIN_AGE_MS: i64 = 3_600_000;
+
 async fn sweep_unreferenced_photos(state: &AppState, before_ms: i64) {
-    const MIN_AGE_MS: i64 = 3_600_000;
-    let cutoff_ms = before_ms.min(now_ms() - MIN_AGE_MS).max(0);
+    let cutoff_ms = before_ms.min(now_ms() - UNREFERENCED_MIN_AGE_MS).max(0);
     let cutoff = std::time::UNIX_EPOCH + Duration::from_millis(cutoff_ms as u64);
     let photos = state.photos.clone();
     let candidates = match tokio::task::spawn_blocking(move || photos.stored_before(cutoff)).await {
@@ -389,9 +397,11 @@ async fn sweep_unreferenced_photos(state: &AppState, before_ms: i64) {
             Ok(true) => {}
             Ok(false) => {
                 let photos = state.photos.clone();
-                let r = tokio::task::spawn_blocking(move || photos.remove(&sha)).await;
+                let r =
+                    tokio::task::spawn_blocking(move || photos.remove_if_untouched_since(&sha, cutoff)).await;
                 match r {
-                    Ok(Ok(())) => removed += 1,
+                    Ok(Ok(true)) => removed += 1,
+                    Ok(Ok(false)) => {}
                     Ok(Err(e)) => tracing::warn!(error = %e, "removing an unreferenced photo failed"),
                     Err(e) => tracing::warn!(error = %e, "removing an unreferenced photo failed"),
                 }

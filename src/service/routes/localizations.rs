@@ -1,11 +1,13 @@
 //! `/v1/localizations`: submit, read, list, cancel, overlay, promote.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::PathParam;
 use axum::Json;
 use axum::body::{Body, Bytes};
 use axum::extract::rejection::QueryRejection;
-use axum::extract::{FromRequest, Multipart, Path, Query, Request, State};
+use axum::extract::{FromRequest, Multipart, Query, Request, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
@@ -109,6 +111,40 @@ async fn read_multipart(state: &AppState, req: Request) -> Result<Fields, Proble
         }
     }
     Ok(f)
+}
+
+/// A photo the workers can decode: within the size limits (30000 px a side,
+/// `api.max_image_pixels`) and the decoding budget (`jobs.decode_budget_megabytes`),
+/// judged from the header as the decoder reads it.
+fn admit_photo(image: &[u8], options: &crate::io::image::PhotoOptions) -> Result<(), Problem> {
+    use crate::io::IoError;
+    match crate::io::image::decode_cost(image, options) {
+        Ok(cost) if cost.grey_bytes > options.max_decode_bytes => Err(Problem::unprocessable(
+            "image-too-large",
+            format!(
+                "the image is {} × {} pixels; decoding it would take about {} MB, over this server's \
+                 budget of {} MB a photo",
+                cost.width,
+                cost.height,
+                cost.grey_bytes.div_ceil(1 << 20),
+                options.max_decode_bytes >> 20
+            ),
+        )),
+        Ok(_) => Ok(()),
+        Err(IoError::ImageTooLarge {
+            width,
+            height,
+            max_side,
+            max_pixels,
+        }) => Err(Problem::unprocessable(
+            "image-too-large",
+            format!(
+                "the image is {width} × {height} pixels; the limit is {max_side} pixels a side and \
+                 {max_pixels} pixels"
+            ),
+        )),
+        Err(e) => Err(Problem::unprocessable("invalid-image", e.to_string())),
+    }
 }
 
 fn media_type(headers: &HeaderMap) -> String {
@@ -250,16 +286,9 @@ pub async fn submit(
             ),
         ));
     }
-    let pixels = info.width as u64 * info.height as u64;
-    if pixels > state.settings.api.max_image_pixels {
-        return Err(Problem::unprocessable(
-            "image-too-large",
-            format!(
-                "the image is {} × {} pixels; the limit is {} pixels",
-                info.width, info.height, state.settings.api.max_image_pixels
-            ),
-        ));
-    }
+    // The decoder's own reading of the header: its size limits, and what decoding will
+    // hold (the per-worker budget), before the job is admitted.
+    admit_photo(&image, &state.settings.photo_options())?;
     if let Some(loc) = &fields.location {
         if loc.is_empty() {
             fields.location = None;
@@ -450,7 +479,7 @@ async fn visible_job(state: &AppState, caller: &Caller, id: &str) -> Result<JobR
 pub async fn get_job(
     State(state): State<AppState>,
     caller: Caller,
-    Path(id): Path<String>,
+    PathParam(id): PathParam<String>,
 ) -> Result<Json<JobDoc>, Problem> {
     let j = visible_job(&state, &caller, &id).await?;
     Ok(Json(JobDoc::from_record(&j)))
@@ -558,7 +587,7 @@ pub async fn list_jobs(
 pub async fn cancel_job(
     State(state): State<AppState>,
     caller: Caller,
-    Path(id): Path<String>,
+    PathParam(id): PathParam<String>,
 ) -> Result<Json<JobDoc>, Problem> {
     let j = visible_job(&state, &caller, &id).await?;
     if !state.db.cancel(&j.id, now_ms()).await? {
@@ -639,11 +668,17 @@ fn localize_problem(e: LocalizeError) -> Problem {
 pub async fn overlay(
     State(state): State<AppState>,
     caller: Caller,
-    Path(id): Path<String>,
+    PathParam(id): PathParam<String>,
 ) -> Result<Response, Problem> {
     let (job, result) = accepted_job(&state, &caller, &id).await?;
+    // Held by the decoding itself, which outlives a request given up on.
+    let slot = Arc::clone(&state.decode_slot)
+        .acquire_owned()
+        .await
+        .map_err(Problem::internal)?;
     let st = state.clone();
     let png = tokio::task::spawn_blocking(move || -> Result<Vec<u8>, Problem> {
+        let _slot = slot;
         let photo = st.photos.get(&job.photo_sha256)?;
         st.localizer.overlay(&photo, &result).map_err(localize_problem)
     })
@@ -678,7 +713,7 @@ pub async fn overlay(
 pub async fn promote(
     State(state): State<AppState>,
     caller: Caller,
-    Path(id): Path<String>,
+    PathParam(id): PathParam<String>,
 ) -> Result<Json<LocationList>, Problem> {
     caller.require_admin()?;
     let (job, result) = accepted_job(&state, &caller, &id).await?;
@@ -691,9 +726,14 @@ pub async fn promote(
     // Not while a location folder is being installed or replaced: the photo
     // goes into the folder its location was loaded from.
     let _one_at_a_time = state.location_admin.lock().await;
+    let slot = Arc::clone(&state.decode_slot)
+        .acquire_owned()
+        .await
+        .map_err(Problem::internal)?;
     let st = state.clone();
     let sha = job.photo_sha256.clone();
     let info = tokio::task::spawn_blocking(move || -> Result<_, Problem> {
+        let _slot = slot;
         let photo = st.photos.get(&sha)?;
         st.localizer.promote(&photo, &result).map_err(localize_problem)
     })

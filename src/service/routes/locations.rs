@@ -3,10 +3,11 @@
 
 use std::path::{Component, Path as FsPath, PathBuf};
 
+use super::PathParam;
 use axum::Json;
 use axum::body::{Body, Bytes};
 use axum::extract::rejection::{JsonRejection, QueryRejection};
-use axum::extract::{FromRequest, Path, Query, Request, State};
+use axum::extract::{FromRequest, Query, Request, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
@@ -98,7 +99,7 @@ pub async fn list(State(state): State<AppState>, _caller: Caller) -> Json<Locati
 pub async fn show(
     State(state): State<AppState>,
     _caller: Caller,
-    Path(name): Path<String>,
+    PathParam(name): PathParam<String>,
 ) -> Result<Json<LocationInfo>, Problem> {
     state
         .localizer
@@ -366,7 +367,7 @@ async fn install_upload(state: &AppState, replace: bool, archive: Spool) -> Resu
 pub async fn reload(
     State(state): State<AppState>,
     caller: Caller,
-    Path(name): Path<String>,
+    PathParam(name): PathParam<String>,
 ) -> Result<Json<LocationInfo>, Problem> {
     caller.require_admin()?;
     let dir = state
@@ -388,7 +389,7 @@ pub async fn reload(
 pub async fn remove(
     State(state): State<AppState>,
     caller: Caller,
-    Path(name): Path<String>,
+    PathParam(name): PathParam<String>,
 ) -> Result<StatusCode, Problem> {
     caller.require_admin()?;
     let loc = state.localizer.clone();

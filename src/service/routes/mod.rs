@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use axum::Json;
 use axum::Router;
 use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
-use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
@@ -22,7 +22,7 @@ use utoipa::OpenApi;
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
 
 use super::api::{Health, Readiness};
-use super::problem::{Problem, REQUEST_ID};
+use super::problem::{Problem, ProblemDoc, REQUEST_ID};
 use super::state::AppState;
 
 #[derive(OpenApi)]
@@ -331,8 +331,15 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
 
 /// Prometheus metrics (text exposition format).
 #[utoipa::path(get, path = "/metrics", tag = "operations",
-    responses((status = 200, description = "Prometheus text format", content_type = "text/plain")))]
-pub async fn metrics_text(State(state): State<AppState>) -> Response {
+    responses(
+        (status = 200, description = "Prometheus text format", content_type = "text/plain"),
+        (status = 401, description = "With server.metrics_require_admin: no valid key", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 403, description = "With server.metrics_require_admin: not an admin key", body = ProblemDoc, content_type = "application/problem+json"),
+    ))]
+pub async fn metrics_text(State(state): State<AppState>, headers: HeaderMap) -> Result<Response, Problem> {
+    if state.settings.server.metrics_require_admin {
+        state.auth.authenticate(&headers)?.require_admin()?;
+    }
     if let Ok(counts) = state.db.count_by_state().await {
         for st in ["queued", "running", "done", "failed", "cancelled"] {
             let n = counts.iter().find(|(s, _)| s == st).map_or(0, |(_, n)| *n);
@@ -342,11 +349,11 @@ pub async fn metrics_text(State(state): State<AppState>) -> Response {
         metrics::gauge!("gail_queue_depth").set(queued as f64);
     }
     metrics::gauge!("gail_locations_loaded").set(state.localizer.locations().len() as f64);
-    (
+    Ok((
         [(header::CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8")],
         state.metrics.render(),
     )
-        .into_response()
+        .into_response())
 }
 
 async fn openapi_json() -> Response {
@@ -357,4 +364,24 @@ async fn openapi_json() -> Response {
             .expect("the OpenAPI document serialises"),
     )
         .into_response()
+}
+
+/// A path parameter, like axum's `Path`, whose rejection (a segment that is not
+/// UTF-8 once percent-decoded, or does not parse) is a problem document, not
+/// axum's plain text.
+pub struct PathParam<T>(pub T);
+
+impl<S, T> axum::extract::FromRequestParts<S> for PathParam<T>
+where
+    S: Send + Sync,
+    T: serde::de::DeserializeOwned + Send,
+{
+    type Rejection = Problem;
+
+    async fn from_request_parts(parts: &mut axum::http::request::Parts, state: &S) -> Result<Self, Problem> {
+        match axum::extract::Path::<T>::from_request_parts(parts, state).await {
+            Ok(axum::extract::Path(v)) => Ok(PathParam(v)),
+            Err(e) => Err(Problem::bad_request("invalid-path", e.body_text())),
+        }
+    }
 }

@@ -3,7 +3,8 @@
 
 use std::sync::Arc;
 
-use axum::extract::{Path, State};
+use super::PathParam;
+use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
@@ -68,7 +69,7 @@ pub async fn scene(
     State(state): State<AppState>,
     Extension(assets): Extension<Arc<LocationAssets>>,
     _caller: Caller,
-    Path(name): Path<String>,
+    PathParam(name): PathParam<String>,
 ) -> Result<Response, Problem> {
     let p = prepared(&state, &assets, &name).await?;
     Ok(([REVALIDATE], Json(p.scene.clone())).into_response())
@@ -88,7 +89,7 @@ pub async fn mesh_ply(
     State(state): State<AppState>,
     Extension(assets): Extension<Arc<LocationAssets>>,
     _caller: Caller,
-    Path(name): Path<String>,
+    PathParam(name): PathParam<String>,
 ) -> Result<Response, Problem> {
     let p = prepared(&state, &assets, &name).await?;
     Ok((
@@ -110,7 +111,7 @@ pub async fn thumbnail(
     State(state): State<AppState>,
     Extension(assets): Extension<Arc<LocationAssets>>,
     _caller: Caller,
-    Path(name): Path<String>,
+    PathParam(name): PathParam<String>,
 ) -> Result<Response, Problem> {
     let p = prepared(&state, &assets, &name).await?;
     let jpeg = p

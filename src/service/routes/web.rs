@@ -6,8 +6,8 @@
 //! from elsewhere at run time. A test below fails when `web/dist` is older than
 //! its sources (run `npm --prefix web run build`).
 
+use super::PathParam;
 use axum::Router;
-use axum::extract::Path;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
@@ -59,7 +59,7 @@ pub async fn index() -> Response {
         .into_response()
 }
 
-async fn asset(Path(file): Path<String>) -> Result<Response, Problem> {
+async fn asset(PathParam(file): PathParam<String>) -> Result<Response, Problem> {
     let (_, ty, bytes) = ASSETS
         .iter()
         .find(|(name, _, _)| *name == file)

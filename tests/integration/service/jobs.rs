@@ -100,10 +100,23 @@ async fn retention_deletes_old_jobs_and_photos(b: Backend) {
     let srv =
         TestServer::start(Opts::new(b).toml("[jobs]\nretention_hours = 0\ncleanup_interval_seconds = 1"))
             .await;
-    let ids = submit_ids(&srv, 1, "square").await;
+    // The job waits behind the gate while its photo is made two hours old: the cleanup
+    // spares photos stored or submitted again within the hour (a submission of the same
+    // photo may be under way while the last job using it is deleted).
+    srv.fake.gate.close();
+    let ids = submit_ids(&srv, 1, "slow").await;
     let photos = srv.shared.data_dir.join("photos");
     let count_files = |dir: &std::path::Path| walk(dir).len();
     assert_eq!(count_files(&photos), 1);
+    for p in walk(&photos) {
+        std::fs::File::options()
+            .append(true)
+            .open(&p)
+            .unwrap()
+            .set_modified(std::time::SystemTime::now() - Duration::from_secs(7200))
+            .unwrap();
+    }
+    srv.fake.gate.open();
     // Two photos no job refers to (a refused submission's): the one stored
     // two hours ago is swept, the one stored just now is spared.
     let plant = |sha: &str, age: Duration| {

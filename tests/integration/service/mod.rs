@@ -8,6 +8,7 @@ mod api;
 mod auth;
 mod bad_input;
 mod crash;
+mod hardening;
 mod jobs;
 mod promote;
 mod queue;

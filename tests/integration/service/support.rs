@@ -443,12 +443,7 @@ impl TestServer {
             Some(s) => s.clone(),
             None => shared(opts.backend).await,
         };
-        let toml = format!(
-            "[server]\nlisten = \"127.0.0.1:0\"\ndata_dir = {:?}\n[database]\nurl = {:?}\n[jobs]\npoll_interval_ms = 50\n",
-            shared.data_dir.to_string_lossy(),
-            shared.database_url
-        );
-        let settings = merge(&toml, &opts.toml);
+        let settings = settings_for(&shared, &opts.toml);
         let rt = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(2)
             .enable_all()
@@ -574,6 +569,16 @@ impl Drop for TestServer {
             rt.shutdown_background();
         }
     }
+}
+
+/// A test server's settings on `shared`, with `extra` TOML merged on top.
+pub fn settings_for(shared: &Shared, extra: &str) -> Settings {
+    let toml = format!(
+        "[server]\nlisten = \"127.0.0.1:0\"\ndata_dir = {:?}\n[database]\nurl = {:?}\n[jobs]\npoll_interval_ms = 50\n",
+        shared.data_dir.to_string_lossy(),
+        shared.database_url
+    );
+    merge(&toml, extra)
 }
 
 fn merge(base: &str, extra: &str) -> Settings {
