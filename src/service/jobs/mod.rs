@@ -367,13 +367,33 @@ pub async fn recover(state: &AppState, all: bool) {
 /// Delete jobs finished before the retention period, and their photos when unused.
 pub async fn cleanup(state: &AppState) {
     let before = now_ms() - state.settings.jobs.retention_hours as i64 * 3_600_000;
+    // A photo whose last job was just deleted may be being submitted again right now
+    // (stored, not yet admitted): `put` made it young, and young photos stay.
+    let spare_after = std::time::SystemTime::now() - Duration::from_millis(UNREFERENCED_MIN_AGE_MS as u64);
     match state.db.cleanup(before).await {
         Ok((0, _)) => {}
         Ok((deleted, orphans)) => {
-            let n = orphans.len();
-            for sha in orphans {
-                if let Err(e) = state.remove_photo(&sha).await {
-                    tracing::warn!(error = %e, "removing an old photo failed");
+            let photos = state.photos.clone();
+            let removed: Vec<String> = tokio::task::spawn_blocking(move || {
+                let mut removed = Vec::new();
+                for sha in orphans {
+                    match photos.remove_if_untouched_since(&sha, spare_after) {
+                        Ok(true) => removed.push(sha),
+                        Ok(false) => {}
+                        Err(e) => tracing::warn!(error = %e, "removing an old photo failed"),
+                    }
+                }
+                removed
+            })
+            .await
+            .unwrap_or_default();
+            let n = removed.len();
+            // The cluster's copy of each photo removed here goes with it.
+            if crate::service::cluster::blobs_in_db(state) {
+                for sha in &removed {
+                    if let Err(e) = state.db.delete_blob(sha).await {
+                        tracing::warn!(error = %e, "removing an old photo's blob failed");
+                    }
                 }
             }
             tracing::info!(deleted, photos = n, "retention cleanup");
@@ -388,9 +408,11 @@ pub async fn cleanup(state: &AppState) {
 /// older than the retention and at least an hour old are candidates, so a
 /// photo stored for a submission being admitted right now is never one (a
 /// re-submitted photo is made young again by `PhotoStore::put`).
+/// Photos touched (stored or submitted again) within this long are never removed.
+const UNREFERENCED_MIN_AGE_MS: i64 = 3_600_000;
+
 async fn sweep_unreferenced_photos(state: &AppState, before_ms: i64) {
-    const MIN_AGE_MS: i64 = 3_600_000;
-    let cutoff_ms = before_ms.min(now_ms() - MIN_AGE_MS).max(0);
+    let cutoff_ms = before_ms.min(now_ms() - UNREFERENCED_MIN_AGE_MS).max(0);
     let cutoff = std::time::UNIX_EPOCH + Duration::from_millis(cutoff_ms as u64);
     let photos = state.photos.clone();
     let candidates = match tokio::task::spawn_blocking(move || photos.stored_before(cutoff)).await {
@@ -404,9 +426,11 @@ async fn sweep_unreferenced_photos(state: &AppState, before_ms: i64) {
             Ok(true) => {}
             Ok(false) => {
                 let photos = state.photos.clone();
-                let r = tokio::task::spawn_blocking(move || photos.remove(&sha)).await;
+                let r =
+                    tokio::task::spawn_blocking(move || photos.remove_if_untouched_since(&sha, cutoff)).await;
                 match r {
-                    Ok(Ok(())) => removed += 1,
+                    Ok(Ok(true)) => removed += 1,
+                    Ok(Ok(false)) => {}
                     Ok(Err(e)) => tracing::warn!(error = %e, "removing an unreferenced photo failed"),
                     Err(e) => tracing::warn!(error = %e, "removing an unreferenced photo failed"),
                 }
