@@ -354,11 +354,8 @@ pub fn decode_cost(bytes: &[u8], options: &PhotoOptions) -> Result<DecodeCost, I
             } else {
                 0
             };
-            let grey_out = if frame.components <= 3 && !frame.rgb_coded {
-                px
-            } else {
-                3 * px
-            };
+            // A colour file is decoded to RGB, even for grey (see `jpeg_rows`).
+            let grey_out = if frame.components == 1 { px } else { 3 * px };
             (coefficients + grey_out, coefficients + 3 * px)
         }
         PhotoFormat::WebP => (px * 11 / 2, px * 11 / 2),
@@ -764,9 +761,8 @@ fn jpeg_error(e: zune_jpeg::errors::DecodeErrors) -> IoError {
     }
 }
 
-/// JPEG through zune-jpeg (the image crate's decoder): grey straight from
-/// the luma of a YCbCr or grey file (no colour conversion, no chroma
-/// upsampling; JPEG's Y is Rec. 601 luma), else RGB.
+/// JPEG through zune-jpeg (the image crate's decoder): a grey file as its
+/// luma, a colour file as RGB (its grey then Rec. 601 luma in floats).
 fn jpeg_rows(
     bytes: &[u8],
     w: u32,
@@ -792,7 +788,12 @@ fn jpeg_rows(
         });
     }
     let input = decoder.input_colorspace().unwrap_or(ColorSpace::YCbCr);
-    let out = if grey && matches!(input, ColorSpace::YCbCr | ColorSpace::Luma) {
+    // Colour files through RGB, their grey the Rec. 601 combination in
+    // floats as before: taken straight from the 8-bit Y plane instead, the
+    // grey moved by rounding and chroma upsampling, and `gail eval` on
+    // fountain (640×480 JPEGs) went from 1 to 3 wrongly accepted cameras.
+    // Only a grey file is read as luma.
+    let out = if grey && input == ColorSpace::Luma {
         ColorSpace::Luma
     } else {
         ColorSpace::RGB
