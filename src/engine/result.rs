@@ -364,7 +364,8 @@ pub struct Quality {
     /// Radius around `camera.position` holding the true centre with about
     /// 68 % confidence, in the location's units.
     pub position_accuracy: f64,
-    /// The same in metres, where the location's units are metres.
+    /// The same in metres, where the location's units are metres or its
+    /// frame is geo-referenced (whose scale is known).
     pub position_accuracy_m: Option<f64>,
     /// Angle of the true orientation from the camera's, 68 %, degrees.
     pub rotation_accuracy_deg: f64,

@@ -1179,7 +1179,12 @@ pub fn localize(
             .hypot(a.gap_share * validation.position_gap);
         Quality {
             position_accuracy,
-            position_accuracy_m: (site.units() == Units::M).then_some(position_accuracy),
+            // Metres where the frame is metric or geo-referenced (its scale known).
+            position_accuracy_m: match (&site.geo, site.units()) {
+                (Some(g), _) => Some(position_accuracy * g.metres_per_unit),
+                (None, Units::M) => Some(position_accuracy),
+                (None, Units::Sfm) => None,
+            },
             rotation_accuracy_deg: a.rotation_factor * u.rotation_deg,
             focal_accuracy_pct: u.focal_rel.map(|f| 100.0 * a.focal_factor * f),
             inliers: calibration.inliers.len(),
@@ -1202,9 +1207,10 @@ pub fn localize(
     if metrics.passed
         && let Some((h, d)) = hint_distance_m
     {
-        let accuracy_m = quality.as_ref().map_or(0.0, |q| {
-            q.position_accuracy * site.geo.as_ref().map_or(1.0, |g| g.metres_per_unit)
-        });
+        let accuracy_m = quality
+            .as_ref()
+            .and_then(|q| q.position_accuracy_m)
+            .unwrap_or(0.0);
         if d > h.radius_m + accuracy_m {
             let reason = format!(
                 "the verified camera stands {d:.0} m from the {} ({:.0} m radius, its own accuracy {accuracy_m:.1} m)",
