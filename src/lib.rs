@@ -1,7 +1,7 @@
 //! GAIL: geometry-aware automatic image localization.
 //!
 //! Layers (each uses only those below it): [`engine`] computes, [`io`] reads
-//! and writes, [`cli`] (and later the service) are thin shells. See
+//! and writes, [`cli`] and [`service`] are thin shells. See
 //! `ARCHITECTURE.md`.
 
 pub mod cli;

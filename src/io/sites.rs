@@ -22,6 +22,53 @@ pub struct SiteLoadOptions {
     pub force: bool,
 }
 
+/// An accepted photo decoded and described as a support photo of a location
+/// loaded with `options` is (working size, EXIF orientation, the support
+/// set's SIFT for its camera): what [`Sites::prepare_photo`] takes, for a
+/// promotion (the service's, and `gail eval --self-train`'s).
+pub struct SupportPhotoFeatures {
+    pub features: crate::engine::features::Features,
+    /// The decoded working size.
+    pub size: (usize, usize),
+    /// The file extension of the photo's format (`jpg`, `png`, …).
+    pub extension: &'static str,
+}
+
+/// See [`SupportPhotoFeatures`]. The photo must be of the camera's size.
+pub fn support_photo_features(
+    photo: &[u8],
+    camera: &crate::engine::geometry::Camera,
+    options: &SiteLoadOptions,
+) -> Result<SupportPhotoFeatures> {
+    use crate::engine::features::{SiftScratch, extract_sift_with};
+    let decoded = crate::io::image::decode_photo(photo, &options.index.photo)?;
+    if (decoded.original_width, decoded.original_height)
+        != (camera.intrinsics.width, camera.intrinsics.height)
+    {
+        return Err(IoError::invalid(
+            Path::new("photo"),
+            format!(
+                "the photo is {}×{} but its camera is of a {}×{} image",
+                decoded.original_width,
+                decoded.original_height,
+                camera.intrinsics.width,
+                camera.intrinsics.height
+            ),
+        ));
+    }
+    let size = (decoded.image.width(), decoded.image.height());
+    let features = extract_sift_with(
+        &mut SiftScratch::new(),
+        &decoded.image,
+        &options.index.support.sift_for(camera, decoded.image.width()),
+    );
+    Ok(SupportPhotoFeatures {
+        features,
+        size,
+        extension: decoded.format.extension(),
+    })
+}
+
 /// Open one location folder as a [`Site`]. `progress(done, total)` follows
 /// the support photos while a stale cache is rebuilt.
 pub fn open_site(

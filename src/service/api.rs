@@ -25,6 +25,10 @@ pub struct JobDoc {
     #[serde(default)]
     pub requested_location: Option<String>,
     pub focal_px: Option<f64>,
+    /// The position hint given at submission (null: none; the photo's EXIF
+    /// GPS, when it has one, then serves as the hint).
+    #[serde(default)]
+    pub hint: Option<HintDoc>,
     pub client_ref: Option<String>,
     pub callback_url: Option<String>,
     pub media_type: String,
@@ -42,6 +46,14 @@ pub struct JobDoc {
     pub webhook: Option<WebhookDoc>,
     pub promoted: bool,
     pub links: JobLinks,
+}
+
+/// A submission's position hint: WGS 84 degrees and a radius in metres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct HintDoc {
+    pub latitude: f64,
+    pub longitude: f64,
+    pub radius_m: f64,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
@@ -75,6 +87,11 @@ impl JobDoc {
                 .or_else(|| j.location.clone()),
             requested_location: j.location.clone(),
             focal_px: j.focal_px,
+            hint: j.hint.map(|h| HintDoc {
+                latitude: h.latitude_deg,
+                longitude: h.longitude_deg,
+                radius_m: h.radius_m,
+            }),
             client_ref: j.client_ref.clone(),
             callback_url: j.callback_url.clone(),
             media_type: j.media_type.clone(),

@@ -3,9 +3,8 @@
 //! The service never computes; it hands photos to a [`Localizer`] on worker
 //! threads and stores what comes back. The real implementation (the GAIL
 //! pipeline holding every location's support data and BVH-indexed mesh in
-//! memory) is [`super::pipeline::PipelineLocalizer`];
-//! [`super::catalog::CatalogOnly`] lists locations and refuses localizations
-//! honestly (`503 pipeline-unavailable`), for tests of the API alone.
+//! memory) is [`super::pipeline::PipelineLocalizer`]; the integration tests
+//! put stand-ins behind the same trait.
 
 use std::path::Path;
 
@@ -24,7 +23,9 @@ pub struct LocalizeRequest {
     pub location: Option<String>,
     /// A known focal length in pixels (else EXIF or estimation).
     pub focal_px: Option<f64>,
-    /// `image/jpeg` or `image/png`.
+    /// The caller's position hint (else the photo's EXIF GPS, if any).
+    pub hint: Option<crate::engine::pipeline::PositionHint>,
+    /// The photo's media type (`image/jpeg`, `image/png`, …).
     pub media_type: String,
     pub width: u32,
     pub height: u32,

@@ -10,12 +10,11 @@
 //! - [`auth`]: API keys and roles; [`webhook`]: signed callbacks; [`telemetry`]: logs.
 //!
 //! The pipeline is behind the [`Localizer`] trait ([`localizer`]): `gail serve` runs
-//! [`pipeline::PipelineLocalizer`]; [`catalog::CatalogOnly`] serves locations only.
+//! [`pipeline::PipelineLocalizer`]; the tests run stand-ins behind the same trait.
 
 pub mod api;
 pub mod assets;
 pub mod auth;
-pub mod catalog;
 pub mod cluster;
 pub mod config;
 pub mod db;

@@ -20,7 +20,6 @@ use std::sync::{Arc, Mutex, RwLock};
 use sha2::{Digest, Sha256};
 
 use crate::engine::deadline::Deadline;
-use crate::engine::features::{SiftScratch, extract_sift_with};
 use crate::engine::pipeline::{
     AddPhotoError, Env, PipelineOptions, Scope, Sites, camera_from_result, localize,
 };
@@ -29,7 +28,7 @@ use crate::engine::result::{LocalizationResult, Stage};
 use crate::io::clock::WallStopwatch;
 use crate::io::image::{PhotoOptions, decode_photo, decode_rgb, encode_png};
 use crate::io::location::{read_location_file, write_location_file};
-use crate::io::sites::{SiteLoadOptions, open_site};
+use crate::io::sites::{SiteLoadOptions, SupportPhotoFeatures, open_site, support_photo_features};
 use crate::io::support_cache::{VALIDATED_DIR, append_validated_photo, write_caches};
 
 use super::localizer::{LocalizeError, LocalizeRequest, Localizer, LocationInfo};
@@ -149,7 +148,8 @@ impl Localizer for PipelineLocalizer {
             ),
             None => None,
         };
-        let query = decoded.as_query(request.focal_px, None);
+        let mut query = decoded.as_query(request.focal_px, None);
+        query.hint = request.hint;
         let stopwatch = WallStopwatch::start();
         let env = Env {
             deadline,
@@ -246,28 +246,13 @@ impl Localizer for PipelineLocalizer {
         let index_options = &self.load_options.index;
         // Decoded as support photos are (working size, EXIF orientation), and
         // extracted with the support set's SIFT options: off every lock.
-        let decoded =
-            decode_photo(photo, &index_options.photo).map_err(|e| LocalizeError::BadPhoto(e.to_string()))?;
-        if (decoded.original_width, decoded.original_height)
-            != (camera.intrinsics.width, camera.intrinsics.height)
-        {
-            return Err(LocalizeError::BadPhoto(format!(
-                "the photo is {}×{} but its camera is of a {}×{} image",
-                decoded.original_width,
-                decoded.original_height,
-                camera.intrinsics.width,
-                camera.intrinsics.height
-            )));
-        }
-        let extension = decoded.format.extension();
+        let SupportPhotoFeatures {
+            features,
+            size,
+            extension,
+        } = support_photo_features(photo, &camera, &self.load_options)
+            .map_err(|e| LocalizeError::BadPhoto(e.to_string()))?;
         let name = promoted_name(photo, extension);
-        let size = (decoded.image.width(), decoded.image.height());
-        let features = extract_sift_with(
-            &mut SiftScratch::new(),
-            &decoded.image,
-            &index_options.support.sift_for(&camera, decoded.image.width()),
-        );
-        drop(decoded);
 
         let _one = self.one_change_at_a_time();
         let dir = self

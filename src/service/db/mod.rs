@@ -84,6 +84,8 @@ pub struct JobRecord {
     pub stage: Option<String>,
     pub location: Option<String>,
     pub focal_px: Option<f64>,
+    /// The caller's position hint (`hint_latitude`, `hint_longitude`, `hint_radius_m`).
+    pub hint: Option<HintRecord>,
     pub client_ref: Option<String>,
     pub callback_url: Option<String>,
     pub photo_sha256: String,
@@ -105,6 +107,26 @@ pub struct JobRecord {
     pub promoted_at: Option<i64>,
 }
 
+/// A job's position hint as stored: WGS 84 degrees and a radius in metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HintRecord {
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub radius_m: f64,
+}
+
+impl HintRecord {
+    /// The three columns, all set or the hint is absent (the submission
+    /// writes all three or none).
+    fn from_columns(latitude: Option<f64>, longitude: Option<f64>, radius_m: Option<f64>) -> Option<Self> {
+        Some(Self {
+            latitude_deg: latitude?,
+            longitude_deg: longitude?,
+            radius_m: radius_m?,
+        })
+    }
+}
+
 /// What a submission stores.
 #[derive(Clone, Debug)]
 pub struct NewJob {
@@ -112,6 +134,8 @@ pub struct NewJob {
     pub owner: String,
     pub location: Option<String>,
     pub focal_px: Option<f64>,
+    /// The caller's position hint (`hint_latitude`, `hint_longitude`, `hint_radius_m`).
+    pub hint: Option<HintRecord>,
     pub client_ref: Option<String>,
     pub callback_url: Option<String>,
     pub photo_sha256: String,
@@ -163,8 +187,9 @@ where
 {
     sqlx::query(
         "INSERT INTO jobs (id, owner, state, location, focal_px, client_ref, callback_url, photo_sha256, \
-         media_type, width, height, idempotency_key, request_hash, created_at) \
-         VALUES ($1, $2, 'queued', $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13)",
+         media_type, width, height, idempotency_key, request_hash, created_at, \
+         hint_latitude, hint_longitude, hint_radius_m) \
+         VALUES ($1, $2, 'queued', $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16)",
     )
     .bind(j.id.clone())
     .bind(j.owner.clone())
@@ -179,6 +204,9 @@ where
     .bind(j.idempotency_key.clone())
     .bind(j.request_hash.clone())
     .bind(j.created_at)
+    .bind(j.hint.map(|h| h.latitude_deg))
+    .bind(j.hint.map(|h| h.longitude_deg))
+    .bind(j.hint.map(|h| h.radius_m))
 }
 
 /// Filters of a job listing (all optional), newest first, `before` = cursor (an id).
@@ -226,6 +254,11 @@ macro_rules! job_from_row {
             stage: r.try_get("stage")?,
             location: r.try_get("location")?,
             focal_px: r.try_get("focal_px")?,
+            hint: HintRecord::from_columns(
+                r.try_get("hint_latitude")?,
+                r.try_get("hint_longitude")?,
+                r.try_get("hint_radius_m")?,
+            ),
             client_ref: r.try_get("client_ref")?,
             callback_url: r.try_get("callback_url")?,
             photo_sha256: r.try_get("photo_sha256")?,
@@ -299,6 +332,11 @@ fn sqlite_migrator() -> Migrator {
             "cluster",
             include_str!("../../../migrations/sqlite/0003_cluster.sql"),
         ),
+        migration(
+            4,
+            "hints",
+            include_str!("../../../migrations/sqlite/0004_hints.sql"),
+        ),
     ])
 }
 
@@ -318,6 +356,11 @@ fn postgres_migrator() -> Migrator {
             3,
             "cluster",
             include_str!("../../../migrations/postgres/0003_cluster.sql"),
+        ),
+        migration(
+            4,
+            "hints",
+            include_str!("../../../migrations/postgres/0004_hints.sql"),
         ),
     ])
 }

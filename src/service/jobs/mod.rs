@@ -147,6 +147,12 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
         job_id: job.id.clone(),
         location: job.location.clone(),
         focal_px: job.focal_px,
+        hint: job.hint.map(|h| crate::engine::pipeline::PositionHint {
+            latitude_deg: h.latitude_deg,
+            longitude_deg: h.longitude_deg,
+            radius_m: h.radius_m,
+            from_gps: false,
+        }),
         media_type: job.media_type.clone(),
         width: job.width as u32,
         height: job.height as u32,

@@ -16,7 +16,7 @@ use crate::engine::result::LocalizationResult;
 use crate::service::api::{JobDoc, JobPage, LocationList};
 use crate::service::auth::Caller;
 use crate::service::cluster;
-use crate::service::db::{Inserted, JobFilter, JobRecord, JobState, NewJob, QueueBounds};
+use crate::service::db::{HintRecord, Inserted, JobFilter, JobRecord, JobState, NewJob, QueueBounds};
 use crate::service::localizer::LocalizeError;
 use crate::service::photo::{PhotoError, probe, sha256_hex};
 use crate::service::problem::{Problem, ProblemDoc};
@@ -34,6 +34,16 @@ pub struct SubmitQuery {
     pub wait: Option<u64>,
     pub location: Option<String>,
     pub focal_px: Option<f64>,
+    /// Where the photo was taken, WGS 84 degrees (with `hint_longitude` and
+    /// `hint_radius_m`): only geo-referenced locations within the radius are
+    /// searched, and a camera found farther away is refused.
+    #[param(minimum = -90.0, maximum = 90.0)]
+    pub hint_latitude: Option<f64>,
+    #[param(minimum = -180.0, maximum = 180.0)]
+    pub hint_longitude: Option<f64>,
+    /// The hint's radius in metres (the phone's position accuracy, or more).
+    #[param(exclusive_minimum = 0.0)]
+    pub hint_radius_m: Option<f64>,
     pub client_ref: Option<String>,
     pub callback_url: Option<String>,
 }
@@ -44,6 +54,9 @@ struct Fields {
     declared_type: Option<String>,
     location: Option<String>,
     focal_px: Option<f64>,
+    hint_latitude: Option<f64>,
+    hint_longitude: Option<f64>,
+    hint_radius_m: Option<f64>,
     client_ref: Option<String>,
     callback_url: Option<String>,
 }
@@ -69,6 +82,39 @@ fn parse_focal(s: &str) -> Result<f64, Problem> {
         .ok()
         .filter(|f| f.is_finite() && *f > 0.0)
         .ok_or_else(|| Problem::bad_request("invalid-field", "focal_px must be a positive number of pixels"))
+}
+
+fn parse_number(name: &str, s: &str) -> Result<f64, Problem> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| Problem::bad_request("invalid-field", format!("{name} must be a number, not {s:?}")))
+}
+
+/// The position hint of a submission: the three fields together or none;
+/// checked as the engine checks a hint (latitude within ±90°, longitude
+/// within ±180°, a positive radius).
+fn parse_hint(
+    latitude: Option<f64>,
+    longitude: Option<f64>,
+    radius_m: Option<f64>,
+) -> Result<Option<HintRecord>, Problem> {
+    match (latitude, longitude, radius_m) {
+        (None, None, None) => Ok(None),
+        (Some(lat), Some(lon), Some(radius)) => {
+            let h = crate::engine::pipeline::PositionHint::new(lat, lon, radius)
+                .map_err(|why| Problem::bad_request("invalid-hint", why))?;
+            Ok(Some(HintRecord {
+                latitude_deg: h.latitude_deg,
+                longitude_deg: h.longitude_deg,
+                radius_m: h.radius_m,
+            }))
+        }
+        _ => Err(Problem::bad_request(
+            "invalid-hint",
+            "a position hint needs all three of hint_latitude, hint_longitude and hint_radius_m",
+        )),
+    }
 }
 
 fn multipart_error(e: axum::extract::multipart::MultipartError, limit: usize) -> Problem {
@@ -99,13 +145,16 @@ async fn read_multipart(state: &AppState, req: Request) -> Result<Fields, Proble
             }
             "location" => f.location = Some(text_field(&name, &data)?),
             "focal_px" => f.focal_px = Some(parse_focal(&text_field(&name, &data)?)?),
+            "hint_latitude" => f.hint_latitude = Some(parse_number(&name, &text_field(&name, &data)?)?),
+            "hint_longitude" => f.hint_longitude = Some(parse_number(&name, &text_field(&name, &data)?)?),
+            "hint_radius_m" => f.hint_radius_m = Some(parse_number(&name, &text_field(&name, &data)?)?),
             "client_ref" => f.client_ref = Some(text_field(&name, &data)?),
             "callback_url" => f.callback_url = Some(text_field(&name, &data)?),
             other => {
                 return Err(Problem::bad_request(
                     "unknown-field",
                     format!(
-                        "unknown form field {other:?} (expected image, location, focal_px, client_ref, callback_url)"
+                        "unknown form field {other:?} (expected image, location, focal_px, hint_latitude, hint_longitude, hint_radius_m, client_ref, callback_url)"
                     ),
                 ));
             }
@@ -161,7 +210,7 @@ fn media_type(headers: &HeaderMap) -> String {
 #[utoipa::path(
     post, path = "/v1/localizations", tag = "localizations",
     params(SubmitQuery, ("Idempotency-Key" = Option<String>, Header, description = "Makes retries safe: the same key returns the same job")),
-    request_body(description = "multipart/form-data with field `image` (and optional `location`, `focal_px`, `client_ref`, `callback_url`), or a raw photo body: image/jpeg, image/png, image/webp, image/heic, image/heif or image/avif (the type is taken from the bytes; a declared type that disagrees is refused with 415)", content(("multipart/form-data"), ("image/jpeg"), ("image/png"), ("image/webp"), ("image/heic"), ("image/heif"), ("image/avif"))),
+    request_body(description = "multipart/form-data with field `image` (and optional `location`, `focal_px`, `hint_latitude`, `hint_longitude`, `hint_radius_m` (the three together), `client_ref`, `callback_url`), or a raw photo body: image/jpeg, image/png, image/webp, image/heic, image/heif or image/avif (the type is taken from the bytes; a declared type that disagrees is refused with 415)", content(("multipart/form-data"), ("image/jpeg"), ("image/png"), ("image/webp"), ("image/heic"), ("image/heif"), ("image/avif"))),
     responses(
         (status = 202, description = "Accepted and queued", body = JobDoc, headers(("Location" = String, description = "URL of the job"))),
         (status = 200, description = "Finished within ?wait=", body = JobDoc),
@@ -239,16 +288,22 @@ pub async fn submit(
             Some(f) => Some(parse_focal(&f.to_string())?),
             None => None,
         };
+        fields.hint_latitude = query.hint_latitude;
+        fields.hint_longitude = query.hint_longitude;
+        fields.hint_radius_m = query.hint_radius_m;
         fields.client_ref = query.client_ref.clone();
         fields.callback_url = query.callback_url.clone();
     } else if query.location.is_some()
         || query.focal_px.is_some()
+        || query.hint_latitude.is_some()
+        || query.hint_longitude.is_some()
+        || query.hint_radius_m.is_some()
         || query.client_ref.is_some()
         || query.callback_url.is_some()
     {
         return Err(Problem::bad_request(
             "invalid-parameter",
-            "with a multipart body, give location, focal_px, client_ref and callback_url as form fields",
+            "with a multipart body, give location, focal_px, the hint fields, client_ref and callback_url as form fields",
         ));
     }
 
@@ -338,18 +393,21 @@ pub async fn submit(
         })?;
     }
 
+    let hint = parse_hint(fields.hint_latitude, fields.hint_longitude, fields.hint_radius_m)?;
     let sha = sha256_hex(&image);
-    let request_hash = sha256_hex(
-        serde_json::json!([
-            sha,
-            fields.location,
-            fields.focal_px,
-            fields.client_ref,
-            fields.callback_url
-        ])
-        .to_string()
-        .as_bytes(),
-    );
+    let mut request = serde_json::json!([
+        sha,
+        fields.location,
+        fields.focal_px,
+        fields.client_ref,
+        fields.callback_url
+    ]);
+    // Appended only when given, so that a job submitted before hints
+    // existed keeps its hash (an idempotent replay across an upgrade).
+    if let (Some(h), Some(a)) = (hint, request.as_array_mut()) {
+        a.push(serde_json::json!([h.latitude_deg, h.longitude_deg, h.radius_m]));
+    }
+    let request_hash = sha256_hex(request.to_string().as_bytes());
 
     // Replays are answered before the queue bound: they add nothing.
     let now = now_ms();
@@ -358,6 +416,7 @@ pub async fn submit(
         owner: caller.name.clone(),
         location: fields.location,
         focal_px: fields.focal_px,
+        hint,
         client_ref: fields.client_ref,
         callback_url: fields.callback_url,
         photo_sha256: sha.clone(),

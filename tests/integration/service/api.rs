@@ -190,6 +190,59 @@ async fn wait_idempotency_and_raw_bodies(b: Backend) {
     assert_eq!(v["focal_px"], 812.5);
     assert_eq!(v["client_ref"], "raw");
     assert_eq!(v["result"]["status"], "rejected");
+    assert_eq!(v["hint"], Value::Null);
+
+    // A position hint, in the query and as form fields: stored, shown, and
+    // handed to the localizer as the caller's.
+    let r =
+        srv.client
+            .post(srv.url(
+                "/v1/localizations?wait=10&hint_latitude=43.7228&hint_longitude=10.3966&hint_radius_m=40",
+            ))
+            .header("content-type", "image/png")
+            .body(png(20, 12))
+            .send()
+            .await
+            .unwrap();
+    assert_eq!(r.status(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(
+        v["hint"],
+        serde_json::json!({"latitude": 43.7228, "longitude": 10.3966, "radius_m": 40.0})
+    );
+    let given = srv.fake.hints.lock().unwrap()[v["id"].as_str().unwrap()].expect("a hint");
+    assert_eq!(
+        (
+            given.latitude_deg,
+            given.longitude_deg,
+            given.radius_m,
+            given.from_gps
+        ),
+        (43.7228, 10.3966, 40.0, false)
+    );
+    let form = reqwest::multipart::Form::new()
+        .part(
+            "image",
+            reqwest::multipart::Part::bytes(jpeg(9))
+                .mime_str("image/jpeg")
+                .unwrap(),
+        )
+        .text("hint_latitude", "-33.8568")
+        .text("hint_longitude", "151.2153")
+        .text("hint_radius_m", "25");
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations?wait=10"))
+        .multipart(form)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 200);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["hint"]["latitude"], -33.8568);
+    assert_eq!(v["hint"]["radius_m"], 25.0);
+    let given = srv.fake.hints.lock().unwrap()[v["id"].as_str().unwrap()].expect("a hint");
+    assert_eq!(given.longitude_deg, 151.2153);
 
     // Idempotency-Key: a retry returns the same job and queues nothing.
     let send = |seed: u8, key: &'static str| {

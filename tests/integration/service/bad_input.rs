@@ -115,6 +115,27 @@ async fn bad_uploads_get_problems(b: Backend) {
     assert_problem(send(f).await.unwrap(), 400, "unknown-field").await;
     let f = form_with("image", jpg.clone(), "image/jpeg").text("focal_px", "-3");
     assert_problem(send(f).await.unwrap(), 400, "invalid-field").await;
+    // Position hints: the three fields together, numbers, within range.
+    let f = form_with("image", jpg.clone(), "image/jpeg").text("hint_latitude", "43.7");
+    let p = assert_problem(send(f).await.unwrap(), 400, "invalid-hint").await;
+    assert!(p["detail"].as_str().unwrap().contains("hint_radius_m"), "{p}");
+    let f = form_with("image", jpg.clone(), "image/jpeg")
+        .text("hint_latitude", "north")
+        .text("hint_longitude", "10.4")
+        .text("hint_radius_m", "50");
+    let p = assert_problem(send(f).await.unwrap(), 400, "invalid-field").await;
+    assert!(p["detail"].as_str().unwrap().contains("hint_latitude"), "{p}");
+    let f = form_with("image", jpg.clone(), "image/jpeg")
+        .text("hint_latitude", "95")
+        .text("hint_longitude", "10.4")
+        .text("hint_radius_m", "50");
+    let p = assert_problem(send(f).await.unwrap(), 400, "invalid-hint").await;
+    assert!(p["detail"].as_str().unwrap().contains("latitude"), "{p}");
+    let f = form_with("image", jpg.clone(), "image/jpeg")
+        .text("hint_latitude", "43.7")
+        .text("hint_longitude", "10.4")
+        .text("hint_radius_m", "0");
+    assert_problem(send(f).await.unwrap(), 400, "invalid-hint").await;
     let f = form_with("image", jpg.clone(), "image/jpeg").text("location", "atlantis");
     assert_problem(send(f).await.unwrap(), 422, "unknown-location").await;
     let f = form_with("image", vec![0xFF; 300_000], "image/jpeg");

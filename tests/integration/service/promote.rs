@@ -189,6 +189,7 @@ async fn an_accepted_photo_is_promoted_into_the_support_set() {
                     job_id: "held".into(),
                     location: Some("plaza".into()),
                     focal_px: None,
+                    hint: None,
                     media_type: "image/png".into(),
                     width: 0,
                     height: 0,

@@ -102,6 +102,8 @@ pub struct Fake {
     pub promoted: Mutex<Vec<String>>,
     /// The folder each location was last loaded from, and how often it was loaded.
     pub loads: Mutex<HashMap<String, (PathBuf, usize)>>,
+    /// The position hint each job's last call was given.
+    pub hints: Mutex<HashMap<String, Option<gail::engine::pipeline::PositionHint>>>,
 }
 
 fn info(name: &str) -> LocationInfo {
@@ -129,6 +131,7 @@ impl Fake {
             locations: Mutex::new(["square", "rejecting", "slow", "panicky"].map(info).to_vec()),
             promoted: Mutex::new(Vec::new()),
             loads: Mutex::new(HashMap::new()),
+            hints: Mutex::new(HashMap::new()),
         })
     }
 
@@ -219,6 +222,10 @@ impl Localizer for Fake {
             .unwrap()
             .entry(request.job_id.clone())
             .or_default() += 1;
+        self.hints
+            .lock()
+            .unwrap()
+            .insert(request.job_id.clone(), request.hint);
         self.running.fetch_add(1, Ordering::SeqCst);
         let _running = Running(&self.running);
         progress(Stage::Retrieval);

@@ -1,0 +1,5 @@
+-- Position hints of a submission (issue 21): where the caller says the photo was
+-- taken, WGS 84 degrees and a radius in metres. All three set or all NULL.
+ALTER TABLE jobs ADD COLUMN hint_latitude  DOUBLE PRECISION;
+ALTER TABLE jobs ADD COLUMN hint_longitude DOUBLE PRECISION;
+ALTER TABLE jobs ADD COLUMN hint_radius_m  DOUBLE PRECISION;
