@@ -40,6 +40,19 @@ pub struct EvalArgs {
     /// Use each photo's true intrinsics instead of the 7-parameter camera.
     #[arg(long)]
     pub known_intrinsics: bool,
+    /// Measure the location's own scale of its stated accuracies, so that
+    /// 68 % of its accepted photos are within them, and write it into its
+    /// location.json (`accuracy`; with --known-intrinsics, its
+    /// `known_intrinsics` part); the service and `gail localize` state
+    /// accuracies with it from the next load. Needs at least 6 accepted photos.
+    #[arg(long)]
+    pub fit_accuracy: bool,
+    /// Self-training, measured: localize the location's queries in order
+    /// twice, first as they are, then promoting each accepted one into the
+    /// support set (in memory, as the service's promote does) before the
+    /// next; report both. The location's own photos are not evaluated.
+    #[arg(long)]
+    pub self_train: bool,
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
     /// Evaluate at most this many support photos (spread evenly).
@@ -127,6 +140,8 @@ struct Positive {
     name: String,
     path: PathBuf,
     truth: Camera,
+    /// A query of queries.json (not a support photo left out).
+    query: bool,
     /// The support photos to leave out: itself, if it is one, or a query's `exclude`.
     exclude: Vec<SupportRef>,
 }
@@ -134,7 +149,7 @@ struct Positive {
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let location =
         Location::open(&args.location).with_context(|| format!("opening {}", args.location.display()))?;
-    let sites = super::localize::open_sites(std::slice::from_ref(&args.location))?;
+    let mut sites = super::localize::open_sites(std::slice::from_ref(&args.location))?;
     let site = sites.find(location.name()).context("the location did not load")?;
     let mut options = PipelineOptions::default();
     if let Some(m) = args.method {
@@ -235,6 +250,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             name,
             path: location.photo_path(i),
             truth: cameras[i],
+            query: false,
             exclude,
         });
     }
@@ -244,7 +260,21 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             exclude: support_refs(&sites, site, &q.exclude),
             path: q.path,
             truth: q.truth,
+            query: true,
         });
+    }
+    if args.self_train {
+        anyhow::ensure!(
+            !args.fit_accuracy && args.repeat == 1,
+            "--self-train goes without --fit-accuracy and --repeat"
+        );
+        let queries: Vec<Positive> = positives.into_iter().filter(|p| p.query).collect();
+        anyhow::ensure!(
+            !queries.is_empty(),
+            "--self-train needs queries: {} has no queries/queries.json",
+            args.location.display()
+        );
+        return self_train(&args, &location, &mut sites, &queries, &options);
     }
     let mut negatives = location.negatives()?;
     for dir in &args.negatives {
@@ -259,7 +289,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         let seed = args.seed.wrapping_add(r as u64);
         for p in &positives {
             let exclude: Vec<_> = p.exclude.iter().filter_map(|s| sites.photo_id(*s)).collect();
-            let case = run_case(
+            let (case, _) = run_case(
                 &sites,
                 &p.path,
                 &p.name,
@@ -277,7 +307,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         }
         for path in &negatives {
             let name = path.display().to_string();
-            let case = run_case(
+            let (case, _) = run_case(
                 &sites,
                 path,
                 &name,
@@ -309,6 +339,180 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         std::fs::write(path, json).with_context(|| format!("writing {}", path.display()))?;
         println!("report written to {}", path.display());
     }
+    if args.fit_accuracy {
+        let s = &sites.sites[site];
+        let current = if args.known_intrinsics {
+            s.accuracy_known_intrinsics
+        } else {
+            s.accuracy
+        };
+        fit_accuracy(&args.location, &report, current, args.known_intrinsics)?;
+    }
+    Ok(())
+}
+
+/// `--fit-accuracy`: the scale measured on `report`, written into the
+/// location's `location.json`.
+fn fit_accuracy(
+    dir: &Path,
+    report: &crate::engine::pipeline::eval::EvalReport,
+    current: crate::engine::pipeline::AccuracyScale,
+    known_intrinsics: bool,
+) -> anyhow::Result<()> {
+    use crate::engine::pipeline::eval::fit_accuracy_scale;
+    const MIN_CASES: usize = 6;
+    let fit = fit_accuracy_scale(report, current, MIN_CASES).with_context(|| {
+        format!(
+            "--fit-accuracy needs at least {MIN_CASES} accepted photos that state an accuracy ({} did)",
+            report.accuracy_coverage.cases
+        )
+    })?;
+    let scale = crate::engine::pipeline::AccuracyScale::new(fit.position, fit.rotation)
+        .map_err(|e| anyhow::anyhow!("the fitted scale is out of range: {e}"))?;
+    let mut meta = crate::io::location::read_location_file(dir)?;
+    let mut accuracy = meta.accuracy.unwrap_or(crate::io::location::AccuracyJson {
+        position_factor: 1.0,
+        rotation_factor: 1.0,
+        cases: 0,
+        known_intrinsics: None,
+    });
+    if known_intrinsics {
+        accuracy.known_intrinsics = Some(crate::io::location::AccuracyFactors {
+            position_factor: scale.position,
+            rotation_factor: scale.rotation,
+            cases: fit.cases,
+        });
+    } else {
+        (accuracy.position_factor, accuracy.rotation_factor, accuracy.cases) =
+            (scale.position, scale.rotation, fit.cases);
+    }
+    meta.accuracy = Some(accuracy);
+    crate::io::location::write_location_file(dir, &meta)?;
+    let share = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.0} %", 100.0 * v));
+    println!(
+        "accuracy scale{} fitted on {} accepted photos: position {:.3} (was {:.3}), rotation {:.3} (was {:.3}); \
+         held-out coverage (fitted on half, checked on the other): position {}, rotation {}; written to {}",
+        if known_intrinsics {
+            " (known intrinsics)"
+        } else {
+            ""
+        },
+        fit.cases,
+        scale.position,
+        current.position,
+        scale.rotation,
+        current.rotation,
+        share(fit.cross_validated.position),
+        share(fit.cross_validated.rotation),
+        dir.join(crate::io::location::META_FILE).display()
+    );
+    Ok(())
+}
+
+/// `--self-train`: the queries in order without, then with, each accepted
+/// one promoted into the support set before the next.
+fn self_train(
+    args: &EvalArgs,
+    location: &Location,
+    sites: &mut Sites,
+    queries: &[Positive],
+    options: &PipelineOptions,
+) -> anyhow::Result<()> {
+    let mut reports = Vec::with_capacity(2);
+    let mut promoted = 0usize;
+    for promote in [false, true] {
+        let progress = super::progress::Progress::new(if promote {
+            "localizing, self-training"
+        } else {
+            "localizing"
+        });
+        let mut cases = Vec::with_capacity(queries.len());
+        for (i, p) in queries.iter().enumerate() {
+            let exclude: Vec<_> = p.exclude.iter().filter_map(|s| sites.photo_id(*s)).collect();
+            let (case, bytes) = run_case(
+                sites,
+                &p.path,
+                &p.name,
+                CaseKind::Positive,
+                Some(&p.truth),
+                exclude,
+                args.known_intrinsics,
+                &args.variants,
+                options,
+                args.seed,
+            )?;
+            if promote && case.result.is_accepted() {
+                promote_in_memory(sites, &case.result, &bytes, format!("self-train/{i:04}"))
+                    .with_context(|| format!("promoting {}", p.name))?;
+                promoted += 1;
+            }
+            cases.push(case);
+            progress.set(i + 1, queries.len());
+        }
+        progress.finish();
+        reports.push(summarize(&cases, args.tolerance));
+    }
+    let variants: Vec<String> = args.variants.iter().map(|v| v.to_string()).collect();
+    print_table(
+        location.name(),
+        &location.meta.units,
+        &reports[1],
+        args.known_intrinsics,
+        &variants,
+    );
+    let (without, with) = (&reports[0], &reports[1]);
+    let median = |m: Option<f64>| m.map_or("–".to_string(), |m| format!("{m:.4}"));
+    println!(
+        "self-training over {} queries in order: registered {:.1} % without, {:.1} % with ({} promoted); wrongly accepted {} without, {} with; median position error {} without, {} with",
+        queries.len(),
+        100.0 * without.registered_after_validation,
+        100.0 * with.registered_after_validation,
+        promoted,
+        without.wrongly_accepted,
+        with.wrongly_accepted,
+        median(without.position_error.median),
+        median(with.position_error.median),
+    );
+    if let Some(path) = &args.json {
+        let json = serde_json::to_vec_pretty(&serde_json::json!({
+            "self_training": { "queries": queries.len(), "promoted": promoted },
+            "without": without,
+            "with": with,
+        }))?;
+        std::fs::write(path, json).with_context(|| format!("writing {}", path.display()))?;
+        println!("report written to {}", path.display());
+    }
+    Ok(())
+}
+
+/// An accepted photo added to its location's support set in memory, as the
+/// service's promote adds it (decoded and described as support photos are).
+fn promote_in_memory(
+    sites: &mut Sites,
+    result: &crate::engine::result::LocalizationResult,
+    photo: &[u8],
+    name: String,
+) -> anyhow::Result<()> {
+    let camera = crate::engine::pipeline::camera_from_result(result.camera.as_ref().context("no camera")?);
+    let location = result
+        .location
+        .as_deref()
+        .context("the result names no location")?;
+    let site = sites.find(location).context("the location is not loaded")?;
+    let load = crate::io::sites::SiteLoadOptions::default();
+    let f = crate::io::sites::support_photo_features(photo, &camera, &load)?;
+    let prepared = sites
+        .prepare_photo(
+            site,
+            name,
+            &camera,
+            f.size,
+            f.features,
+            &load.index.support,
+            &load.verify,
+        )
+        .context("the location is not loaded")?;
+    sites.add_photo(prepared)?;
     Ok(())
 }
 
@@ -353,7 +557,7 @@ fn run_case(
     variants: &[PhotoVariant],
     options: &PipelineOptions,
     seed: u64,
-) -> anyhow::Result<EvalCase> {
+) -> anyhow::Result<(EvalCase, Vec<u8>)> {
     let mut bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
     let mut truth = truth.copied();
     if !variants.is_empty() {
@@ -396,16 +600,19 @@ fn run_case(
         let site = localization.trace.site?;
         scene_distance(&sites.sites[site].caster, t)
     });
-    Ok(EvalCase {
-        name: name.to_owned(),
-        kind,
-        result: localization.result,
-        calibrated,
-        truth: truth.copied(),
-        scene_distance,
-        seconds,
-        detail,
-    })
+    Ok((
+        EvalCase {
+            name: name.to_owned(),
+            kind,
+            result: localization.result,
+            calibrated,
+            truth: truth.copied(),
+            scene_distance,
+            seconds,
+            detail,
+        },
+        bytes,
+    ))
 }
 
 /// The distance from the camera to the mesh along its optical axis (or to

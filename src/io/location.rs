@@ -17,6 +17,7 @@
 //!   "format": "gail-location", "version": 1,
 //!   "name": "synth-1", "units": "m", "up": [0.0, 0.0, 1.0],
 //!   "geo": { "latitude": 43.7, "longitude": 10.4, "height": 12.0 },
+//!   "accuracy": { "position_factor": 0.4, "rotation_factor": 0.6, "cases": 24 },
 //!   "mesh": "mesh.ply",
 //!   "photos": [
 //!     { "image": "images/0000.png",
@@ -27,8 +28,13 @@
 //! }
 //! ```
 //!
-//! `units` is `"m"` for metric sites or `"sfm"` for arbitrary units; `up` and
-//! `geo` are optional, and so is `distortion` (absent means none). Every path
+//! `units` is `"m"` for metric sites or `"sfm"` for arbitrary units; `up`,
+//! `geo` and `accuracy` are optional, and so is `distortion` (absent means
+//! none). `accuracy` is the location's own scale of the accuracies its
+//! results state (`engine::pipeline::AccuracyScale`, each factor within
+//! 0.01–100), written by `gail eval --fit-accuracy` with the number of
+//! photos it was measured on; its optional `known_intrinsics` (the same
+//! three fields) is the scale of photos whose intrinsics are given. Every path
 //! is relative to the folder of the JSON file that names it, with forward
 //! slashes and no `..`: `location.json`'s to the location folder,
 //! `queries.json`'s to `queries/`, `negatives.json`'s to `negatives/`.
@@ -113,6 +119,47 @@ pub struct PhotoEntry {
     pub camera: CameraJson,
 }
 
+/// `location.json`'s `accuracy`: the scale `gail eval --fit-accuracy` measured.
+/// Its own factors are for photos of unknown intrinsics; `known_intrinsics`
+/// (optional) holds those measured with the true intrinsics given.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AccuracyJson {
+    pub position_factor: f64,
+    pub rotation_factor: f64,
+    /// The accepted photos it was measured on.
+    pub cases: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub known_intrinsics: Option<AccuracyFactors>,
+}
+
+/// One measured pair of factors.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AccuracyFactors {
+    pub position_factor: f64,
+    pub rotation_factor: f64,
+    pub cases: usize,
+}
+
+impl AccuracyJson {
+    /// The engine's scale for photos of unknown intrinsics, checked.
+    pub fn scale(&self) -> std::result::Result<crate::engine::pipeline::AccuracyScale, String> {
+        crate::engine::pipeline::AccuracyScale::new(self.position_factor, self.rotation_factor)
+    }
+
+    /// … and for photos of known intrinsics (1 when not measured).
+    pub fn known_intrinsics_scale(
+        &self,
+    ) -> std::result::Result<crate::engine::pipeline::AccuracyScale, String> {
+        match &self.known_intrinsics {
+            Some(k) => crate::engine::pipeline::AccuracyScale::new(k.position_factor, k.rotation_factor)
+                .map_err(|e| format!("known_intrinsics: {e}")),
+            None => Ok(Default::default()),
+        }
+    }
+}
+
 /// `location.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LocationFile {
@@ -126,6 +173,9 @@ pub struct LocationFile {
     pub up: Option<[f64; 3]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geo: Option<GeoReference>,
+    /// The location's own scale of its stated accuracies, as measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<AccuracyJson>,
     /// Mesh file, relative to the location folder.
     pub mesh: String,
     pub photos: Vec<PhotoEntry>,
@@ -140,6 +190,7 @@ impl LocationFile {
             units: units.into(),
             up: None,
             geo: None,
+            accuracy: None,
             mesh: mesh.into(),
             photos: Vec::new(),
         }
@@ -184,6 +235,11 @@ pub fn read_location_file(dir: &Path) -> Result<LocationFile> {
         }
     }
     check_relative(&path, &meta.mesh).map_err(|m| IoError::invalid(&path, format!("mesh: {m}")))?;
+    if let Some(a) = &meta.accuracy {
+        a.scale()
+            .and(a.known_intrinsics_scale())
+            .map_err(|m| IoError::invalid(&path, format!("accuracy: {m}")))?;
+    }
     Ok(meta)
 }
 
@@ -199,9 +255,18 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     })
 }
 
+/// Written beside and renamed into place, so that rewriting an existing
+/// file (`gail eval --fit-accuracy`) never leaves half of one.
 fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let text = serde_json::to_string_pretty(value).expect("location metadata serialises");
-    std::fs::write(path, text + "\n").map_err(|e| IoError::file(path, e))
+    let mut temp = path.as_os_str().to_owned();
+    temp.push(format!(".partial-{}", std::process::id()));
+    let temp = PathBuf::from(temp);
+    std::fs::write(&temp, text + "\n").map_err(|e| IoError::file(&temp, e))?;
+    std::fs::rename(&temp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&temp);
+        IoError::file(path, e)
+    })
 }
 
 fn check_header(path: &Path, format: &str, expected: &str, version: u32) -> Result<()> {
@@ -599,6 +664,52 @@ mod tests {
         let meta = sample();
         write_location_file(dir.path(), &meta).unwrap();
         assert_eq!(read_location_file(dir.path()).unwrap(), meta);
+    }
+
+    #[test]
+    fn accuracy_scale_round_trips_and_is_checked() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut meta = sample();
+        meta.accuracy = Some(AccuracyJson {
+            position_factor: 0.4,
+            rotation_factor: 0.6,
+            cases: 24,
+            known_intrinsics: Some(AccuracyFactors {
+                position_factor: 0.8,
+                rotation_factor: 0.5,
+                cases: 20,
+            }),
+        });
+        write_location_file(dir.path(), &meta).unwrap();
+        let read = read_location_file(dir.path()).unwrap();
+        assert_eq!(read, meta);
+        let scale = read.accuracy.unwrap().scale().unwrap();
+        assert_eq!((scale.position, scale.rotation), (0.4, 0.6));
+        let known = read.accuracy.unwrap().known_intrinsics_scale().unwrap();
+        assert_eq!((known.position, known.rotation), (0.8, 0.5));
+        meta.accuracy
+            .as_mut()
+            .unwrap()
+            .known_intrinsics
+            .as_mut()
+            .unwrap()
+            .rotation_factor = 0.0;
+        write_location_file(dir.path(), &meta).unwrap();
+        let err = read_location_file(dir.path()).unwrap_err().to_string();
+        assert!(
+            err.contains("known_intrinsics") && err.contains("rotation factor"),
+            "{err}"
+        );
+        meta.accuracy.as_mut().unwrap().known_intrinsics = None;
+        for bad in [0.0, -1.0, 1e3] {
+            meta.accuracy.as_mut().unwrap().position_factor = bad;
+            write_location_file(dir.path(), &meta).unwrap();
+            let err = read_location_file(dir.path()).unwrap_err().to_string();
+            assert!(
+                err.contains("accuracy") && err.contains("position factor"),
+                "{bad}: {err}"
+            );
+        }
     }
 
     #[test]

@@ -85,7 +85,7 @@ pub fn open_site(
     };
     let (support, index, _report) =
         load_or_build_support(dir, &location, &caster, &options.index, options.force, &forward)?;
-    Ok(Site::new(
+    let mut site = Site::new(
         location.meta.name.clone(),
         location.meta.units.clone(),
         support,
@@ -93,7 +93,13 @@ pub fn open_site(
         location.meta.geo.as_ref().map(Into::into),
         index,
         &options.verify,
-    ))
+    );
+    if let Some(a) = &location.meta.accuracy {
+        // Checked when location.json was read.
+        site.accuracy = a.scale().unwrap_or_default();
+        site.accuracy_known_intrinsics = a.known_intrinsics_scale().unwrap_or_default();
+    }
+    Ok(site)
 }
 
 /// Open every folder of `dirs` and join them (two locations of one name are an error).

@@ -288,6 +288,98 @@ pub fn summarize(cases: &[EvalCase], tolerance: f64) -> EvalReport {
     }
 }
 
+/// The share of accepted photos a stated accuracy should hold for: a 68 %
+/// radius, as ARCore states its own.
+pub const ACCURACY_COVERAGE_TARGET: f64 = 0.68;
+
+/// What [`fit_accuracy_scale`] measured.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AccuracyFit {
+    /// The new scale: the current one times the fitted ratio.
+    pub position: f64,
+    pub rotation: f64,
+    /// Accepted positives that state an accuracy (the fit's sample).
+    pub cases: usize,
+    /// The coverage of a scale fitted on half of the cases (alternate ones)
+    /// and checked on the other half, both ways, averaged: what the fitted
+    /// scale may be expected to hold for on photos it was not fitted on.
+    pub cross_validated: AccuracyCoverage,
+}
+
+/// The smallest factor `s` such that at least `target` of `ratios` are
+/// within `s` (`ratio ≤ s`); `None` for no ratio.
+fn coverage_factor(ratios: &[f64], target: f64) -> Option<f64> {
+    let mut r: Vec<f64> = ratios.iter().copied().filter(|x| x.is_finite()).collect();
+    if r.is_empty() {
+        return None;
+    }
+    r.sort_by(f64::total_cmp);
+    let k = ((target * r.len() as f64).ceil() as usize).clamp(1, r.len());
+    Some(r[k - 1])
+}
+
+fn share_within(ratios: &[f64], factor: f64) -> f64 {
+    ratios.iter().filter(|&&x| x <= factor).count() as f64 / ratios.len() as f64
+}
+
+/// The location's accuracy scale that makes its stated accuracies hold for
+/// [`ACCURACY_COVERAGE_TARGET`] of `report`'s accepted positives (each
+/// true error over its stated accuracy, for position and rotation), given
+/// the scale `current` the report was made with. `None` with fewer than
+/// `min_cases` accepted positives stating one: too few to measure.
+pub fn fit_accuracy_scale(
+    report: &EvalReport,
+    current: crate::engine::pipeline::AccuracyScale,
+    min_cases: usize,
+) -> Option<AccuracyFit> {
+    let stated: Vec<(f64, f64)> = report
+        .cases
+        .iter()
+        .filter(|c| c.kind == CaseKind::Positive && c.status == "accepted")
+        .filter_map(|c| {
+            let ratio = |e: Option<f64>, a: Option<f64>| match (e, a) {
+                (Some(e), Some(a)) if a > 0.0 => Some(e / a),
+                _ => None,
+            };
+            Some((
+                ratio(c.position_error, c.position_accuracy)?,
+                ratio(c.rotation_error_deg, c.rotation_accuracy_deg)?,
+            ))
+        })
+        .collect();
+    if stated.len() < min_cases.max(2) {
+        return None;
+    }
+    let target = ACCURACY_COVERAGE_TARGET;
+    let (position, rotation): (Vec<f64>, Vec<f64>) = stated.iter().copied().unzip();
+    let fit_p = coverage_factor(&position, target)?;
+    let fit_r = coverage_factor(&rotation, target)?;
+    // Cross-validation on alternate cases.
+    let half = |v: &[f64], odd: usize| -> Vec<f64> {
+        v.iter()
+            .enumerate()
+            .filter(|(i, _)| i % 2 == odd)
+            .map(|(_, x)| *x)
+            .collect()
+    };
+    let held_out = |v: &[f64]| -> Option<f64> {
+        let (even, odd) = (half(v, 0), half(v, 1));
+        let a = share_within(&odd, coverage_factor(&even, target)?);
+        let b = share_within(&even, coverage_factor(&odd, target)?);
+        Some(0.5 * (a + b))
+    };
+    Some(AccuracyFit {
+        position: current.position * fit_p,
+        rotation: current.rotation * fit_r,
+        cases: stated.len(),
+        cross_validated: AccuracyCoverage {
+            position: held_out(&position),
+            rotation: held_out(&rotation),
+            cases: stated.len(),
+        },
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -393,6 +485,60 @@ mod tests {
         // truth at 10: turned 0.6°, 1.7° and 2.9°, all within 3°.
         assert_eq!(r.accuracy_coverage.rotation, Some(1.0));
         assert_eq!(r.cases[1].position_accuracy, Some(0.2));
+    }
+
+    #[test]
+    fn the_accuracy_scale_is_fitted_to_hold_for_68_percent() {
+        let stated = |mut c: EvalCase| {
+            c.result.quality = Some(crate::engine::result::Quality {
+                position_accuracy: 1.0,
+                position_accuracy_m: None,
+                rotation_accuracy_deg: 3.0,
+                focal_accuracy_pct: None,
+                inliers: 10,
+                correspondences: 12,
+                inlier_rms_px: 1.0,
+                max_e_xor: 0.15,
+                max_e_ssd: 0.05,
+            });
+            c
+        };
+        // Errors 0.1, 0.2, …, 1.0, each stated as 1.
+        let mut cases: Vec<EvalCase> = (1..=10)
+            .map(|i| {
+                stated(case(
+                    CaseKind::Positive,
+                    true,
+                    Some(camera(0.1 * i as f64, 500.0)),
+                ))
+            })
+            .collect();
+        // Rejected photos and negatives are not the fit's.
+        cases.push(stated(case(CaseKind::Positive, false, Some(camera(9.0, 500.0)))));
+        cases.push(stated(case(CaseKind::Negative, true, Some(camera(5.0, 500.0)))));
+        let report = summarize(&cases, 0.5);
+        let current = crate::engine::pipeline::AccuracyScale {
+            position: 2.0,
+            rotation: 1.0,
+        };
+        let fit = fit_accuracy_scale(&report, current, 6).unwrap();
+        assert_eq!(fit.cases, 10);
+        // The 7th of 10 ratios (0.7) holds for 70 %, the least at or over
+        // 68 %; on top of the scale the report was made with.
+        assert!((fit.position - 1.4).abs() < 1e-9, "{fit:?}");
+        // Each camera looks at the origin from x beside the truth at 10:
+        // turned atan(x / 10); the 7th (0.7) over the 3° stated.
+        let seventh = (0.07f64).atan().to_degrees() / 3.0;
+        assert!((fit.rotation - seventh).abs() < 1e-6, "{fit:?}");
+        // Fitted on 0.1, 0.3, … (0.7) it holds for 3 of 0.2, 0.4, …; fitted
+        // on those (0.8), for 4 of the first: 0.7 on average.
+        assert!(
+            (fit.cross_validated.position.unwrap() - 0.7).abs() < 1e-9,
+            "{fit:?}"
+        );
+        // Too few cases to measure.
+        assert_eq!(fit_accuracy_scale(&report, current, 11), None);
+        assert_eq!(coverage_factor(&[], 0.68), None);
     }
 
     #[test]

@@ -151,6 +151,46 @@ impl Default for AccuracyOptions {
     }
 }
 
+/// A location's own scale of the stated accuracies (`Site::accuracy`),
+/// measured by `gail eval --fit-accuracy` on its photos and stored in its
+/// `location.json`: [`AccuracyOptions`] fits every location at once, and
+/// errs on the safe side where a location's calibration is good (sceaux:
+/// every error within the statement, at a third of it). `position` and
+/// `rotation` multiply the stated position and rotation accuracies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccuracyScale {
+    pub position: f64,
+    pub rotation: f64,
+}
+
+impl Default for AccuracyScale {
+    fn default() -> Self {
+        Self {
+            position: 1.0,
+            rotation: 1.0,
+        }
+    }
+}
+
+impl AccuracyScale {
+    /// The range a stored scale must lie in: outside it the statement would
+    /// be meaningless (a hundredth of the errors, or a hundred times them).
+    pub const RANGE: (f64, f64) = (0.01, 100.0);
+
+    /// Checked: both factors finite and within [`Self::RANGE`].
+    pub fn new(position: f64, rotation: f64) -> Result<Self, String> {
+        let (lo, hi) = Self::RANGE;
+        for (name, v) in [("position", position), ("rotation", rotation)] {
+            if !(lo..=hi).contains(&v) {
+                return Err(format!(
+                    "the accuracy scale's {name} factor {v} is not within {lo}–{hi}"
+                ));
+            }
+        }
+        Ok(Self { position, rotation })
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BorrowLens {
     pub min_reconstruction_gain: f64,
@@ -1174,9 +1214,15 @@ pub fn localize(
     let timings = clock.finish();
     let quality = trace.uncertainty.map(|u| {
         let a = &options.accuracy;
-        let position_accuracy = (a.position_factor * u.position)
-            .hypot(a.support_share * validation.centre_rms)
-            .hypot(a.gap_share * validation.position_gap);
+        let scale = if query.intrinsics.is_some() {
+            site.accuracy_known_intrinsics
+        } else {
+            site.accuracy
+        };
+        let position_accuracy = scale.position
+            * (a.position_factor * u.position)
+                .hypot(a.support_share * validation.centre_rms)
+                .hypot(a.gap_share * validation.position_gap);
         Quality {
             position_accuracy,
             // Metres where the frame is metric or geo-referenced (its scale known).
@@ -1185,7 +1231,7 @@ pub fn localize(
                 (None, Units::M) => Some(position_accuracy),
                 (None, Units::Sfm) => None,
             },
-            rotation_accuracy_deg: a.rotation_factor * u.rotation_deg,
+            rotation_accuracy_deg: scale.rotation * a.rotation_factor * u.rotation_deg,
             focal_accuracy_pct: u.focal_rel.map(|f| 100.0 * a.focal_factor * f),
             inliers: calibration.inliers.len(),
             correspondences: corr.len(),

@@ -41,6 +41,12 @@ pub struct Site {
     /// (views `a`, `b` of the pair in that order): computed once per load,
     /// never per query.
     pub verified: HashMap<(u32, u32), VerifiedPair>,
+    /// The location's own scale of the stated accuracies (1 unless
+    /// `gail eval --fit-accuracy` measured one) for photos of unknown
+    /// intrinsics, and `accuracy_known_intrinsics` for photos whose
+    /// intrinsics are given (their statements are of another spread).
+    pub accuracy: super::AccuracyScale,
+    pub accuracy_known_intrinsics: super::AccuracyScale,
 }
 
 impl Site {
@@ -91,6 +97,8 @@ impl Site {
             geo,
             index,
             verified,
+            accuracy: super::AccuracyScale::default(),
+            accuracy_known_intrinsics: super::AccuracyScale::default(),
         }
     }
 
