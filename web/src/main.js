@@ -3,6 +3,7 @@
 // the location in 3D. Talks only to this server's /v1 API.
 import { intrinsicsOf, viewDirection } from './camera.js';
 import { accuracyWords, cameraModelRows, deg, fmt } from './camera_words.js';
+import { problemText, rejectionText } from './problem_words.js';
 import { Viewer } from './viewer.js';
 
 const $ = (id) => document.getElementById(id);
@@ -58,22 +59,6 @@ const STAGE_WORDS = {
   calibration: 'placing the camera on the model (calibration): no camera explains enough of the matched points on the model',
   validation: 'checking the camera (validation): the model seen from the camera found does not agree with what the photo shows',
 };
-
-const PROBLEM_WORDS = {
-  'pipeline-unavailable': 'This server cannot localize photos yet: it has no localization pipeline, it only lists its locations.',
-  'queue-full': 'The server is busy: too many photos are waiting. Try again in a minute.',
-  'too-many-jobs': 'You already have many photos waiting. Wait for them to finish first.',
-  'unauthorized': 'This server needs an API key: enter it under “API key” at the top.',
-  'forbidden': 'This API key is not allowed to do that.',
-};
-
-function problemText(err) {
-  const code = (err.problem && err.problem.type ? String(err.problem.type) : '').replace('urn:gail:problem:', '');
-  const plain = PROBLEM_WORDS[code] || (err.status === 401 ? PROBLEM_WORDS.unauthorized : '');
-  const detail = err.problem && err.problem.detail ? err.problem.detail : err.message;
-  const head = plain || (err.problem && err.problem.title) || 'Something went wrong';
-  return { head, detail: detail && detail !== head ? detail : '', status: err.status, code };
-}
 
 function showError(err, context) {
   const box = $('error');
@@ -441,8 +426,7 @@ async function showResult(job, file) {
   if (accepted) {
     verdict.textContent = `Found: this photo was taken at ${place}, and the camera passed the geometric check.`;
   } else {
-    const stage = r.stage ? STAGE_WORDS[r.stage] || r.stage : 'an unknown stage';
-    verdict.textContent = `Not localized. It was refused while ${stage}.${r.reason ? ` Reason: ${r.reason}.` : ''}`;
+    verdict.textContent = rejectionText(r, STAGE_WORDS);
   }
   window.gail.outcome = r.status;
 
