@@ -160,6 +160,7 @@ pub struct WebhookSettings {
     pub allowed_ports: Vec<u16>,
     pub allow_private_addresses: bool,
     pub concurrency: usize,
+    pub per_host_concurrency: usize,
 }
 
 impl std::fmt::Debug for WebhookSettings {

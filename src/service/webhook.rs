@@ -9,7 +9,8 @@
 //! later resolves to 127.0.0.1 or 10.x reaches nothing), unless
 //! `webhooks.allow_private_addresses`. An address the operator lists itself
 //! (`"10.0.0.5"`) is taken as meant. `webhooks.concurrency` deliveries run at
-//! once, so one slow receiver does not hold up the others.
+//! once, at most `webhooks.per_host_concurrency` to one callback origin, so one slow
+//! receiver, however many callbacks it has pending, does not hold up the others.
 
 use std::time::Duration;
 
@@ -162,24 +163,91 @@ pub fn backoff(settings: &WebhookSettings, failed_attempts: u32) -> Duration {
     Duration::from_millis(base.saturating_mul(factor)).min(Duration::from_secs(settings.max_backoff_seconds))
 }
 
-/// `webhooks.concurrency` delivery loops; aborting the returned task stops them all.
+/// The origin of a callback URL as written: `scheme://authority`, up to the first `/`,
+/// `?` or `#` after `://` (what the claim's SQL compares with the stored URL's start).
+pub fn callback_origin(url: &str) -> &str {
+    let start = url.find("://").map_or(0, |i| i + 3);
+    let end = url[start..]
+        .find(['/', '?', '#'])
+        .map_or(url.len(), |i| start + i);
+    &url[..end]
+}
+
+/// Deliveries in flight from this node, per callback origin.
+#[derive(Default)]
+struct InFlight {
+    per_origin: std::sync::Mutex<std::collections::HashMap<String, usize>>,
+    /// Held from reading the busy origins until the claimed delivery is counted, so the
+    /// loops never put more than the limit on one origin.
+    claiming: tokio::sync::Mutex<()>,
+}
+
+impl InFlight {
+    /// The origins at `limit` deliveries (none when `limit` is 0).
+    fn busy(&self, limit: usize) -> Vec<String> {
+        if limit == 0 {
+            return Vec::new();
+        }
+        let m = self.per_origin.lock().unwrap_or_else(|e| e.into_inner());
+        m.iter()
+            .filter(|(_, n)| **n >= limit)
+            .map(|(o, _)| o.clone())
+            .collect()
+    }
+
+    fn enter(self: &std::sync::Arc<Self>, origin: &str) -> OriginSlot {
+        *self
+            .per_origin
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .entry(origin.to_string())
+            .or_default() += 1;
+        OriginSlot {
+            of: self.clone(),
+            origin: origin.to_string(),
+        }
+    }
+}
+
+/// One delivery in flight to `origin`, counted until dropped.
+struct OriginSlot {
+    of: std::sync::Arc<InFlight>,
+    origin: String,
+}
+
+impl Drop for OriginSlot {
+    fn drop(&mut self) {
+        let mut m = self.of.per_origin.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(n) = m.get_mut(&self.origin) {
+            *n -= 1;
+            if *n == 0 {
+                m.remove(&self.origin);
+            }
+        }
+    }
+}
+
+/// `webhooks.concurrency` delivery loops, at most `webhooks.per_host_concurrency` of
+/// them on one callback origin at a time; aborting the returned task stops them all.
 pub fn spawn_dispatcher(state: &AppState) -> JoinHandle<()> {
     let st = state.clone();
     tokio::spawn(async move {
         let mut loops = tokio::task::JoinSet::new();
+        let in_flight = std::sync::Arc::new(InFlight::default());
         for _ in 0..st.settings.webhooks.concurrency.max(1) {
             let st = st.clone();
-            loops.spawn(async move { dispatch_loop(st).await });
+            let in_flight = in_flight.clone();
+            loops.spawn(async move { dispatch_loop(st, in_flight).await });
         }
         // Dropped (aborted) with this task.
         while loops.join_next().await.is_some() {}
     })
 }
 
-async fn dispatch_loop(st: AppState) {
+async fn dispatch_loop(st: AppState, in_flight: std::sync::Arc<InFlight>) {
     let poll = Duration::from_millis(st.settings.webhooks.poll_interval_ms.max(10));
     loop {
-        match deliver_one(&st).await {
+        match deliver_one(&st, &in_flight).await {
             Ok(true) => continue,
             Ok(false) => {
                 tokio::select! {
@@ -195,13 +263,20 @@ async fn dispatch_loop(st: AppState) {
     }
 }
 
-/// Deliver one due callback; false when none is due.
-async fn deliver_one(st: &AppState) -> Result<bool, sqlx::Error> {
+/// Deliver one due callback to an origin with a free slot; false when none is due.
+async fn deliver_one(st: &AppState, in_flight: &std::sync::Arc<InFlight>) -> Result<bool, sqlx::Error> {
     let ws = &st.settings.webhooks;
     let now = now_ms();
     let hold = now + (ws.timeout_seconds as i64 + 5) * 1000;
-    let Some(job) = st.db.claim_webhook(now, hold).await? else {
-        return Ok(false);
+    let (job, _slot) = {
+        let _claiming = in_flight.claiming.lock().await;
+        let busy = in_flight.busy(ws.per_host_concurrency);
+        let Some(job) = st.db.claim_webhook(now, hold, &busy).await? else {
+            return Ok(false);
+        };
+        // Counted from the claim: the next claim skips a full origin.
+        let slot = in_flight.enter(callback_origin(job.callback_url.as_deref().unwrap_or_default()));
+        (job, slot)
     };
     let Some(url) = job.callback_url.clone() else {
         st.db.webhook_attempted(&job.id, "failed", None).await?;
@@ -286,6 +361,20 @@ mod tests {
         assert_eq!(backoff(&s, 1), Duration::from_millis(100));
         assert_eq!(backoff(&s, 3), Duration::from_millis(400));
         assert_eq!(backoff(&s, 30), Duration::from_secs(1));
+    }
+
+    #[test]
+    fn callback_origins() {
+        assert_eq!(
+            callback_origin("http://127.0.0.1:9/hook?x=1"),
+            "http://127.0.0.1:9"
+        );
+        assert_eq!(
+            callback_origin("https://hooks.example.org"),
+            "https://hooks.example.org"
+        );
+        assert_eq!(callback_origin("http://h:1?q"), "http://h:1");
+        assert_eq!(callback_origin("http://h:1#f"), "http://h:1");
     }
 
     #[test]

@@ -335,11 +335,19 @@ const CLAIM_POSTGRES: &str = "UPDATE jobs SET state = 'running', worker_id = $1,
           OR (location IS NULL AND jsonb_array_length($5::jsonb) > 0)) \
      ORDER BY id LIMIT 1 FOR UPDATE SKIP LOCKED) RETURNING *";
 
+// A due delivery whose callback's origin (`scheme://authority`, as written) is not one
+// of $3 (a JSON array: the origins whose deliveries hold all their slots now).
 const CLAIM_WEBHOOK_SQLITE: &str = "UPDATE jobs SET webhook_next_at = $1 WHERE id = (SELECT id FROM jobs \
-     WHERE webhook_state = 'pending' AND webhook_next_at <= $2 ORDER BY webhook_next_at LIMIT 1) RETURNING *";
+     WHERE webhook_state = 'pending' AND webhook_next_at <= $2 \
+     AND NOT EXISTS (SELECT 1 FROM json_each($3) AS b WHERE callback_url = b.value \
+          OR substr(callback_url, 1, length(b.value) + 1) IN (b.value || '/', b.value || '?', b.value || '#')) \
+     ORDER BY webhook_next_at LIMIT 1) RETURNING *";
 
 const CLAIM_WEBHOOK_POSTGRES: &str = "UPDATE jobs SET webhook_next_at = $1 WHERE id = (SELECT id FROM jobs \
-     WHERE webhook_state = 'pending' AND webhook_next_at <= $2 ORDER BY webhook_next_at LIMIT 1 \
+     WHERE webhook_state = 'pending' AND webhook_next_at <= $2 \
+     AND NOT EXISTS (SELECT 1 FROM jsonb_array_elements_text($3::jsonb) AS b(value) WHERE callback_url = b.value \
+          OR substr(callback_url, 1, length(b.value) + 1) IN (b.value || '/', b.value || '?', b.value || '#')) \
+     ORDER BY webhook_next_at LIMIT 1 \
      FOR UPDATE SKIP LOCKED) RETURNING *";
 
 impl Db {
@@ -697,13 +705,22 @@ impl Db {
     }
 
     /// Take one due callback delivery, hiding it from other claimers until `hold_until`.
-    pub async fn claim_webhook(&self, now: i64, hold_until: i64) -> Result<Option<JobRecord>, sqlx::Error> {
+    /// Claim a due delivery (held until `hold_until`) whose callback's origin is not in
+    /// `busy` (origins as [`super::webhook::callback_origin`] writes them).
+    pub async fn claim_webhook(
+        &self,
+        now: i64,
+        hold_until: i64,
+        busy: &[String],
+    ) -> Result<Option<JobRecord>, sqlx::Error> {
+        let busy = serde_json::to_string(busy).expect("strings serialise");
         optional_job!(
             self,
             sqlite: CLAIM_WEBHOOK_SQLITE,
             postgres: CLAIM_WEBHOOK_POSTGRES,
             hold_until,
-            now
+            now,
+            busy.as_str()
         )
     }
 
