@@ -14,20 +14,20 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 /// A `gail serve` child process, killed if the test ends early.
-struct Serve {
-    child: Child,
-    base: String,
+pub(super) struct Serve {
+    pub(super) child: Child,
+    pub(super) base: String,
 }
 
 impl Serve {
     /// Start `gail serve --config FILE --listen 127.0.0.1:0 --location SITE` and wait for
     /// the address it prints ("gail serve: listening on http://ADDR").
-    fn start(config: &Path, site: &Path) -> Self {
+    pub(super) fn start(config: &Path, site: &Path) -> Self {
         Self::start_with(config, &[std::ffi::OsStr::new("--location"), site.as_os_str()])
     }
 
     /// `gail serve --config FILE --listen 127.0.0.1:0 ARGS…`.
-    fn start_with(config: &Path, args: &[&std::ffi::OsStr]) -> Self {
+    pub(super) fn start_with(config: &Path, args: &[&std::ffi::OsStr]) -> Self {
         let mut child = Command::new(env!("CARGO_BIN_EXE_gail"))
             .arg("serve")
             .arg("--config")
@@ -55,7 +55,7 @@ impl Serve {
     }
 
     /// Wait until `/readyz` says 200: the location, loaded in the background, is in.
-    async fn ready(&self, c: &reqwest::Client) -> Value {
+    pub(super) async fn ready(&self, c: &reqwest::Client) -> Value {
         let deadline = Instant::now() + Duration::from_secs(300);
         loop {
             let r = c.get(self.url("/readyz")).send().await.unwrap();
@@ -69,18 +69,18 @@ impl Serve {
         }
     }
 
-    fn url(&self, path: &str) -> String {
+    pub(super) fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }
 
     /// SIGKILL: nothing of the process runs after this.
-    fn kill(mut self) {
+    pub(super) fn kill(mut self) {
         self.child.kill().unwrap();
         self.child.wait().unwrap();
     }
 
     /// SIGTERM, and a clean exit.
-    fn stop(mut self) {
+    pub(super) fn stop(mut self) {
         let pid = self.child.id().to_string();
         assert!(
             Command::new("kill")
@@ -102,7 +102,7 @@ impl Drop for Serve {
 }
 
 /// A small generated site (seconds to make): location `synth-1`.
-fn synth_site(dir: &Path) -> PathBuf {
+pub(super) fn synth_site(dir: &Path) -> PathBuf {
     let site = dir.join("site");
     let out = Command::new(env!("CARGO_BIN_EXE_gail"))
         .args(["synth", "--out"])
@@ -130,7 +130,7 @@ fn synth_site(dir: &Path) -> PathBuf {
     site
 }
 
-async fn job(c: &reqwest::Client, srv: &Serve, id: &str) -> Value {
+pub(super) async fn job(c: &reqwest::Client, srv: &Serve, id: &str) -> Value {
     let r = c
         .get(srv.url(&format!("/v1/localizations/{id}")))
         .send()
@@ -249,7 +249,7 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
     second.stop();
 }
 
-async fn wait_done(c: &reqwest::Client, srv: &Serve, ids: &[String]) -> usize {
+pub(super) async fn wait_done(c: &reqwest::Client, srv: &Serve, ids: &[String]) -> usize {
     let deadline = Instant::now() + Duration::from_secs(900);
     let mut rerun = 0;
     for id in ids {
@@ -368,4 +368,106 @@ async fn two_gail_serve_nodes_share_a_location_through_postgres_and_survive_a_si
     let rerun = wait_done(&c, &b, &ids).await;
     assert!(rerun >= 1, "the job A was running ran again on B");
     b.stop();
+}
+
+/// Issue 18: three `gail serve` processes on one PostgreSQL database, each with its own
+/// data directory. B (two workers) is SIGKILLed while it holds two claimed jobs, with
+/// more queued: A and C (one worker each) run B's jobs again once their leases expire,
+/// and every job ends done — none lost, none failed for good, none run more than twice.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn three_gail_serve_nodes_finish_every_job_when_one_is_sigkilled_holding_claims() {
+    if super::support::postgres_url().is_none() {
+        eprintln!("GAIL_TEST_POSTGRES_URL not set: three-node test skipped");
+        return;
+    }
+    let db = super::support::shared(super::support::Backend::Postgres).await;
+    let tmp = tempfile::tempdir().unwrap();
+    let site = synth_site(tmp.path());
+    let config = |node: &str, workers: u32| {
+        let path = tmp.path().join(format!("{node}.toml"));
+        std::fs::write(
+            &path,
+            format!(
+                "[server]\ndata_dir = {:?}\n[database]\nurl = {:?}\n[jobs]\nworkers = {workers}\n\
+                 timeout_seconds = 600\nmax_attempts = 3\nlease_seconds = 3\npoll_interval_ms = 100\n\
+                 [cluster]\nheartbeat_ms = 200\nnode_timeout_ms = 1500\n",
+                tmp.path().join(node).to_string_lossy(),
+                db.database_url
+            ),
+        )
+        .unwrap();
+        path
+    };
+    let c = reqwest::Client::builder()
+        .timeout(Duration::from_secs(60))
+        .build()
+        .unwrap();
+    let a = Serve::start(&config("a", 1), &site);
+    a.ready(&c).await;
+    let b = Serve::start_with(&config("b", 2), &[]);
+    let cc = Serve::start_with(&config("c", 1), &[]);
+    b.ready(&c).await;
+    cc.ready(&c).await;
+    let listed: Value = c
+        .get(cc.url("/v1/locations/synth-1"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(listed["nodes"].as_array().map(Vec::len), Some(3), "{listed}");
+
+    let mut queries: Vec<PathBuf> = std::fs::read_dir(site.join("queries"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+        .collect();
+    queries.sort();
+    let nodes = [&a, &b, &cc];
+    let mut ids = Vec::new();
+    for (i, q) in queries.iter().chain(&queries).chain(&queries).enumerate() {
+        let node = nodes[i % 3];
+        let r = c
+            .post(node.url(&format!("/v1/localizations?location=synth-1&client_ref=q{i}")))
+            .header("content-type", "image/png")
+            .body(std::fs::read(q).unwrap())
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 202, "{}", r.text().await.unwrap());
+        ids.push(
+            r.json::<Value>().await.unwrap()["id"]
+                .as_str()
+                .unwrap()
+                .to_string(),
+        );
+    }
+    // Four workers in all (A 1, B 2, C 1): with four jobs running, two are B's.
+    let deadline = Instant::now() + Duration::from_secs(180);
+    loop {
+        let v: Value = c
+            .get(a.url("/v1/localizations?state=running"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if v["items"].as_array().unwrap().len() >= 4 {
+            break;
+        }
+        assert!(Instant::now() < deadline, "no four jobs ran at once");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    b.kill();
+    let rerun_a = wait_done(&c, &a, &ids).await;
+    // Both of B's claims, as a rule; one at least (one of them may have ended in the
+    // instant before the kill, its worker not yet holding the next).
+    assert!(rerun_a >= 1, "the jobs B held ran again (reruns: {rerun_a})");
+    // C sees the same: every job done.
+    assert_eq!(wait_done(&c, &cc, &ids).await, rerun_a);
+    a.stop();
+    cc.stop();
 }

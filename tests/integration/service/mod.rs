@@ -9,6 +9,7 @@ mod auth;
 mod bad_input;
 mod cluster;
 mod crash;
+mod faults;
 mod hardening;
 mod jobs;
 mod promote;

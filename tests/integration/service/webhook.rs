@@ -13,18 +13,18 @@ use sha2::Sha256;
 use super::support::*;
 use crate::both_backends;
 
-const SECRET: &str = "webhook-test-secret";
+pub(super) const SECRET: &str = "webhook-test-secret";
 
 #[derive(Default)]
-struct Receiver {
-    got: Mutex<Vec<(HeaderMap, Bytes)>>,
+pub(super) struct Receiver {
+    pub(super) got: Mutex<Vec<(HeaderMap, Bytes)>>,
     fail_first: AtomicUsize,
-    calls: AtomicUsize,
+    pub(super) calls: AtomicUsize,
     /// Answer this many milliseconds late (a slow receiver).
-    delay_ms: AtomicU64,
+    pub(super) delay_ms: AtomicU64,
 }
 
-async fn receiver(fail_first: usize) -> (Arc<Receiver>, String) {
+pub(super) async fn receiver(fail_first: usize) -> (Arc<Receiver>, String) {
     let rec = Arc::new(Receiver::default());
     rec.fail_first.store(fail_first, Ordering::SeqCst);
     let r2 = rec.clone();
@@ -51,7 +51,7 @@ async fn receiver(fail_first: usize) -> (Arc<Receiver>, String) {
 }
 
 /// "127.0.0.1:PORT" of a receiver's URL.
-fn host_port(url: &str) -> String {
+pub(super) fn host_port(url: &str) -> String {
     url.trim_start_matches("http://")
         .trim_end_matches("/hook")
         .to_string()
@@ -61,7 +61,7 @@ both_backends! {
     signed_callbacks_with_retries => signed_callbacks_with_retries;
 }
 
-fn verify(headers: &HeaderMap, body: &[u8]) {
+pub(super) fn verify(headers: &HeaderMap, body: &[u8]) {
     let sig = headers["x-gail-signature"].to_str().unwrap();
     let hex = sig.strip_prefix("sha256=").expect("sha256= prefix");
     let bytes: Vec<u8> = (0..hex.len() / 2)
