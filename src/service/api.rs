@@ -142,6 +142,9 @@ pub struct LocationHolder {
 #[serde(deny_unknown_fields)]
 pub struct RegisterLocation {
     /// Folder relative to the locations root (`locations.root`); cannot leave it.
+    /// Each part a plain name (the schema is stricter than the check: no part begins with
+    /// a dot).
+    #[schema(min_length = 1, pattern = "^[^/.][^/]*(/[^/.][^/]*)*$")]
     pub path: String,
 }
 

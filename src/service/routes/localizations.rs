@@ -148,6 +148,23 @@ fn admit_photo(image: &[u8], options: &crate::io::image::PhotoOptions) -> Result
     }
 }
 
+/// A field of the job given in the query, merged into the form's: taken when the form
+/// lacks it, refused (422 conflicting-fields) when the form says otherwise.
+fn merge_field<T: PartialEq>(name: &str, form: &mut Option<T>, query: Option<T>) -> Result<(), Problem> {
+    match (form.as_ref(), query) {
+        (_, None) => Ok(()),
+        (None, Some(q)) => {
+            *form = Some(q);
+            Ok(())
+        }
+        (Some(f), Some(q)) if *f == q => Ok(()),
+        (Some(_), Some(_)) => Err(Problem::unprocessable(
+            "conflicting-fields",
+            format!("{name} is given both as a form field and in the query, with different values"),
+        )),
+    }
+}
+
 fn media_type(headers: &HeaderMap) -> String {
     headers
         .get(header::CONTENT_TYPE)
@@ -233,24 +250,20 @@ pub async fn submit(
             ));
         }
     };
-    if mt != "multipart/form-data" {
-        fields.location = query.location.clone();
-        fields.focal_px = match query.focal_px {
-            Some(f) => Some(parse_focal(&f.to_string())?),
-            None => None,
-        };
-        fields.client_ref = query.client_ref.clone();
-        fields.callback_url = query.callback_url.clone();
-    } else if query.location.is_some()
-        || query.focal_px.is_some()
-        || query.client_ref.is_some()
-        || query.callback_url.is_some()
-    {
-        return Err(Problem::bad_request(
-            "invalid-parameter",
-            "with a multipart body, give location, focal_px, client_ref and callback_url as form fields",
-        ));
-    }
+    // The job's fields come from the query (a raw photo body has no other place for them)
+    // and, with multipart, from the form as well: a field given in both must agree.
+    let focal = match query.focal_px {
+        Some(f) => Some(parse_focal(&f.to_string())?),
+        None => None,
+    };
+    merge_field("location", &mut fields.location, query.location.clone())?;
+    merge_field("focal_px", &mut fields.focal_px, focal)?;
+    merge_field("client_ref", &mut fields.client_ref, query.client_ref.clone())?;
+    merge_field(
+        "callback_url",
+        &mut fields.callback_url,
+        query.callback_url.clone(),
+    )?;
 
     let Some(image) = fields.image.take() else {
         return Err(Problem::bad_request(
@@ -554,6 +567,12 @@ pub async fn list_jobs(
         return Err(Problem::bad_request(
             "invalid-parameter",
             "outcome must be accepted or rejected",
+        ));
+    }
+    if q.client_ref.as_ref().is_some_and(|r| r.len() > 200) {
+        return Err(Problem::bad_request(
+            "invalid-parameter",
+            "client_ref is at most 200 bytes",
         ));
     }
     if let Some(c) = &q.cursor

@@ -37,9 +37,18 @@ pub fn resolve_under(root: &FsPath, rel: &str) -> Result<PathBuf, Problem> {
     if rel.is_empty() || p.is_absolute() || p.components().any(|c| !matches!(c, Component::Normal(_))) {
         return Err(outside());
     }
-    let root = root
-        .canonicalize()
-        .map_err(|e| Problem::internal(format!("locations root {}: {e}", root.display())))?;
+    let root = root.canonicalize().map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            // No root yet (nothing was ever uploaded or put there): no such folder either.
+            Problem::unprocessable(
+                "invalid-location",
+                format!("no folder {rel:?} in the locations root"),
+            )
+        } else {
+            Problem::for_io(&e)
+                .unwrap_or_else(|| Problem::internal(format!("locations root {}: {e}", root.display())))
+        }
+    })?;
     let full = root.join(p).canonicalize().map_err(|_| {
         Problem::unprocessable(
             "invalid-location",
@@ -191,8 +200,9 @@ pub async fn show(
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct RegisterQuery {
-    /// Uploads only: replace an existing location folder (and loaded location) of the
-    /// same name. Without it such an upload is refused with 409.
+    /// Uploads: replace an existing location folder (and loaded location) of the same
+    /// name; without it such an upload is refused with 409. A folder registration (JSON)
+    /// always loads the folder in place of a loaded location of the same name.
     pub replace: Option<bool>,
 }
 
@@ -250,12 +260,8 @@ pub async fn register(
     if is_archive_upload(req.headers()) {
         return upload(&state, query.replace.unwrap_or(false), req).await;
     }
-    if query.replace.is_some() {
-        return Err(Problem::bad_request(
-            "invalid-parameter",
-            "replace applies to archive uploads only",
-        ));
-    }
+    // `replace` says nothing more here: registering a folder always loads it in place of
+    // a loaded location of the same name.
     let Json(body) = Json::<RegisterLocation>::from_request(req, &state)
         .await
         .map_err(|e: JsonRejection| Problem::bad_request("invalid-json", e.body_text()))?;

@@ -4,6 +4,7 @@
 
 pub mod localizations;
 pub mod locations;
+pub mod openapi;
 pub mod viewer;
 pub mod web;
 
@@ -361,14 +362,9 @@ pub async fn metrics_text(State(state): State<AppState>, headers: HeaderMap) -> 
         .into_response())
 }
 
-async fn openapi_json() -> Response {
-    (
-        [(header::CONTENT_TYPE, "application/json")],
-        ApiDoc::openapi()
-            .to_json()
-            .expect("the OpenAPI document serialises"),
-    )
-        .into_response()
+/// The OpenAPI document, as this server is configured (`openapi::served`).
+async fn openapi_json(State(state): State<AppState>) -> Response {
+    Json(openapi::served(&state)).into_response()
 }
 
 /// A path parameter, like axum's `Path`, whose rejection (a segment that is not

@@ -590,7 +590,70 @@ async fn openapi_document_covers_every_route() {
     ] {
         assert!(schemas.contains_key(s), "schema {s} missing");
     }
-    assert!(doc["components"]["securitySchemes"]["api_key"].is_object());
+    // Anonymous: no operation asks for a key, and every one may answer the 403 of what
+    // anonymous mode refuses.
+    assert!(
+        doc["components"].get("securitySchemes").is_none(),
+        "{}",
+        doc["components"]
+    );
+    for (path, item) in paths {
+        for (method, op) in item.as_object().unwrap() {
+            assert!(op.get("security").is_none(), "{method} {path} asks for a key");
+            assert!(op["responses"].get("401").is_none(), "{method} {path}");
+            assert!(op["responses"].get("403").is_some(), "{method} {path}");
+        }
+    }
+    // What the handlers check, the document says.
+    let list = &paths["/v1/localizations"]["get"];
+    let param = |op: &Value, name: &str| {
+        op["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["name"] == name)
+            .unwrap_or_else(|| panic!("no parameter {name}: {op}"))["schema"]
+            .clone()
+    };
+    assert_eq!(
+        param(list, "outcome")["enum"],
+        serde_json::json!(["accepted", "rejected"])
+    );
+    assert_eq!(param(list, "state")["enum"].as_array().unwrap().len(), 5);
+    assert_eq!(
+        (
+            param(list, "limit")["minimum"].as_u64(),
+            param(list, "limit")["maximum"].as_u64()
+        ),
+        (Some(1), Some(200)),
+    );
+    assert_eq!(param(list, "cursor")["pattern"], "^[0-9a-f]{32}$");
+    for (path, method) in [
+        ("/v1/localizations/{id}", "get"),
+        ("/v1/localizations/{id}", "delete"),
+        ("/v1/localizations/{id}/overlay.png", "get"),
+        ("/v1/localizations/{id}/promote", "post"),
+    ] {
+        let op = &paths[path][method];
+        assert_eq!(param(op, "id")["pattern"], "^[0-9a-f]{32}$", "{method} {path}");
+        assert!(
+            op["responses"].get("400").is_some(),
+            "invalid-id: {method} {path}"
+        );
+        assert!(op["responses"].get("503").is_some(), "{method} {path}");
+    }
+    let ready = &paths["/readyz"]["get"]["responses"];
+    assert!(ready.get("503").is_some(), "{ready}");
+    let submit = &paths["/v1/localizations"]["post"];
+    assert_eq!(submit["requestBody"]["required"], true);
+    assert_eq!(
+        submit["requestBody"]["content"]["multipart/form-data"]["schema"]["required"],
+        serde_json::json!(["image"])
+    );
+    assert!(
+        submit["responses"]["507"]["headers"].get("Retry-After").is_some(),
+        "{submit}"
+    );
     // Every documented path answers something other than the 404 fallback.
     for path in paths.keys() {
         let concrete = path
@@ -603,6 +666,30 @@ async fn openapi_document_covers_every_route() {
                 !v["detail"].as_str().unwrap().starts_with("no route"),
                 "{path} is not routed"
             );
+        }
+    }
+    srv.stop().await;
+
+    // With keys: `/v1` asks for one (401), admin operations may answer 403, and the
+    // open operational endpoints ask for nothing.
+    let keys = "[auth]\nkeys = [{ name = \"app\", key = \"client-key-0123456789\", role = \"client\" }]";
+    let srv = TestServer::start(Opts::new(Backend::Sqlite).toml(keys)).await;
+    let (_, doc) = srv.get_json("/openapi.json").await;
+    assert!(doc["components"]["securitySchemes"]["api_key"].is_object());
+    for (path, item) in doc["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap() {
+            let admin = op["tags"].as_array().unwrap().iter().any(|t| t == "admin");
+            if path.starts_with("/v1/") {
+                assert_eq!(
+                    op["security"],
+                    serde_json::json!([{ "api_key": [] }]),
+                    "{method} {path}"
+                );
+                assert!(op["responses"].get("401").is_some(), "{method} {path}");
+                assert_eq!(op["responses"].get("403").is_some(), admin, "{method} {path}");
+            } else {
+                assert!(op.get("security").is_none(), "{method} {path}");
+            }
         }
     }
     srv.stop().await;

@@ -206,7 +206,8 @@ async fn bad_archives_are_refused_and_leave_nothing(b: Backend) {
         assert!(!Path::new("/tmp/escaped").exists());
     }
     assert!(names(&srv.shared.data_dir.join("uploads")).is_empty());
-    // replace is for uploads; a JSON body with it is a bad request.
+    // replace says nothing more to a folder registration (which always loads the folder
+    // in place of a location of the same name): the answer is about the folder.
     let r = srv
         .client
         .post(srv.url("/v1/locations?replace=true"))
@@ -214,7 +215,7 @@ async fn bad_archives_are_refused_and_leave_nothing(b: Backend) {
         .send()
         .await
         .unwrap();
-    assert_problem(r, 400, "invalid-parameter").await;
+    assert_problem(r, 422, "invalid-location").await;
     // The server is fine: a good upload still works.
     let r = post_archive(&srv, "", "application/x-tar", tar_of(&good)).await;
     assert_eq!(r.status(), 201);
