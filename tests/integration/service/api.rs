@@ -738,3 +738,56 @@ async fn readyz_checks_that_storage_and_database_take_writes() {
     assert_eq!((s, &v["database"]), (503, &Value::Bool(false)), "{v}");
     srv.stop().await;
 }
+
+/// With a multipart body the job's fields may be given in the query too (as schemathesis
+/// found, the document allows both at once); a field given in both must agree. A list
+/// filter on a client_ref longer than any can be is refused, as documented.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn multipart_fields_may_come_from_the_query_and_must_agree() {
+    let srv = TestServer::start(Opts::new(Backend::Sqlite)).await;
+    let form = |fields: &[(&str, &str)]| {
+        let mut f = reqwest::multipart::Form::new().part(
+            "image",
+            reqwest::multipart::Part::bytes(jpeg(3))
+                .file_name("photo.jpg")
+                .mime_str("image/jpeg")
+                .unwrap(),
+        );
+        for (k, v) in fields {
+            f = f.text(k.to_string(), v.to_string());
+        }
+        f
+    };
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations?location=rejecting&client_ref=from-query"))
+        .multipart(form(&[("client_ref", "from-query")]))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202, "{:?}", r.text().await);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(
+        (v["requested_location"].as_str(), v["client_ref"].as_str()),
+        (Some("rejecting"), Some("from-query")),
+        "{v}"
+    );
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations?client_ref=one"))
+        .multipart(form(&[("client_ref", "another")]))
+        .send()
+        .await
+        .unwrap();
+    let v = assert_problem(r, 422, "conflicting-fields").await;
+    assert!(v["detail"].as_str().unwrap().contains("client_ref"), "{v}");
+    let long = "x".repeat(201);
+    let r = srv
+        .client
+        .get(srv.url(&format!("/v1/localizations?client_ref={long}")))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-parameter").await;
+    srv.stop().await;
+}
