@@ -643,7 +643,70 @@ async fn openapi_document_covers_every_route() {
     ] {
         assert!(schemas.contains_key(s), "schema {s} missing");
     }
-    assert!(doc["components"]["securitySchemes"]["api_key"].is_object());
+    // Anonymous: no operation asks for a key, and every one may answer the 403 of what
+    // anonymous mode refuses.
+    assert!(
+        doc["components"].get("securitySchemes").is_none(),
+        "{}",
+        doc["components"]
+    );
+    for (path, item) in paths {
+        for (method, op) in item.as_object().unwrap() {
+            assert!(op.get("security").is_none(), "{method} {path} asks for a key");
+            assert!(op["responses"].get("401").is_none(), "{method} {path}");
+            assert!(op["responses"].get("403").is_some(), "{method} {path}");
+        }
+    }
+    // What the handlers check, the document says.
+    let list = &paths["/v1/localizations"]["get"];
+    let param = |op: &Value, name: &str| {
+        op["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["name"] == name)
+            .unwrap_or_else(|| panic!("no parameter {name}: {op}"))["schema"]
+            .clone()
+    };
+    assert_eq!(
+        param(list, "outcome")["enum"],
+        serde_json::json!(["accepted", "rejected"])
+    );
+    assert_eq!(param(list, "state")["enum"].as_array().unwrap().len(), 5);
+    assert_eq!(
+        (
+            param(list, "limit")["minimum"].as_u64(),
+            param(list, "limit")["maximum"].as_u64()
+        ),
+        (Some(1), Some(200)),
+    );
+    assert_eq!(param(list, "cursor")["pattern"], "^[0-9a-f]{32}$");
+    for (path, method) in [
+        ("/v1/localizations/{id}", "get"),
+        ("/v1/localizations/{id}", "delete"),
+        ("/v1/localizations/{id}/overlay.png", "get"),
+        ("/v1/localizations/{id}/promote", "post"),
+    ] {
+        let op = &paths[path][method];
+        assert_eq!(param(op, "id")["pattern"], "^[0-9a-f]{32}$", "{method} {path}");
+        assert!(
+            op["responses"].get("400").is_some(),
+            "invalid-id: {method} {path}"
+        );
+        assert!(op["responses"].get("503").is_some(), "{method} {path}");
+    }
+    let ready = &paths["/readyz"]["get"]["responses"];
+    assert!(ready.get("503").is_some(), "{ready}");
+    let submit = &paths["/v1/localizations"]["post"];
+    assert_eq!(submit["requestBody"]["required"], true);
+    assert_eq!(
+        submit["requestBody"]["content"]["multipart/form-data"]["schema"]["required"],
+        serde_json::json!(["image"])
+    );
+    assert!(
+        submit["responses"]["507"]["headers"].get("Retry-After").is_some(),
+        "{submit}"
+    );
     // Every documented path answers something other than the 404 fallback.
     for path in paths.keys() {
         let concrete = path
@@ -656,6 +719,30 @@ async fn openapi_document_covers_every_route() {
                 !v["detail"].as_str().unwrap().starts_with("no route"),
                 "{path} is not routed"
             );
+        }
+    }
+    srv.stop().await;
+
+    // With keys: `/v1` asks for one (401), admin operations may answer 403, and the
+    // open operational endpoints ask for nothing.
+    let keys = "[auth]\nkeys = [{ name = \"app\", key = \"client-key-0123456789\", role = \"client\" }]";
+    let srv = TestServer::start(Opts::new(Backend::Sqlite).toml(keys)).await;
+    let (_, doc) = srv.get_json("/openapi.json").await;
+    assert!(doc["components"]["securitySchemes"]["api_key"].is_object());
+    for (path, item) in doc["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap() {
+            let admin = op["tags"].as_array().unwrap().iter().any(|t| t == "admin");
+            if path.starts_with("/v1/") {
+                assert_eq!(
+                    op["security"],
+                    serde_json::json!([{ "api_key": [] }]),
+                    "{method} {path}"
+                );
+                assert!(op["responses"].get("401").is_some(), "{method} {path}");
+                assert_eq!(op["responses"].get("403").is_some(), admin, "{method} {path}");
+            } else {
+                assert!(op.get("security").is_none(), "{method} {path}");
+            }
         }
     }
     srv.stop().await;
@@ -702,5 +789,58 @@ async fn readyz_checks_that_storage_and_database_take_writes() {
     }
     let (s, v) = srv.get_json("/readyz").await;
     assert_eq!((s, &v["database"]), (503, &Value::Bool(false)), "{v}");
+    srv.stop().await;
+}
+
+/// With a multipart body the job's fields may be given in the query too (as schemathesis
+/// found, the document allows both at once); a field given in both must agree. A list
+/// filter on a client_ref longer than any can be is refused, as documented.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn multipart_fields_may_come_from_the_query_and_must_agree() {
+    let srv = TestServer::start(Opts::new(Backend::Sqlite)).await;
+    let form = |fields: &[(&str, &str)]| {
+        let mut f = reqwest::multipart::Form::new().part(
+            "image",
+            reqwest::multipart::Part::bytes(jpeg(3))
+                .file_name("photo.jpg")
+                .mime_str("image/jpeg")
+                .unwrap(),
+        );
+        for (k, v) in fields {
+            f = f.text(k.to_string(), v.to_string());
+        }
+        f
+    };
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations?location=rejecting&client_ref=from-query"))
+        .multipart(form(&[("client_ref", "from-query")]))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202, "{:?}", r.text().await);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(
+        (v["requested_location"].as_str(), v["client_ref"].as_str()),
+        (Some("rejecting"), Some("from-query")),
+        "{v}"
+    );
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations?client_ref=one"))
+        .multipart(form(&[("client_ref", "another")]))
+        .send()
+        .await
+        .unwrap();
+    let v = assert_problem(r, 422, "conflicting-fields").await;
+    assert!(v["detail"].as_str().unwrap().contains("client_ref"), "{v}");
+    let long = "x".repeat(201);
+    let r = srv
+        .client
+        .get(srv.url(&format!("/v1/localizations?client_ref={long}")))
+        .send()
+        .await
+        .unwrap();
+    assert_problem(r, 400, "invalid-parameter").await;
     srv.stop().await;
 }
