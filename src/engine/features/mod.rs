@@ -12,7 +12,7 @@
 pub mod image;
 pub mod matching;
 pub mod sift;
-mod simd;
+pub(crate) mod simd;
 
 pub use image::{GrayImage, Orientation, RowDownscaler};
 pub use matching::{

@@ -1,5 +1,6 @@
 //! Triangle meshes: the site model the photos are localized on.
 
+pub(crate) mod bvh;
 pub mod decimate;
 pub mod depth;
 pub mod raycast;

@@ -1,33 +1,28 @@
-//! Ray casting onto a mesh through an obvhs compressed wide BVH (CWBVH).
+//! Ray casting onto a mesh through GAIL's own 8-wide BVH ([`super::bvh`]).
 //!
-//! obvhs is f32. To keep a site in UTM coordinates as precise as one at the
-//! origin, the BVH is built about the mesh centroid: rays are recentred in f64
+//! The BVH is f32. To keep a site in UTM coordinates as precise as one at the
+//! origin, it is built about the mesh centroid: rays are recentred in f64
 //! before they are narrowed to f32, and the hit found in f32 is re-intersected
 //! in f64 against the original triangle, so distances and points come back at
 //! f64 precision.
 
-use glam::Vec3A;
 use nalgebra::{Point3, Vector3};
-use obvhs::{
-    BvhBuildParams,
-    cwbvh::{CwBvh, builder::build_cwbvh_from_tris},
-    ray::{Ray as BvhRay, RayHit},
-    triangle::Triangle,
-};
 use rayon::prelude::*;
 
 use super::Mesh;
+use super::bvh::{BuildParams, Bvh8, RayF32};
+use crate::engine::features::simd::Level;
 use crate::engine::geometry::Ray;
 
 /// How much effort goes into the BVH.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BuildQuality {
-    /// Quick to build, slower to traverse.
+    /// Quick to build, slower to traverse (SAH over 8 bins).
     Fast,
-    /// The default: a balance for meshes cast many times.
+    /// The default: a balance for meshes cast many times (16 bins).
     #[default]
     Medium,
-    /// Slow to build (spatial splits), fastest traversal.
+    /// Slowest to build, fastest traversal (32 bins).
     Slow,
 }
 
@@ -52,14 +47,13 @@ pub struct Hit {
 
 /// A mesh indexed for ray casting. Keeps its own copy of the geometry.
 pub struct RayCaster {
-    bvh: CwBvh,
-    /// Triangles in BVH primitive order, recentred on `centre`, f32.
-    triangles: Vec<Triangle>,
-    /// Original triangle index of each BVH primitive.
-    triangle_ids: Vec<u32>,
+    /// The BVH over the triangles recentred on `centre`, in f32.
+    bvh: Bvh8,
     /// The mesh in f64 (for exact re-intersection).
     mesh: Mesh,
     centre: Point3<f64>,
+    /// Instruction set of the traversal (the best this CPU has).
+    level: Level,
 }
 
 impl std::fmt::Debug for RayCaster {
@@ -67,38 +61,13 @@ impl std::fmt::Debug for RayCaster {
         f.debug_struct("RayCaster")
             .field("triangles", &self.mesh.num_triangles())
             .field("centre", &self.centre)
+            .field("level", &self.level)
             .finish()
     }
 }
 
-fn to_f32(v: Vector3<f64>) -> Vec3A {
-    Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
-}
-
-/// Möller–Trumbore in f32, slightly conservative at the edges (a ray through
-/// the edge two triangles share must hit one of them); the f64
-/// re-intersection then decides exactly. `f32::INFINITY` for a miss.
-#[inline(always)]
-fn intersect(tri: &Triangle, ray: &BvhRay) -> f32 {
-    const EPS: f32 = 1e-5;
-    let e1 = tri.v1 - tri.v0;
-    let e2 = tri.v2 - tri.v0;
-    let p = ray.direction.cross(e2);
-    let det = e1.dot(p);
-    if det == 0.0 {
-        return f32::INFINITY;
-    }
-    let inv = 1.0 / det;
-    let s = ray.origin - tri.v0;
-    let u = s.dot(p) * inv;
-    let q = s.cross(e1);
-    let v = ray.direction.dot(q) * inv;
-    let t = e2.dot(q) * inv;
-    if u >= -EPS && v >= -EPS && u + v <= 1.0 + EPS && t >= ray.tmin && t <= ray.tmax {
-        t
-    } else {
-        f32::INFINITY
-    }
+fn to_f32(v: Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
 }
 
 impl RayCaster {
@@ -109,47 +78,54 @@ impl RayCaster {
         } else {
             Point3::origin()
         };
-        let local: Vec<Triangle> = (0..mesh.num_triangles())
+        let local: Vec<[[f32; 3]; 3]> = (0..mesh.num_triangles())
+            .into_par_iter()
+            .with_min_len(4096)
             .map(|i| {
                 let [a, b, c] = mesh.triangle(i);
-                Triangle {
-                    v0: to_f32(a - centre),
-                    v1: to_f32(b - centre),
-                    v2: to_f32(c - centre),
+                // No ray meets a triangle of zero area exactly (f64 says
+                // so): leave it out rather than let f32 find it by rounding.
+                if (b - a).cross(&(c - a)) == Vector3::zeros() {
+                    return [[f32::NAN; 3]; 3];
                 }
+                [a, b, c].map(|p| to_f32(p - centre))
             })
             .collect();
-        let params = match options.quality {
-            BuildQuality::Fast => BvhBuildParams::fast_build(),
-            BuildQuality::Medium => BvhBuildParams::medium_build(),
-            BuildQuality::Slow => BvhBuildParams::slow_build(),
+        let bins = match options.quality {
+            BuildQuality::Fast => 8,
+            BuildQuality::Medium => 16,
+            BuildQuality::Slow => 32,
         };
-        let (bvh, triangles, triangle_ids) = if local.is_empty() {
-            (CwBvh::default(), Vec::new(), Vec::new())
-        } else {
-            let bvh = build_cwbvh_from_tris(&local, params, &mut Default::default());
-            let triangle_ids = bvh.primitive_indices.clone();
-            let triangles = triangle_ids.iter().map(|&i| local[i as usize]).collect();
-            (bvh, triangles, triangle_ids)
-        };
+        let bvh = Bvh8::build(
+            &local,
+            &BuildParams {
+                bins,
+                ..Default::default()
+            },
+        );
         Self {
             bvh,
-            triangles,
-            triangle_ids,
             mesh: mesh.clone(),
             centre,
+            level: super::bvh::best_level(),
         }
+    }
+
+    /// The same caster with traversal forced down to `level` (tests compare
+    /// the scalar fallback with the SIMD path).
+    #[cfg(test)]
+    fn with_level(mut self, level: Level) -> Self {
+        self.level = level;
+        self
     }
 
     pub fn mesh(&self) -> &Mesh {
         &self.mesh
     }
 
-    fn local_ray(&self, ray: &Ray, t_max: f64) -> BvhRay {
+    fn local_ray(&self, ray: &Ray, t_max: f64) -> (RayF32, f32) {
         let origin = to_f32(ray.origin - self.centre);
-        // `+ 0.0` turns −0.0 into +0.0: obvhs inverts −0.0 to −1/ε but reads
-        // its sign as positive in the slab test, and then misses every box.
-        let dir = to_f32(ray.dir.into_inner()) + Vec3A::ZERO;
+        let dir = to_f32(ray.dir.into_inner());
         // f32 traversal may place the hit a hair beyond t_max; exact f64
         // re-intersection decides, so give the traversal a little slack.
         let t_max = if t_max.is_finite() {
@@ -157,100 +133,79 @@ impl RayCaster {
         } else {
             f32::INFINITY
         };
-        BvhRay::new(origin, dir, 0.0, t_max)
+        (RayF32::new(origin, dir), t_max)
     }
 
     /// The first surface along `ray` within distance `t_max` (`f64::INFINITY` for none).
     pub fn closest_hit(&self, ray: &Ray, t_max: f64) -> Option<Hit> {
-        if self.triangles.is_empty() {
+        if self.bvh.is_empty() {
             return None;
         }
-        let bvh_ray = self.local_ray(ray, t_max);
-        let hit = self.traverse_closest(bvh_ray)?;
-        let triangle = self.triangle_ids[hit.primitive_id as usize];
-        let found = self.exact_hit(ray, triangle).or_else(|| {
+        let (local, t_max_f32) = self.local_ray(ray, t_max);
+        let found = self.bvh.closest(self.level, &local, t_max_f32)?;
+        self.refine(ray, found, t_max)
+    }
+
+    /// The f64 hit of the triangle the f32 traversal found at `t`.
+    #[inline]
+    fn refine(&self, ray: &Ray, (t, triangle): (f32, u32), t_max: f64) -> Option<Hit> {
+        let found = self.exact_hit(ray, triangle).unwrap_or_else(|| {
             // Grazing hit that f64 calls a miss by a rounding error: trust f32's
             // distance but report the point on the ray.
-            let distance = hit.t as f64;
-            Some(Hit {
+            let distance = t as f64;
+            Hit {
                 distance,
                 triangle,
                 barycentric: [0.0, 0.0],
                 point_in_world: ray.at(distance),
-            })
-        })?;
-        (found.distance <= t_max).then_some(found)
-    }
-
-    /// f32 traversal to the closest hit, compiled for AVX2 + FMA where the
-    /// CPU has them (chosen at run time), for baseline x86-64 elsewhere.
-    #[inline]
-    fn traverse_closest(&self, ray: BvhRay) -> Option<RayHit> {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the features were just detected.
-            return unsafe { self.traverse_closest_avx2(ray) };
-        }
-        self.traverse_closest_impl(ray)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn traverse_closest_avx2(&self, ray: BvhRay) -> Option<RayHit> {
-        self.traverse_closest_impl(ray)
-    }
-
-    #[inline(always)]
-    fn traverse_closest_impl(&self, ray: BvhRay) -> Option<RayHit> {
-        use glam::UVec2;
-        let mut traverse_ray = ray;
-        let mut hit = RayHit::none();
-        let mut state = self.bvh.new_traversal(ray.direction);
-        let mut node;
-        obvhs::traverse!(
-            self.bvh,
-            node,
-            state,
-            node.intersect_ray(&traverse_ray, state.oct_inv4),
-            {
-                let t = intersect(&self.triangles[state.primitive_id as usize], &traverse_ray);
-                if t < traverse_ray.tmax {
-                    hit.primitive_id = state.primitive_id;
-                    hit.t = t;
-                    traverse_ray.tmax = t;
-                }
             }
-        );
-        (hit.t < ray.tmax).then_some(hit)
+        });
+        (found.distance <= t_max).then_some(found)
     }
 
     /// Whether anything lies along `ray` within `t_max` (occlusion test).
     pub fn any_hit(&self, ray: &Ray, t_max: f64) -> bool {
-        if self.triangles.is_empty() {
+        if self.bvh.is_empty() {
             return false;
         }
-        let bvh_ray = self.local_ray(ray, t_max);
+        let (local, t_max_f32) = self.local_ray(ray, t_max);
         let tmax = t_max.min(f64::MAX);
-        !self.bvh.ray_traverse_miss(bvh_ray, |r, id| {
-            let t = intersect(&self.triangles[id], r);
+        self.bvh.any(self.level, &local, t_max_f32, &mut |t, id| {
             // Confirm near the bound in f64 so `t_max` is honoured exactly.
-            if t.is_finite() && (t as f64) > tmax * (1.0 - 1e-5) {
-                match self.exact_hit(ray, self.triangle_ids[id]) {
-                    Some(h) if h.distance <= tmax => t,
-                    _ => f32::INFINITY,
-                }
+            if (t as f64) > tmax * (1.0 - 1e-5) {
+                matches!(self.exact_hit(ray, id), Some(h) if h.distance <= tmax)
             } else {
-                t
+                true
             }
         })
     }
 
-    /// Closest hits of many rays, in parallel (rayon).
+    /// Closest hits of many rays, in parallel (rayon). Each thread traverses
+    /// a run of rays in f32 first and re-intersects them in f64 after, so the
+    /// f64 mesh is fetched for many rays at once (the fetches overlap).
     pub fn closest_hits(&self, rays: &[Ray], t_max: f64) -> Vec<Option<Hit>> {
-        rays.par_iter()
-            .with_min_len(256)
-            .map(|r| self.closest_hit(r, t_max))
-            .collect()
+        if self.bvh.is_empty() {
+            return vec![None; rays.len()];
+        }
+        const RUN: usize = 64;
+        let mut out = vec![None; rays.len()];
+        out.par_chunks_mut(RUN)
+            .zip(rays.par_chunks(RUN))
+            .with_min_len(4)
+            .for_each(|(out, rays)| {
+                let mut local = [RayF32::new([0.0; 3], [0.0, 0.0, 1.0]); RUN];
+                let mut t_max_f32 = f32::INFINITY;
+                for (l, r) in local.iter_mut().zip(rays) {
+                    (*l, t_max_f32) = self.local_ray(r, t_max);
+                }
+                let mut found = Vec::with_capacity(RUN);
+                self.bvh
+                    .closest_many(self.level, &local[..rays.len()], t_max_f32, &mut found);
+                for ((o, r), f) in out.iter_mut().zip(rays).zip(found) {
+                    *o = f.and_then(|f| self.refine(r, f, t_max));
+                }
+            });
+        out
     }
 
     /// Distances to the closest hits of many rays, on the calling thread, as
@@ -259,13 +214,23 @@ impl RayCaster {
     /// error is about 1e-6 of the distance; rays are recentred first, so this
     /// holds wherever the site is.
     pub fn closest_distances(&self, rays: &[Ray], t_max: f64) -> Vec<Option<f64>> {
-        if self.triangles.is_empty() {
+        if self.bvh.is_empty() {
             return vec![None; rays.len()];
         }
-        rays.iter()
+        let mut t_max_f32 = f32::INFINITY;
+        let local: Vec<RayF32> = rays
+            .iter()
             .map(|r| {
-                let hit = self.traverse_closest(self.local_ray(r, t_max))?;
-                let t = hit.t as f64;
+                let (l, t) = self.local_ray(r, t_max);
+                t_max_f32 = t;
+                l
+            })
+            .collect();
+        let mut hits = Vec::with_capacity(rays.len());
+        self.bvh.closest_many(self.level, &local, t_max_f32, &mut hits);
+        hits.into_iter()
+            .map(|h| {
+                let t = h?.0 as f64;
                 (t <= t_max).then_some(t)
             })
             .collect()
@@ -410,6 +375,204 @@ mod tests {
             assert_eq!(*h, caster.closest_hit(r, f64::INFINITY));
         }
         assert!(batch.iter().any(|h| h.is_some()) && batch.iter().any(|h| h.is_none()));
+    }
+
+    /// Triangles of a random soup around the origin (a few degenerate ones:
+    /// collinear, repeated corners).
+    fn soup(rng: &mut ChaCha8Rng, n: u32, at: Vector3<f64>) -> Mesh {
+        let mut p = Vec::new();
+        let mut t = Vec::new();
+        let mut r = |a: f64| rng.random_range(-a..a);
+        for i in 0..n {
+            let c = Vector3::new(r(5.0), r(5.0), r(5.0));
+            let corners = [0, 1, 2].map(|_| c + Vector3::new(r(1.0), r(1.0), r(1.0)));
+            let corners = match i % 10 {
+                // Collinear corners (along x, so exactly collinear in f64).
+                7 => [
+                    corners[0],
+                    corners[0] + Vector3::x() * 0.7,
+                    corners[0] + Vector3::x() * 1.9,
+                ],
+                // A repeated corner.
+                8 => [corners[0], corners[1], corners[1]],
+                _ => corners,
+            };
+            for q in corners {
+                p.push(Point3::from(q + at));
+            }
+            t.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        Mesh::new(p, t).unwrap()
+    }
+
+    fn random_ray(rng: &mut ChaCha8Rng, at: Vector3<f64>) -> Ray {
+        let o = Point3::new(
+            rng.random_range(-8.0..8.0),
+            rng.random_range(-8.0..8.0),
+            rng.random_range(-8.0..8.0),
+        );
+        let mut d = Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        // Axis-parallel directions now and then (zero components, either sign).
+        if rng.random_bool(0.15) {
+            d[rng.random_range(0..3)] = if rng.random_bool(0.5) { 0.0 } else { -0.0 };
+        }
+        Ray::new(o + at, d)
+    }
+
+    /// Our closest distance and brute force's agree (hit or miss, and distance).
+    fn assert_agrees(caster: &RayCaster, ray: &Ray) -> Result<(), TestCaseError> {
+        let truth = brute(caster, ray);
+        for level in [Level::Scalar, caster.level] {
+            let c = RayCaster {
+                level,
+                ..clone_caster(caster)
+            };
+            let ours = c.closest_hit(ray, f64::INFINITY).map(|h| h.distance);
+            match (ours, truth) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-4 * (1.0 + b), "{level:?}: {a} vs {b}"),
+                (None, None) => {}
+                (a, b) => prop_assert!(false, "{level:?}: ours {a:?} truth {b:?}"),
+            }
+            prop_assert_eq!(c.any_hit(ray, f64::INFINITY), truth.is_some());
+            if let Some(b) = truth {
+                prop_assert!(c.any_hit(ray, b * (1.0 + 1e-9) + 1e-9));
+                let d = c.closest_distances(std::slice::from_ref(ray), f64::INFINITY)[0].unwrap();
+                prop_assert!((d - b).abs() < 1e-4 * (1.0 + b), "{d} vs {b}");
+            }
+        }
+        Ok(())
+    }
+
+    fn clone_caster(c: &RayCaster) -> RayCaster {
+        RayCaster {
+            bvh: c.bvh.clone(),
+            mesh: c.mesh.clone(),
+            centre: c.centre,
+            level: c.level,
+        }
+    }
+
+    #[test]
+    fn scalar_fallback_matches_simd() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let caster = RayCaster::new(&soup(&mut rng, 2000, Vector3::zeros()), &Default::default());
+        let scalar = clone_caster(&caster).with_level(Level::Scalar);
+        for _ in 0..3000 {
+            let ray = random_ray(&mut rng, Vector3::zeros());
+            let (a, b) = (
+                caster.closest_hit(&ray, f64::INFINITY),
+                scalar.closest_hit(&ray, f64::INFINITY),
+            );
+            match (a, b) {
+                (Some(a), Some(b)) => assert!((a.distance - b.distance).abs() < 1e-9 * (1.0 + a.distance)),
+                (None, None) => {}
+                (a, b) => panic!("simd {a:?} scalar {b:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn rays_through_vertices_and_along_edges_hit_a_closed_grid() {
+        // Aimed exactly at grid vertices and edge midpoints (shared by two or
+        // six triangles), straight down and oblique: every one must hit, at
+        // brute force's distance.
+        let caster = RayCaster::new(&grid(16, Vector3::zeros()), &Default::default());
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for level in [Level::Scalar, caster.level] {
+            let c = clone_caster(&caster).with_level(level);
+            for i in 1..16 {
+                for j in 1..16 {
+                    for target in [
+                        Point3::new(i as f64, j as f64, 0.0),
+                        Point3::new(i as f64 + 0.5, j as f64, 0.0),
+                        Point3::new(i as f64, j as f64 + 0.5, 0.0),
+                        Point3::new(i as f64 + 0.5, j as f64 + 0.5, 0.0),
+                    ] {
+                        let from = [
+                            target + Vector3::new(0.0, 0.0, 3.0),
+                            target
+                                + Vector3::new(rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0), 5.0),
+                        ];
+                        for o in from {
+                            let ray = Ray::new(o, target - o);
+                            let hit = c
+                                .closest_hit(&ray, f64::INFINITY)
+                                .expect("a grid vertex or edge is hit");
+                            assert!((hit.point_in_world - target).norm() < 1e-9, "{level:?}");
+                            assert!(c.any_hit(&ray, f64::INFINITY));
+                        }
+                    }
+                }
+            }
+            // In the plane of the grid, along an edge line: no triangle faces the ray.
+            let along = Ray::new(Point3::new(-1.0, 3.0, 0.0), Vector3::x());
+            assert_eq!(
+                c.closest_hit(&along, f64::INFINITY).map(|h| h.distance),
+                brute(&c, &along)
+            );
+        }
+    }
+
+    #[test]
+    fn degenerate_triangles_are_never_hit() {
+        // A mesh of only degenerate triangles (collinear, repeated corners).
+        let p = vec![
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(2.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+        ];
+        let mesh = Mesh::new(p, vec![[0, 1, 2], [0, 3, 3], [1, 1, 1]]).unwrap();
+        let caster = RayCaster::new(&mesh, &Default::default());
+        for o in [
+            Point3::new(1.0, 0.0, 1.0),
+            Point3::new(0.0, 0.5, 1.0),
+            Point3::new(0.5, 0.0, 1.0),
+        ] {
+            let ray = Ray::new(o, -Vector3::z());
+            assert!(caster.closest_hit(&ray, f64::INFINITY).is_none());
+            assert!(!caster.any_hit(&ray, f64::INFINITY));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn agrees_with_brute_force_with_degenerates(seed in 0u64..1000, n in 1u32..400) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let caster = RayCaster::new(&soup(&mut rng, n, Vector3::zeros()), &Default::default());
+            for _ in 0..40 {
+                let ray = random_ray(&mut rng, Vector3::zeros());
+                assert_agrees(&caster, &ray)?;
+            }
+        }
+
+        #[test]
+        fn agrees_with_brute_force_far_from_the_origin(seed in 0u64..1000, e in -6.5f64..6.5, n in -6.5f64..6.5) {
+            // Anywhere on Earth in UTM-like coordinates (up to ~3e6 m).
+            let at = Vector3::new(e.signum() * 10f64.powf(e.abs()), n.signum() * 10f64.powf(n.abs()), 250.0);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let caster = RayCaster::new(&soup(&mut rng, 200, at), &Default::default());
+            for _ in 0..40 {
+                let ray = random_ray(&mut rng, at);
+                assert_agrees(&caster, &ray)?;
+            }
+        }
+
+        #[test]
+        fn empty_and_tiny_meshes(seed in 0u64..1000, n in 0u32..6) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mesh = if n == 0 { Mesh::default() } else { soup(&mut rng, n, Vector3::zeros()) };
+            let caster = RayCaster::new(&mesh, &Default::default());
+            for _ in 0..40 {
+                let ray = random_ray(&mut rng, Vector3::zeros());
+                assert_agrees(&caster, &ray)?;
+            }
+        }
     }
 
     proptest! {
