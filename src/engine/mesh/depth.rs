@@ -151,8 +151,25 @@ pub fn render_depth(caster: &RayCaster, camera: &Camera, options: &DepthMapOptio
         k.ray_dir_in_cam(&Point2::new(x as f64 + 0.5, y as f64 + 0.5))
             .map(|d| d.into_inner())
     };
-    let render_row = |y: u32, row: &mut [f64]| {
-        let dirs: Vec<Option<Vector3<f64>>> = (0..w).map(|x| dir_in_cam(x, y)).collect();
+    // Rows are rendered in bands of `TILE`, and a band's rays cast in
+    // `TILE × TILE` tiles: neighbouring rays visit the same BVH nodes and
+    // leaves, which then stay in cache.
+    const TILE: usize = 8;
+    let w = w as usize;
+    let render_band = |y0: usize, band: &mut [f64]| {
+        let rows = band.len() / w;
+        let mut order = Vec::with_capacity(band.len());
+        for tx in (0..w).step_by(TILE) {
+            for y in 0..rows {
+                for x in tx..(tx + TILE).min(w) {
+                    order.push(y * w + x);
+                }
+            }
+        }
+        let dirs: Vec<Option<Vector3<f64>>> = order
+            .iter()
+            .map(|&i| dir_in_cam((i % w) as u32, (y0 + i / w) as u32))
+            .collect();
         let rays: Vec<Ray> = dirs
             .iter()
             .map(|d| Ray {
@@ -161,8 +178,8 @@ pub fn render_depth(caster: &RayCaster, camera: &Camera, options: &DepthMapOptio
             })
             .collect();
         let hits = caster.closest_distances(&rays, options.max_range);
-        for ((out, hit), d) in row.iter_mut().zip(hits).zip(&dirs) {
-            *out = match (hit, d) {
+        for ((&i, hit), d) in order.iter().zip(hits).zip(&dirs) {
+            band[i] = match (hit, d) {
                 (Some(t), Some(d)) => match options.kind {
                     DepthKind::Range => t,
                     DepthKind::ZDepth => t * d.z,
@@ -171,18 +188,18 @@ pub fn render_depth(caster: &RayCaster, camera: &Camera, options: &DepthMapOptio
             };
         }
     };
-    let mut map = DepthMap::background(w, h);
+    let mut map = DepthMap::background(w as u32, h);
     if w == 0 || h == 0 {
         return map;
     }
     if options.parallel {
         map.data
-            .par_chunks_mut(w as usize)
+            .par_chunks_mut(w * TILE)
             .enumerate()
-            .for_each(|(y, row)| render_row(y as u32, row));
+            .for_each(|(b, band)| render_band(b * TILE, band));
     } else {
-        for (y, row) in map.data.chunks_mut(w as usize).enumerate() {
-            render_row(y as u32, row);
+        for (b, band) in map.data.chunks_mut(w * TILE).enumerate() {
+            render_band(b * TILE, band);
         }
     }
     map
