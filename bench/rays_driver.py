@@ -52,12 +52,26 @@ def agreement(a, b):
     return float((close | same_miss).mean())
 
 
+def isa():
+    """The CPU's model and vector extensions, as /proc/cpuinfo names them."""
+    try:
+        info = open("/proc/cpuinfo").read()
+    except OSError:
+        return "unknown"
+    model = next((l.split(":", 1)[1].strip() for l in info.splitlines() if l.startswith("model name")), "?")
+    flags = set(next((l.split(":", 1)[1].split() for l in info.splitlines() if l.startswith("flags")), []))
+    ext = [f for f in ["sse4_2", "avx", "avx2", "fma", "avx512f", "avx512bw", "avx512vl", "avx512_vnni"] if f in flags]
+    kernels = "AVX2+FMA" if {"avx2", "fma"} <= flags else "scalar"
+    return f"{model}; {' '.join(ext)}; AVX-512 {'yes' if 'avx512f' in flags else 'no'}; our traversal kernels: {kernels}"
+
+
 def main():
     rays = f"{OUT}/rays.bin"
     o, d = read_rays(rays)
     load = os.getloadavg()[0]
     print(f"load average {load:.1f} on {CORES} cores (other builds share the machine: absolute"
           " figures are noisy; the ratios are measured side by side)")
+    print(f"isa: {isa()}")
     print(f"machine: {CORES} cores; rays: {len(o)} primary rays of 4 cameras (512x384), 8x8 tile order")
     goals = []
     for label in ["1M", "4M"]:

@@ -198,6 +198,16 @@ fn main() {
                 );
             }
         }
+        Some("build") => {
+            // build MESH N: N builds (for CPU time under /usr/bin/time).
+            let mesh = gail::io::read_mesh(args[2].as_ref()).unwrap();
+            for _ in 0..args[3].parse::<usize>().unwrap() {
+                let t = Instant::now();
+                let caster = RayCaster::new(&mesh, &Default::default());
+                println!("{{\"build_s\": {:.4}}}", t.elapsed().as_secs_f64());
+                drop(caster);
+            }
+        }
         Some("misc") => {
             let path = std::path::Path::new(&args[2]);
             let mut load = Vec::new();
