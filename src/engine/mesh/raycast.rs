@@ -17,12 +17,13 @@ use crate::engine::geometry::Ray;
 /// How much effort goes into the BVH.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BuildQuality {
-    /// Quick to build, slower to traverse (SAH over 8 bins).
+    /// SAH over 8 bins: the quickest build.
     Fast,
-    /// The default: a balance for meshes cast many times (16 bins).
+    /// The default: SAH over 16 bins.
     #[default]
     Medium,
-    /// Slowest to build, fastest traversal (32 bins).
+    /// SAH over 32 bins: the slowest build (on the bench terrains it casts no
+    /// faster than 16; meshes of very uneven triangles may gain).
     Slow,
 }
 
