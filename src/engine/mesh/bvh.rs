@@ -139,7 +139,7 @@ impl Kernels for Scalar {
     #[inline(always)]
     fn node(n: &Node8, r: &RayF32, best: f32, t_near: &mut [f32; 8]) -> u32 {
         let mut mask = 0;
-        for i in 0..8 {
+        for (i, t_near) in t_near.iter_mut().enumerate() {
             let mut lo = 0.0f32;
             let mut hi = best;
             for a in 0..3 {
@@ -148,7 +148,7 @@ impl Kernels for Scalar {
                 lo = lo.max(near);
                 hi = hi.min(far);
             }
-            t_near[i] = lo;
+            *t_near = lo;
             if lo <= hi * ROBUST {
                 mask |= 1 << i;
             }
@@ -1084,10 +1084,10 @@ mod tests {
                     e2: [[0.0; 4]; 3],
                     id: [u32::MAX; 4],
                 };
-                for a in 0..3 {
-                    b.v0[a][0] = t[0][a];
-                    b.e1[a][0] = t[1][a] - t[0][a];
-                    b.e2[a][0] = t[2][a] - t[0][a];
+                for (a, ((v0, e1), e2)) in b.v0.iter_mut().zip(&mut b.e1).zip(&mut b.e2).enumerate() {
+                    v0[0] = t[0][a];
+                    e1[0] = t[1][a] - t[0][a];
+                    e2[0] = t[2][a] - t[0][a];
                 }
                 b.id[0] = i as u32;
                 let t = Scalar::block(&b, r, f32::INFINITY)[0];
