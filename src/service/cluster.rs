@@ -548,6 +548,21 @@ pub async fn sync_once(state: &AppState) -> Result<(), ServiceError> {
             continue;
         }
         let _one_at_a_time = state.location_admin.lock().await;
+        // The catalog may have changed while this waited for the lock: a removal (or a
+        // new version) on this node must not be undone by loading the entry read before
+        // it (`locations_admin` saw a deleted location come back). The next sync acts on
+        // whatever the catalog holds then.
+        let still = state.db.catalog().await?;
+        if !still
+            .iter()
+            .any(|now| now.name == e.name && now.version == e.version)
+        {
+            continue;
+        }
+        let loaded = state.localizer.locations().iter().any(|l| l.name == e.name);
+        if loaded && e.version.is_some() && state.cluster.version_of(&e.name) == e.version {
+            continue;
+        }
         let dir = match (&e.manifest, blobs_in_db(state)) {
             (Some(m), true) => match materialize(state, &e.name, m).await {
                 Ok(d) => d,
