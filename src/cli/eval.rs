@@ -107,6 +107,19 @@ pub struct EvalArgs {
     /// it with a lens first.
     #[arg(long)]
     pub no_lens_refit: bool,
+    /// The model check also refuses a ring of residuals at least 0.25 of
+    /// the RMS and this many standard errors (default 5; 0: the share
+    /// alone judges).
+    #[arg(long)]
+    pub bias_max_z: Option<f64>,
+    /// Refit a refused pinhole with a lens even where the support cameras
+    /// do not agree with their own matches.
+    #[arg(long)]
+    pub lens_refit_without_joint: bool,
+    /// The calibration's prior deviation of the query lens's `k2` (default
+    /// 0.25; 0: `k2` held at zero, `k1` alone).
+    #[arg(long)]
+    pub radial_k2_sigma: Option<f64>,
     /// Transform every evaluated photo, and its true camera with it, as a
     /// camera or a phone would have sent it: `distort:K1` (radial, on
     /// normalised coordinates), `crop:SHARE` (off-centre), `small:PX`,
@@ -235,6 +248,28 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     }
     if args.no_lens_refit {
         options.lens_refit_on_model_failure = false;
+    }
+    options.lens_refit_without_joint |= args.lens_refit_without_joint;
+    if let Some(sigma) = args.radial_k2_sigma {
+        anyhow::ensure!(
+            sigma.is_finite() && sigma >= 0.0,
+            "--radial-k2-sigma must be a deviation ≥ 0, e.g. 0.25, or 0 to hold k2 (got {sigma})"
+        );
+        if let crate::engine::optim::RadialMode::Prior { sigma_k2, .. } = &mut options.calibration.radial {
+            *sigma_k2 = (sigma > 0.0).then_some(sigma);
+        }
+    }
+    if let Some(z) = args.bias_max_z {
+        anyhow::ensure!(
+            z.is_finite() && z >= 0.0,
+            "--bias-max-z must be a number of standard errors ≥ 0, e.g. 5, or 0 for off (got {z})"
+        );
+        if let Some(m) = options.model_fit.as_mut() {
+            m.significance = (z > 0.0).then(|| crate::engine::validate::RingSignificance {
+                max_bias_z: z,
+                ..Default::default()
+            });
+        }
     }
     let mut positives = Vec::new();
     let cameras = location.cameras();

@@ -308,8 +308,11 @@ pub fn with_borrowed_lens(
 
 /// `calibration`'s pinhole camera refitted with the lens of
 /// `CalibrationOptions::radial` (radial terms only), its focal length free
-/// and its principal point as the calibration decided (the policy's prior
-/// where it was freed, held otherwise), the inliers re-selected. The
+/// and its principal point freed with the policy's prior (unless the policy
+/// is `Centre`): it is the lens's centre, as where the lens test keeps a
+/// lens. Held where the pinhole's Auto test held it, the refit of sceaux
+/// photo 6 at `distort:-0.05` (principal point 2.5 % off the centre) still
+/// kept a radial structure and was refused. The inliers are re-selected. The
 /// pipeline calls it when the validation's model check refuses the pinhole
 /// (its residuals keep a radial structure) although the lens test did not
 /// keep a lens: a mild lens whose gain stays under
@@ -340,14 +343,12 @@ pub fn with_lens_refit(
     };
     let size = width.max(height) as f64;
     let principal_point = match options.improved.principal_point {
-        PrincipalPointPolicy::Prior { sigma_ratio } | PrincipalPointPolicy::Auto { sigma_ratio, .. }
-            if calibration.principal_point_free =>
-        {
+        PrincipalPointPolicy::Prior { sigma_ratio } | PrincipalPointPolicy::Auto { sigma_ratio, .. } => {
             PrincipalPointMode::Prior {
                 sigma_px: sigma_ratio * size,
             }
         }
-        _ => PrincipalPointMode::Fixed,
+        PrincipalPointPolicy::Centre => PrincipalPointMode::Fixed,
     };
     let (pixels, points) = (&corr.pixels[..], &corr.points[..]);
     let (camera, inliers) = refit(
@@ -368,6 +369,7 @@ pub fn with_lens_refit(
         camera,
         inliers,
         reprojection_rms_px,
+        principal_point_free: !matches!(principal_point, PrincipalPointMode::Fixed),
         ..calibration.clone()
     })
 }

@@ -89,6 +89,13 @@ pub struct PipelineOptions {
     /// accepted one more camera each, both wrong (5.2 % and 8.7 % of their
     /// distance off).
     pub lens_refit_on_model_failure: bool,
+    /// … also where the support cameras do not agree with their own matches
+    /// (the refinement on them refused). Default false. Measured with `gail
+    /// eval` on fountain (support poses reproject to 2 px): at
+    /// `distort:-0.05` 75.8 % → 81.8 % accepted, none wrong, but at
+    /// `distort:-0.12` 69.7 % → 78.8 % with one wrong camera (photo 412).
+    /// `gail eval --lens-refit-without-joint`.
+    pub lens_refit_without_joint: bool,
     /// The factors from the calibration's covariance to the stated
     /// accuracies of `LocalizationResult::quality`.
     pub accuracy: AccuracyOptions,
@@ -250,6 +257,7 @@ impl Default for PipelineOptions {
             model_fit: Some(RadialBiasOptions::default()),
             borrow_reconstruction_lens: Some(BorrowLens::default()),
             lens_refit_on_model_failure: true,
+            lens_refit_without_joint: false,
             accuracy: AccuracyOptions::default(),
         }
     }
@@ -594,6 +602,17 @@ impl Trace {
                         .join(" ")
                 ))
                 .unwrap_or_default()
+                + &self
+                    .calibrated
+                    .as_ref()
+                    .filter(|c| !c.intrinsics.distortion.is_zero())
+                    .map_or(String::new(), |c| {
+                        let d = &c.intrinsics.distortion;
+                        format!(
+                            "; lens k1 {:+.4}, k2 {:+.4}, p1 {:+.5}, p2 {:+.5}",
+                            d.k1, d.k2, d.p1, d.p2
+                        )
+                    })
                 + &self.validation.as_ref().map_or(String::new(), |v| format!(
                     "; validation: {} support centres at {:.3e} RMS, the two query centres {:.3e} apart",
                     v.centre_inliers, v.centre_rms, v.position_gap
@@ -1103,7 +1122,7 @@ pub fn localize(
     let supports_agree = matches!(trace.joint, Some(Ok(_)));
     if matches!(bias, Some((false, _)))
         && options.lens_refit_on_model_failure
-        && supports_agree
+        && (supports_agree || options.lens_refit_without_joint)
         && query.intrinsics.is_none()
     {
         if let Some(refit) = crate::engine::calibrate::with_lens_refit(
@@ -1136,15 +1155,32 @@ pub fn localize(
     if let Some((false, b)) = &bias {
         clock.record(Stage::Validation, t);
         let o = options.model_fit.as_ref().expect("checked");
+        let structure = match (b.share() <= o.max_bias_share, b.significant_ring(o)) {
+            (true, Some((ring, z))) => format!(
+                "{:+.2} px mean along the radius in ring {} of {} over {} inliers, {:.0} % of their {:.2} px RMS and {:.1} standard errors, at most {:.1} beyond {:.0} %",
+                b.rings[ring].0,
+                ring + 1,
+                b.rings.len(),
+                b.rings[ring].1,
+                100.0 * b.rings[ring].0.abs() / b.rms_px,
+                b.rms_px,
+                z,
+                o.significance.map_or(f64::INFINITY, |s| s.max_bias_z),
+                o.significance.map_or(0.0, |s| 100.0 * s.significant_share),
+            ),
+            _ => format!(
+                "{:+.2} px mean along the radius in ring {} of {}, {:.0} % of their {:.2} px RMS, at most {:.0} %",
+                b.rings[b.worst_ring].0,
+                b.worst_ring + 1,
+                b.rings.len(),
+                100.0 * b.share(),
+                b.rms_px,
+                100.0 * o.max_bias_share
+            ),
+        };
         let reason = format!(
-            "the calibrated camera's model does not explain its {} inliers: their residuals keep a radial structure ({:+.2} px mean along the radius in ring {} of {}, {:.0} % of their {:.2} px RMS, at most {:.0} %); a lens distortion the model lacks?",
+            "the calibrated camera's model does not explain its {} inliers: their residuals keep a radial structure ({structure}); a lens distortion the model lacks?",
             calibration.inliers.len(),
-            b.rings[b.worst_ring].0,
-            b.worst_ring + 1,
-            b.rings.len(),
-            100.0 * b.share(),
-            b.rms_px,
-            100.0 * o.max_bias_share
         );
         return Ok(reject(
             clock,

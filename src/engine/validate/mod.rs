@@ -31,7 +31,7 @@ mod maps;
 pub mod model_fit;
 
 pub use maps::{ValidationMetrics, ValidationOptions, compare_range_maps};
-pub use model_fit::{RadialBias, RadialBiasOptions, radial_bias};
+pub use model_fit::{RadialBias, RadialBiasOptions, RingSignificance, radial_bias};
 
 use nalgebra::Point3;
 use rand::Rng;

@@ -32,6 +32,35 @@ pub struct RadialBiasOptions {
     /// 0.37 (fountain: two good cameras at 0.35 and 0.37 that 0.3 refused);
     /// sceaux with `distort:-0.05` fitted by a pinhole 0.39–0.71.
     pub max_bias_share: f64,
+    /// A ring whose mean is at least `significant_share` of the RMS (default
+    /// 0.25) and at least `max_bias_z` of its own standard error (the RMS
+    /// over √count; default 5) is also a model that does not fit (`None`:
+    /// the share alone judges). The share alone is blind to a lens that a
+    /// pinhole's focal length half absorbs: measured by `gail eval`, sceaux
+    /// photos 6 and 7 at `distort:-0.05` left rings at 0.39 and 0.40 of the
+    /// RMS over 595 and 535 inliers (9.5 and 9.3 standard errors; focal
+    /// lengths 3.6 and 2.5 % long, 3.9 and 2.9 % of the distance off), and
+    /// fountain photo 412 at `distort:-0.05` one at 0.37 over 195 (5.2
+    /// standard errors; accepted 15.8 % off), while every plain photo of
+    /// both scenes stayed under 2.8 standard errors, and fountain's noisy
+    /// plain rings (to 0.37 of the RMS) are small counts.
+    pub significance: Option<RingSignificance>,
+}
+
+/// See [`RadialBiasOptions::significance`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RingSignificance {
+    pub significant_share: f64,
+    pub max_bias_z: f64,
+}
+
+impl Default for RingSignificance {
+    fn default() -> Self {
+        Self {
+            significant_share: 0.25,
+            max_bias_z: 5.0,
+        }
+    }
 }
 
 impl Default for RadialBiasOptions {
@@ -40,6 +69,7 @@ impl Default for RadialBiasOptions {
             rings: 5,
             min_per_ring: 30,
             max_bias_share: 0.4,
+            significance: Some(RingSignificance::default()),
         }
     }
 }
@@ -68,9 +98,26 @@ impl RadialBias {
         }
     }
 
-    /// Whether the worst ring stays within `options.max_bias_share` of the RMS.
+    /// Whether the worst ring stays within `options.max_bias_share` of the
+    /// RMS, and no judged ring is both large and significant
+    /// ([`RadialBiasOptions::significance`]).
     pub fn fits(&self, options: &RadialBiasOptions) -> bool {
-        self.share() <= options.max_bias_share
+        self.share() <= options.max_bias_share && self.significant_ring(options).is_none()
+    }
+
+    /// The first judged ring (enough inliers) whose mean is at least
+    /// `significant_share` of the RMS and `max_bias_z` standard errors, with
+    /// its z (`|mean|·√count / RMS`).
+    pub fn significant_ring(&self, options: &RadialBiasOptions) -> Option<(usize, f64)> {
+        let s = options.significance?;
+        if self.rms_px <= 0.0 {
+            return None;
+        }
+        self.rings.iter().enumerate().find_map(|(i, &(mean, n))| {
+            let share = mean.abs() / self.rms_px;
+            let z = share * (n as f64).sqrt();
+            (n >= options.min_per_ring && share >= s.significant_share && z >= s.max_bias_z).then_some((i, z))
+        })
     }
 }
 
@@ -194,5 +241,45 @@ mod tests {
         // Rings with too few inliers are not judged.
         let few = radial_bias(&pinhole, &px, &pts, &all[..20], &options);
         assert_eq!(few.worst_px, 0.0);
+    }
+
+    fn bias(rings: Vec<(f64, usize)>) -> RadialBias {
+        let (worst_ring, worst_px) = rings
+            .iter()
+            .enumerate()
+            .filter(|(_, (_, n))| *n >= 30)
+            .map(|(i, (m, _))| (i, m.abs()))
+            .fold((0, 0.0), |b, c| if c.1 > b.1 { c } else { b });
+        RadialBias {
+            rings,
+            worst_px,
+            worst_ring,
+            rms_px: 1.0,
+        }
+    }
+
+    #[test]
+    fn a_large_ring_over_many_inliers_is_refused_below_the_share() {
+        let options = RadialBiasOptions::default();
+        // 0.35 of the RMS, under the 0.4 share, over 400 inliers: 7 standard errors.
+        let many = bias(vec![(-0.1, 500), (0.0, 500), (0.1, 500), (0.35, 400), (0.0, 5)]);
+        assert!(many.share() <= options.max_bias_share);
+        assert_eq!(many.significant_ring(&options).map(|(r, _)| r), Some(3));
+        assert!(!many.fits(&options));
+        // Without the significance rule the share alone passes it.
+        let share_only = RadialBiasOptions {
+            significance: None,
+            ..options
+        };
+        assert!(many.fits(&share_only));
+        // The same mean over 100 inliers is 3.5 standard errors: noise.
+        let few = bias(vec![(-0.1, 500), (0.0, 500), (0.1, 500), (0.35, 100), (0.0, 5)]);
+        assert!(few.fits(&options), "{few:?}");
+        // A small mean is not judged however many inliers carry it.
+        let small = bias(vec![(0.2, 5000), (0.0, 500), (0.0, 500), (-0.2, 5000), (0.0, 5)]);
+        assert!(small.fits(&options), "{small:?}");
+        // Rings under `min_per_ring` are not judged at all.
+        let thin = bias(vec![(0.0, 500), (0.0, 500), (0.0, 500), (0.0, 500), (0.39, 29)]);
+        assert_eq!(thin.significant_ring(&options), None);
     }
 }
