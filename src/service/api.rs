@@ -44,6 +44,9 @@ pub struct JobDoc {
     /// Why the job failed (`state` = `failed`).
     pub error: Option<String>,
     pub webhook: Option<WebhookDoc>,
+    /// Whether the photo joined its location's support set: promoted by an admin
+    /// (`POST …/promote`) or, under `jobs.auto_promote`, by the worker once the result
+    /// was stored (so a job may turn promoted shortly after it is done).
     pub promoted: bool,
     pub links: JobLinks,
 }

@@ -76,6 +76,13 @@ pub struct JobSettings {
     pub retention_hours: u64,
     pub cleanup_interval_seconds: u64,
     pub decode_budget_megabytes: u64,
+    pub auto_promote: bool,
+    pub auto_promote_min_inliers: usize,
+    pub auto_promote_max_inlier_rms_px: f64,
+    pub auto_promote_min_validation_margin: f64,
+    pub auto_promote_max_rotation_accuracy_deg: f64,
+    pub auto_promote_max_position_accuracy_m: f64,
+    pub auto_promote_max_focal_accuracy_pct: f64,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -274,6 +281,20 @@ impl Settings {
         }
         if self.jobs.decode_budget_megabytes < 16 {
             return bad("jobs.decode_budget_megabytes must be at least 16".into());
+        }
+        let j = &self.jobs;
+        let finite_non_negative = [
+            j.auto_promote_max_inlier_rms_px,
+            j.auto_promote_max_rotation_accuracy_deg,
+            j.auto_promote_max_position_accuracy_m,
+            j.auto_promote_max_focal_accuracy_pct,
+        ]
+        .iter()
+        .all(|v| v.is_finite() && *v >= 0.0);
+        if !finite_non_negative || !(0.0..1.0).contains(&j.auto_promote_min_validation_margin) {
+            return bad("jobs.auto_promote_max_* must be numbers of at least 0 and \
+                 jobs.auto_promote_min_validation_margin at least 0 and below 1"
+                .into());
         }
         if self.database.max_connections < 2 {
             return bad("database.max_connections must be at least 2".into());

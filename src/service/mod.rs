@@ -4,6 +4,7 @@
 //!   [`http`]: the listener (header read timeout, connection cap);
 //! - [`routes`]: the `/v1` API, health, metrics, OpenAPI; [`problem`]: RFC 9457 errors;
 //! - [`jobs`]: worker pool and queue housekeeping; [`db`]: SQLite / PostgreSQL job store;
+//! - [`promotion`]: self-training, by an admin or automatically (`jobs.auto_promote`);
 //! - [`cluster`]: nodes on one database: the catalog of locations, what each node holds,
 //!   location files and photos as blobs in PostgreSQL;
 //! - [`photo`]: upload checks and the content-addressed photo store;
@@ -25,6 +26,7 @@ pub mod localizer;
 pub mod photo;
 pub mod pipeline;
 pub mod problem;
+pub mod promotion;
 pub mod routes;
 pub mod startup;
 pub mod state;

@@ -27,6 +27,25 @@ pub struct CatalogEntry {
     pub info: Option<String>,
 }
 
+/// The first key of the two-key advisory locks on location changes ("GAIL" as bytes);
+/// the second is the location name's `hashtext`. (Two-key locks never meet the
+/// one-key admission lock.)
+const LOCATION_LOCK_CLASS: i32 = 0x4741_494c;
+
+/// The cluster-wide lock on one location's changes ([`Db::lock_location`]).
+pub struct LocationLock {
+    tx: Option<sqlx::Transaction<'static, sqlx::Postgres>>,
+}
+
+impl LocationLock {
+    /// Release the lock now (its transaction rolled back; it wrote nothing).
+    pub async fn release(mut self) {
+        if let Some(tx) = self.tx.take() {
+            let _ = tx.rollback().await;
+        }
+    }
+}
+
 /// One location a live node holds loaded.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Holding {
@@ -176,6 +195,56 @@ impl Db {
             }
             Ok(out)
         })
+    }
+
+    /// The catalog's version of `name` (`None`: not in the catalog, or a row written
+    /// before versions existed).
+    pub async fn catalog_version(&self, name: &str) -> Result<Option<String>, sqlx::Error> {
+        on_pool!(self, p => {
+            let row = sqlx::query("SELECT version FROM locations WHERE name = $1")
+                .bind(name)
+                .fetch_optional(p)
+                .await?;
+            match row {
+                Some(r) => r.try_get("version"),
+                None => Ok(None),
+            }
+        })
+    }
+
+    /// Take the cluster-wide lock on changes to the folder of location `name` (a
+    /// promotion appends a photo to the catalog's current version, so two nodes must
+    /// not each append to the same version): a PostgreSQL transaction-level advisory
+    /// lock, tried until `wait` has passed (`None` then). With SQLite (one node) there
+    /// is no one else to exclude: a guard that holds nothing. Release it with
+    /// [`LocationLock::release`] (dropping it releases it too, once its connection is
+    /// next used or closed).
+    pub async fn lock_location(
+        &self,
+        name: &str,
+        wait: std::time::Duration,
+    ) -> Result<Option<LocationLock>, sqlx::Error> {
+        let p = match &self.pool {
+            Pool::Sqlite(_) => return Ok(Some(LocationLock { tx: None })),
+            Pool::Postgres(p) => p,
+        };
+        let until = std::time::Instant::now() + wait;
+        let mut tx = p.begin().await?;
+        loop {
+            let got: bool = sqlx::query_scalar("SELECT pg_try_advisory_xact_lock($1, hashtext($2))")
+                .bind(LOCATION_LOCK_CLASS)
+                .bind(name)
+                .fetch_one(&mut *tx)
+                .await?;
+            if got {
+                return Ok(Some(LocationLock { tx: Some(tx) }));
+            }
+            if std::time::Instant::now() >= until {
+                let _ = tx.rollback().await;
+                return Ok(None);
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        }
     }
 
     /// Insert or replace a catalog entry; false when it was there already at this version.

@@ -24,7 +24,7 @@ use sqlx::{Row, SqlStr};
 use super::config::DatabaseSettings;
 
 use super::error::ServiceError;
-pub use cluster::{CATALOG_CHANNEL, CHUNK_BYTES, CatalogEntry, Holding};
+pub use cluster::{CATALOG_CHANNEL, CHUNK_BYTES, CatalogEntry, Holding, LocationLock};
 
 #[derive(Clone, Debug)]
 enum Pool {

@@ -185,6 +185,7 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
     .await;
     let _ = progress_task.await;
 
+    let mut accepted = None;
     let finish = match outcome {
         Ok(Ok(result)) => {
             let json = serde_json::to_string(&result).expect("result serialises");
@@ -195,14 +196,18 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
                         .record(ms as f64 / 1000.0);
                 }
             }
-            Finish {
+            let finish = Finish {
                 state: JobState::Done,
                 outcome: Some(result.status.as_str().to_string()),
                 stage: result.stage.map(|s| s.as_str().to_string()),
                 result: Some(json),
                 error: None,
                 webhook,
+            };
+            if result.is_accepted() {
+                accepted = Some(result);
             }
+            finish
         }
         Ok(Err(LocalizeError::Interrupted)) if state.interrupt.load(Ordering::SeqCst) => {
             drop(lease);
@@ -244,20 +249,25 @@ async fn run_job(state: &AppState, worker_id: &str, job: JobRecord) {
         Err(e) => failed(format!("internal error: {e}"), webhook),
     };
     drop(lease);
-    end_job(state, worker_id, &job, finish, started).await;
+    let written = end_job(state, worker_id, &job, finish, started).await;
+    // Self-training (`jobs.auto_promote`): only once the result is stored, so that
+    // whatever happens to the promotion, the job keeps its result.
+    if written && let Some(result) = accepted {
+        super::promotion::auto_promote(state, &job, &result).await;
+    }
 }
 
 /// Write a job's end. The pipeline is over, so its lease is no longer renewed: the
 /// write is retried until the lease has run out, and a job whose end could not be
 /// written by then is left to the reaper, which re-queues it (it is run again rather
-/// than left `running` for good).
-async fn end_job(state: &AppState, worker_id: &str, job: &JobRecord, f: Finish, started: Instant) {
+/// than left `running` for good). True when this worker's end was written.
+async fn end_job(state: &AppState, worker_id: &str, job: &JobRecord, f: Finish, started: Instant) -> bool {
     let outcome = f.outcome.clone().unwrap_or_else(|| f.state.as_str().to_string());
     let stage = f.stage.clone().unwrap_or_else(|| "none".into());
     let give_up = Instant::now() + Duration::from_secs(state.settings.jobs.lease_seconds);
     let mut delay = Duration::from_millis(100);
     let mut attempt = 0u32;
-    loop {
+    let written = loop {
         match state
             .db
             .finish(&job.id, worker_id, job.attempts, now_ms(), &f)
@@ -269,17 +279,17 @@ async fn end_job(state: &AppState, worker_id: &str, job: &JobRecord, f: Finish, 
                 metrics::histogram!("gail_job_seconds").record(started.elapsed().as_secs_f64());
                 tracing::info!(job = %job.id, outcome = %outcome, stage = %stage,
                     ms = started.elapsed().as_millis() as u64, "job ended");
-                break;
+                break true;
             }
             Ok(false) => {
                 tracing::warn!(job = %job.id, "job ended but its claim was lost (cancelled or re-queued)");
-                break;
+                break false;
             }
             Err(e) if Instant::now() + delay >= give_up => {
                 metrics::counter!("gail_job_end_write_failures_total").increment(1);
                 tracing::error!(job = %job.id, error = %e, attempt,
                     "writing the job's end failed until its lease ran out: the job goes back to the queue");
-                break;
+                break false;
             }
             Err(e) => {
                 tracing::warn!(job = %job.id, error = %e, attempt, "writing the job's end failed; retrying");
@@ -288,8 +298,9 @@ async fn end_job(state: &AppState, worker_id: &str, job: &JobRecord, f: Finish, 
                 attempt += 1;
             }
         }
-    }
+    };
     state.job_ended.notify_waiters();
+    written
 }
 
 /// Renew this instance's leases, re-queue jobs of dead servers, delete old jobs.

@@ -732,7 +732,7 @@ async fn accepted_job(
     Ok((j, result))
 }
 
-fn localize_problem(e: LocalizeError) -> Problem {
+pub(crate) fn localize_problem(e: LocalizeError) -> Problem {
     match e {
         LocalizeError::Unavailable(m) => Problem::new(
             StatusCode::NOT_IMPLEMENTED,
@@ -803,6 +803,7 @@ pub async fn overlay(
         (status = 403, body = ProblemDoc, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = ProblemDoc, content_type = "application/problem+json"),
         (status = 409, description = "Not done, not accepted, promoted already (this job or the same photo), or the location changed on disk", body = ProblemDoc, content_type = "application/problem+json"),
+        (status = 503, description = "The location is being changed (another promotion, on this node or another) or this node's copy is behind the catalog (location-busy), the database or the data directory cannot be used now (storage-unavailable), or the request took too long (request-timeout)", body = ProblemDoc, content_type = "application/problem+json"),
         (status = 422, description = "The location is no longer loaded, or the photo is unusable", body = ProblemDoc, content_type = "application/problem+json"),
     ),
     security(("api_key" = []))
@@ -820,34 +821,7 @@ pub async fn promote(
             "this photo was promoted already",
         ));
     }
-    // Not while a location folder is being installed or replaced: the photo
-    // goes into the folder its location was loaded from.
-    let _one_at_a_time = state.location_admin.lock().await;
-    let photo = state.load_photo(&job.photo_sha256).await?;
-    let slot = Arc::clone(&state.decode_slot)
-        .acquire_owned()
-        .await
-        .map_err(Problem::internal)?;
-    let st = state.clone();
-    let info = tokio::task::spawn_blocking(move || -> Result<_, Problem> {
-        let _slot = slot;
-        st.localizer.promote(&photo, &result).map_err(localize_problem)
-    })
-    .await
-    .map_err(Problem::internal)??;
-    state.db.mark_promoted(&job.id, now_ms()).await?;
-    tracing::info!(job = %job.id, location = %info.name, "photo promoted to the support set");
-    // The location's folder changed: a new version for the catalog, which every other
-    // node holding it loads and swaps in.
-    let dir = state
-        .location_dirs
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .get(&info.name)
-        .cloned();
-    if let Some(dir) = dir {
-        super::locations::publish_or_problem(&state, &info, &dir).await?;
-    }
+    let info = crate::service::promotion::promote_job(&state, &job, &result).await?;
     let items = super::locations::cluster_view(&state, Some(info.name.as_str())).await?;
     Ok(Json(LocationList { items }))
 }

@@ -6,6 +6,7 @@ pub mod support;
 
 mod api;
 mod auth;
+mod auto_promote;
 mod bad_input;
 mod cluster;
 mod crash;

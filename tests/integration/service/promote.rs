@@ -323,3 +323,62 @@ fn brighter(png: &[u8]) -> Vec<u8> {
         .unwrap();
     out
 }
+
+/// `jobs.auto_promote` through the real pipeline, with the default thresholds: the
+/// worker promotes an accepted query of the generated site itself; the job says so,
+/// and the location has one more support photo, in memory and in location.json.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_accepted_photo_is_promoted_automatically() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = plaza(root.path());
+    let location = Location::open(&dir).unwrap();
+    let support_before = location.meta.photos.len();
+    let queries = location.queries().unwrap();
+    drop(location);
+    let config = format!(
+        "[locations]\npaths = [{:?}]\n[jobs]\nworkers = 1\ntimeout_seconds = 600\nauto_promote = true\n\
+         [auth]\nkeys = [{{ name = \"app\", key = \"{CLIENT}\", role = \"client\" }}]",
+        dir.to_string_lossy()
+    );
+    let localizer = Arc::new(PipelineLocalizer::new(PipelineOptions::default()));
+    let srv = TestServer::start_with_localizer(Opts::new(Backend::Sqlite).toml(&config), localizer).await;
+    assert_eq!(photos_of_plaza(&srv).await, support_before as u64);
+
+    let photo = std::fs::read(&queries[0].path).unwrap();
+    let id = submit(&srv, &photo).await;
+    let v = wait_done(&srv, &id).await;
+    assert_eq!(v["result"]["status"], "accepted", "{v}");
+    let result: gail::engine::result::LocalizationResult =
+        serde_json::from_value(v["result"].clone()).unwrap();
+    let settings = gail::service::config::Settings::from_toml("").unwrap();
+    gail::service::promotion::auto_promote_verdict(&settings.jobs, &result)
+        .expect("a query of the generated site passes the default thresholds");
+    eprintln!("quality of the promoted query: {}", v["result"]["quality"]);
+
+    let deadline = Instant::now() + Duration::from_secs(300);
+    let job = loop {
+        let j: Value = srv
+            .client
+            .get(srv.url(&format!("/v1/localizations/{id}")))
+            .bearer_auth(CLIENT)
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if j["promoted"] == true {
+            break j;
+        }
+        assert!(Instant::now() < deadline, "not promoted: {j}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    assert_eq!(job["result"], v["result"], "the job keeps its result");
+    assert_eq!(photos_of_plaza(&srv).await, support_before as u64 + 1);
+    let meta = read_location_file(&dir).unwrap();
+    assert_eq!(meta.photos.len(), support_before + 1);
+    let entry = meta.photos.last().unwrap();
+    assert!(entry.image.starts_with("images/validated/"), "{}", entry.image);
+    assert_eq!(std::fs::read(dir.join(&entry.image)).unwrap(), photo);
+    srv.stop().await;
+}

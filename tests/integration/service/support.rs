@@ -92,7 +92,10 @@ impl Gate {
 /// `vanishing` (once loaded from a folder of that name) is unknown at a job's first run;
 /// a location folder named `…broken…` fails to load, `…slowload…` loads in 0.8 s,
 /// `…gatedload…` once `load_gate` is open. Promoting a photo of a location loaded from a
-/// folder writes a file into it (`promoted-N.txt`), as the real pipeline changes its folder.
+/// folder writes a file into it (`promoted-N.txt`, N one more than the files of that name
+/// it holds already, the photo's hash inside), as the real pipeline appends to its folder,
+/// and adds one to the location's photo count. Accepted results state `quality` when it
+/// is set.
 pub struct Fake {
     pub calls: Mutex<HashMap<String, usize>>,
     pub running: AtomicUsize,
@@ -104,6 +107,8 @@ pub struct Fake {
     pub loads: Mutex<HashMap<String, (PathBuf, usize)>>,
     /// The position hint each job's last call was given.
     pub hints: Mutex<HashMap<String, Option<gail::engine::pipeline::PositionHint>>>,
+    /// The `quality` of accepted results (none by default).
+    pub quality: Mutex<Option<gail::engine::result::Quality>>,
 }
 
 fn info(name: &str) -> LocationInfo {
@@ -132,6 +137,7 @@ impl Fake {
             promoted: Mutex::new(Vec::new()),
             loads: Mutex::new(HashMap::new()),
             hints: Mutex::new(HashMap::new()),
+            quality: Mutex::new(None),
         })
     }
 
@@ -211,6 +217,60 @@ impl Localizer for Fake {
 
     fn localize(
         &self,
+        photo: &[u8],
+        request: &LocalizeRequest,
+        progress: &dyn Fn(Stage),
+        deadline: &dyn Deadline,
+    ) -> Result<LocalizationResult, LocalizeError> {
+        let mut r = self.localize_plain(photo, request, progress, deadline)?;
+        if r.is_accepted() {
+            r.quality = self.quality.lock().unwrap().clone();
+        }
+        Ok(r)
+    }
+
+    fn overlay(&self, _photo: &[u8], _result: &LocalizationResult) -> Result<Vec<u8>, LocalizeError> {
+        Ok(png(4, 3))
+    }
+
+    fn load_location(&self, dir: &Path) -> Result<LocationInfo, LocalizeError> {
+        self.load_plain(dir)
+    }
+
+    fn remove_location(&self, name: &str) -> Result<(), LocalizeError> {
+        let mut locs = self.locations.lock().unwrap();
+        let before = locs.len();
+        locs.retain(|l| l.name != name);
+        if locs.len() == before {
+            return Err(LocalizeError::UnknownLocation(name.into()));
+        }
+        Ok(())
+    }
+
+    fn promote(&self, photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
+        let name = result.location.clone().unwrap_or_default();
+        self.promoted.lock().unwrap().push(name.clone());
+        if let Some((dir, _)) = self.loads.lock().unwrap().get(&name) {
+            let n = (1..)
+                .find(|n| !dir.join(format!("promoted-{n}.txt")).exists())
+                .unwrap();
+            let digest = gail::service::photo::sha256_hex(photo);
+            std::fs::write(dir.join(format!("promoted-{n}.txt")), format!("photo {digest}"))
+                .map_err(|e| LocalizeError::Location(IoError::invalid(dir, e.to_string())))?;
+        }
+        let mut locs = self.locations.lock().unwrap();
+        let loc = locs
+            .iter_mut()
+            .find(|l| l.name == name)
+            .ok_or_else(|| LocalizeError::UnknownLocation(name.clone()))?;
+        loc.photos += 1;
+        Ok(loc.clone())
+    }
+}
+
+impl Fake {
+    fn localize_plain(
+        &self,
         _photo: &[u8],
         request: &LocalizeRequest,
         progress: &dyn Fn(Stage),
@@ -267,11 +327,7 @@ impl Localizer for Fake {
         }
     }
 
-    fn overlay(&self, _photo: &[u8], _result: &LocalizationResult) -> Result<Vec<u8>, LocalizeError> {
-        Ok(png(4, 3))
-    }
-
-    fn load_location(&self, dir: &Path) -> Result<LocationInfo, LocalizeError> {
+    fn load_plain(&self, dir: &Path) -> Result<LocationInfo, LocalizeError> {
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         if name.contains("broken") {
             return Err(LocalizeError::Location(IoError::invalid(dir, "no location.json")));
@@ -291,32 +347,6 @@ impl Localizer for Fake {
         locs.retain(|l| l.name != name);
         locs.push(info(&name));
         Ok(info(&name))
-    }
-
-    fn remove_location(&self, name: &str) -> Result<(), LocalizeError> {
-        let mut locs = self.locations.lock().unwrap();
-        let before = locs.len();
-        locs.retain(|l| l.name != name);
-        if locs.len() == before {
-            return Err(LocalizeError::UnknownLocation(name.into()));
-        }
-        Ok(())
-    }
-
-    fn promote(&self, _photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
-        let name = result.location.clone().unwrap_or_default();
-        let n = {
-            let mut p = self.promoted.lock().unwrap();
-            p.push(name.clone());
-            p.len()
-        };
-        if let Some((dir, _)) = self.loads.lock().unwrap().get(&name) {
-            std::fs::write(dir.join(format!("promoted-{n}.txt")), format!("photo {n}"))
-                .map_err(|e| LocalizeError::Location(IoError::invalid(dir, e.to_string())))?;
-        }
-        let mut i = info(&name);
-        i.photos += 1;
-        Ok(i)
     }
 }
 
