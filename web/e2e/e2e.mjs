@@ -6,8 +6,10 @@
 // mesh and frusta and answers the keyboard; the photo is drawn through the
 // camera's lens (its own, then a strong barrel one put on the same camera);
 // the same photo with barrel distortion (k1 = −0.15, made here) is localized
-// with its lens and drawn through it; the locations page shows counts and
-// a thumbnail; a 360 px phone screen does not scroll sideways. Screenshots go to
+// with its lens and drawn through it; "Use my position" sends the browser's
+// position as a hint (right: accepted; 10 km away: refused at once, in words) and
+// a browser that gives no position does not hold up the upload; the locations
+// page shows counts and a thumbnail; a 360 px phone screen does not scroll sideways. Screenshots go to
 // --out. The last line is "web e2e: N passed, M failed".
 import { readFileSync } from 'node:fs';
 import { basename, join } from 'node:path';
@@ -220,6 +222,74 @@ try {
       await page.locator('#viewer').screenshot({ path: join(args.out, 'barrel.png') });
     });
   }
+
+  await check('"Use my position" sends the browser\'s position with the photo; none given, the photo goes without', async () => {
+    assert(meta.geo, 'the generated site has no geo reference (run.sh adds one)');
+    // A page in a browser context of its own, which is told where it is.
+    const here = { latitude: meta.geo.latitude, longitude: meta.geo.longitude, accuracy: 30 };
+    const upload = async (p) => {
+      await p.evaluate(() => {
+        window.gail.outcome = null;
+      });
+      await p.click('#submit');
+      await p.waitForFunction(() => window.gail.outcome, null, { timeout: TIMEOUT });
+      const outcome = await p.evaluate(() => window.gail.outcome);
+      const job = await p.evaluate(async (id) => (await fetch(`/v1/localizations/${id}`)).json(), await p.evaluate(() => window.gail.jobId));
+      return { outcome, job };
+    };
+    const open = async (ctx) => {
+      const p = await ctx.newPage();
+      p.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
+      await p.goto(`${args.base}/`);
+      await p.waitForFunction(() => window.gail && window.gail.pipeline !== null, null, { timeout: TIMEOUT });
+      await p.waitForSelector(`#location option[value="${name}"]`, { state: 'attached', timeout: TIMEOUT });
+      await p.setInputFiles('#photo', args.photo);
+      await p.waitForSelector('#photo-preview:not([hidden])');
+      return p;
+    };
+    const located = await browser.newContext({ viewport: { width: 1280, height: 1000 }, geolocation: here, permissions: ['geolocation'] });
+    try {
+      const p = await open(located);
+      await p.check('#use-position');
+      await p.waitForFunction(() => /Position found/.test(document.getElementById('position-status').textContent), null, { timeout: TIMEOUT });
+      console.log(`     ${await p.textContent('#position-status')}`);
+      const { outcome, job } = await upload(p);
+      console.log(`     with the right position: ${outcome}, hint ${JSON.stringify(job.hint)}`);
+      assert(job.hint && job.hint.latitude === here.latitude && job.hint.longitude === here.longitude && job.hint.radius_m === 90, `hint ${JSON.stringify(job.hint)}`);
+      if (pipeline) {
+        assert(outcome === 'accepted' || (!requireAccepted && outcome === 'rejected'), `outcome ${outcome}: ${await p.textContent('#verdict')}`);
+        if (outcome === 'accepted') assert(job.result.frame === 'geo-referenced', `frame ${job.result.frame}`);
+      }
+      await p.screenshot({ path: join(args.out, 'position.png'), fullPage: true });
+      if (pipeline) {
+        // 10 km north: no location near it, refused before any feature is extracted.
+        await located.setGeolocation({ ...here, latitude: here.latitude + 0.09 });
+        const far = await upload(p);
+        console.log(`     10 km away: ${far.outcome} (${far.job.result && far.job.result.code}), retrieval ${far.job.result && far.job.result.timings_ms.retrieval} ms`);
+        assert(far.outcome === 'rejected' && far.job.result.code === 'no-location-near-hint', `outcome ${far.outcome}: ${JSON.stringify(far.job.result)}`);
+        const verdict = await p.textContent('#verdict');
+        assert(/near the position sent with the photo/.test(verdict) && /Untick/.test(verdict), `verdict: ${verdict}`);
+      }
+    } finally {
+      await located.close();
+    }
+    // A browser that is not allowed to tell its position (no permission granted): the
+    // upload goes without a hint.
+    const refused = await browser.newContext({ viewport: { width: 1280, height: 1000 } });
+    try {
+      const p = await open(refused);
+      await p.check('#use-position');
+      const t0 = Date.now();
+      const { outcome, job } = await upload(p);
+      const status = await p.textContent('#position-status');
+      console.log(`     no position: ${outcome} after ${Date.now() - t0} ms, hint ${JSON.stringify(job.hint)}; "${status}"`);
+      assert(job.hint === null, `hint ${JSON.stringify(job.hint)}`);
+      assert(/No position|still looking/.test(status), `status: ${status}`);
+      if (pipeline) assert(outcome === 'accepted' || (!requireAccepted && outcome === 'rejected'), `outcome ${outcome}`);
+    } finally {
+      await refused.close();
+    }
+  });
 
   await check('the locations page shows photo count, mesh size and a thumbnail', async () => {
     await page.click('#nav-locations');

@@ -4,7 +4,8 @@
 # no browser is downloaded) against the real `gail serve` on a free port, with
 # a generated site. Artifacts: target/e2e/screenshot.png (desktop, after the
 # result), target/e2e/lens.png and barrel.png (the 3D view of the photo drawn
-# through a lens), target/e2e/phone.png (360 px wide), target/e2e/server.log.
+# through a lens), target/e2e/position.png (an upload with the browser's position),
+# target/e2e/phone.png (360 px wide), target/e2e/server.log.
 #
 #   web/e2e/run.sh            uses target/debug/gail (built if missing)
 #   GAIL_BIN=path web/e2e/run.sh
@@ -47,6 +48,10 @@ trap cleanup EXIT
 # The default generated site (32 support photos, 640×480): smaller ones give
 # the local SfM too few overlapping photos, and the query would be rejected.
 "$BIN" synth --out "$WORK/site" --seed 5 --negatives 0
+# Placed on the map (the frame's origin at 43.7° N, 10.4° E; its axes east, north, up),
+# so that the page's "Use my position" hint has a location to narrow the search to.
+node -e 'const fs = require("fs"); const f = process.argv[1]; const m = JSON.parse(fs.readFileSync(f, "utf8"));
+m.geo = { latitude: 43.7, longitude: 10.4, height: 0 }; fs.writeFileSync(f, JSON.stringify(m, null, 2));' "$WORK/site/location.json"
 "$BIN" serve --listen 127.0.0.1:0 --data-dir "$WORK/data" --location "$WORK/site" 2>"$OUT/server.log" &
 SERVER=$!
 BASE=""

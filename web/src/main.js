@@ -3,6 +3,7 @@
 // the location in 3D. Talks only to this server's /v1 API.
 import { intrinsicsOf, viewDirection } from './camera.js';
 import { accuracyWords, cameraModelRows, deg, fmt } from './camera_words.js';
+import { hintFromPosition, metresWords, positionErrorWords } from './position.js';
 import { problemText, rejectionText } from './problem_words.js';
 import { Viewer } from './viewer.js';
 
@@ -317,6 +318,73 @@ function setStage(state, stage) {
   });
 }
 
+// ------------------------------------------------------------------ position hint
+
+// "Use my position": the browser's position is asked for when the box is ticked (the
+// permission prompt follows the person's own click) and again at each upload. The
+// upload never waits for it longer than POSITION_WAIT_MS, and goes without a hint
+// when the browser gives none (refused, unavailable, too slow).
+const POSITION_WAIT_MS = 5000;
+const usePosition = $('use-position');
+let positionRequest = null;
+
+function setPositionStatus(text) {
+  $('position-status').textContent = text;
+}
+
+function requestPosition() {
+  if (!('geolocation' in navigator)) {
+    setPositionStatus('This browser cannot tell where it is: photos are sent without a position.');
+    positionRequest = Promise.resolve(null);
+    return positionRequest;
+  }
+  setPositionStatus('Asking the browser where this device is…');
+  const request = new Promise((resolve) => {
+    navigator.geolocation.getCurrentPosition(
+      (pos) => {
+        const hint = hintFromPosition(pos.coords);
+        if (request === positionRequest) {
+          setPositionStatus(
+            hint
+              ? `Position found (accurate to ${metresWords(pos.coords.accuracy || hint.hint_radius_m)}): locations within ${metresWords(hint.hint_radius_m)} of it are searched.`
+              : 'The browser gave no usable position: photos are sent without one.',
+          );
+        }
+        resolve(hint);
+      },
+      (err) => {
+        if (request === positionRequest) {
+          setPositionStatus(`No position (${positionErrorWords(err)}): photos are sent without one, and every location is searched.`);
+        }
+        resolve(null);
+      },
+      { enableHighAccuracy: true, timeout: 15000, maximumAge: 60000 },
+    );
+  });
+  positionRequest = request;
+  return request;
+}
+
+usePosition.addEventListener('change', () => {
+  if (usePosition.checked) requestPosition();
+  else {
+    positionRequest = null;
+    setPositionStatus('');
+  }
+});
+
+/** The hint to send with an upload (null: none), waiting POSITION_WAIT_MS at most. */
+async function positionHint() {
+  if (!usePosition.checked) return null;
+  const wait = new Promise((resolve) => setTimeout(() => resolve(undefined), POSITION_WAIT_MS));
+  const hint = await Promise.race([requestPosition(), wait]);
+  if (hint === undefined) {
+    setPositionStatus('The browser is still looking for its position: this photo is sent without it.');
+    return null;
+  }
+  return hint;
+}
+
 $('upload-form').addEventListener('submit', async (e) => {
   e.preventDefault();
   const file = photoInput.files[0];
@@ -335,6 +403,9 @@ $('upload-form').addEventListener('submit', async (e) => {
   if (focal) form.append('focal_px', focal);
   const submit = $('submit');
   submit.disabled = true;
+  const hint = await positionHint();
+  window.gail.hint = hint;
+  if (hint) for (const [k, v] of Object.entries(hint)) form.append(k, String(v));
   $('progress').hidden = false;
   setStage('queued');
   $('status').textContent = 'Sending the photo…';
@@ -513,7 +584,7 @@ $('opacity').addEventListener('input', (e) => {
 
 // ------------------------------------------------------------------ start
 
-window.gail = { pipeline: null, outcome: null, viewReady: false, queryDrawn: false, viewer: null };
+window.gail = { pipeline: null, outcome: null, viewReady: false, queryDrawn: false, viewer: null, hint: null };
 route();
 loadReadiness();
 loadLocations().then(() => {

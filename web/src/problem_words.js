@@ -13,6 +13,7 @@ export const PROBLEM_WORDS = {
     'The server has no location loaded yet (they are still loading, or none is configured), so there is nothing to localize the photo on. Try again in a minute.',
   'unauthorized': 'This server needs an API key: enter it under “API key” at the top.',
   'forbidden': 'This API key is not allowed to do that.',
+  'invalid-hint': 'The position sent with the photo was not understood. Untick “Use my position” and send the photo again.',
 };
 
 /** The code of a problem document (`type` less its prefix), or ''. */
@@ -42,6 +43,10 @@ export const SERVER_REJECTION_WORDS = {
     'Not localized: the server held no location when it ran this photo, so there was nothing to search. Send it again once a location is loaded.',
   'location-not-loaded':
     'Not localized: the location the photo looked like was not loaded on the server that ran it. Send it again in a minute.',
+  'no-location-near-hint':
+    'Not localized: no location of this server placed on the map lies near the position sent with the photo (or the one in the photo itself). Untick “Use my position” to search every location.',
+  'far-from-hint':
+    'Not localized: a camera was found, but farther from the position sent with the photo than that position’s accuracy allows. If the position was wrong, untick “Use my position” and send it again.',
 };
 
 /** The verdict of a rejected result `r`, given the page's words per stage. */

@@ -55,3 +55,14 @@ test('a rejection for want of a loaded location does not blame the photo', () =>
   const photo = rejectionText({ status: 'rejected', stage: 'retrieval', code: 'too-few-features', reason: 'blank' }, stages);
   assert.equal(photo, 'Not localized. It was refused while finding the place (retrieval). Reason: blank.');
 });
+
+test('a rejection because of the position hint says so, and how to search without it', () => {
+  const stages = { retrieval: 'finding the place (retrieval)', validation: 'checking the camera (validation)' };
+  const near = rejectionText({ status: 'rejected', stage: 'retrieval', code: 'no-location-near-hint', reason: 'no geo-referenced location lies within 90 m' }, stages);
+  assert.match(near, /near the position sent with the photo/);
+  assert.match(near, /Untick “Use my position”/);
+  assert.doesNotMatch(near, /finding the place/);
+  const far = rejectionText({ status: 'rejected', stage: 'validation', code: 'far-from-hint', reason: 'the camera stands 400 m from the hint' }, stages);
+  assert.match(far, /farther from the position/);
+  assert.match(problemText(problem(400, 'invalid-hint', 'the hint\'s radius 0 m is not a positive number of metres')).head, /position sent with the photo/);
+});
