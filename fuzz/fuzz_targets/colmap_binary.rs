@@ -1,16 +1,10 @@
 #![no_main]
-//! COLMAP binary model: cameras.bin, then `\0`, then images.bin (the first `\0`
-//! splits them, so cameras.bin is fuzzed without zero bytes and images.bin freely).
+//! COLMAP binary model: the first byte says where to cut the rest into cameras.bin
+//! and images.bin.
+//! The body is `bodies::colmap_binary`, which `cargo test` also runs on every seed.
 use libfuzzer_sys::fuzz_target;
 
-#[path = "common.rs"]
-mod common;
+#[path = "bodies.rs"]
+mod bodies;
 
-fuzz_target!(|data: &[u8]| {
-    // A binary file is full of zeros: the first byte says where to split instead.
-    let Some((&cut, rest)) = data.split_first() else { return };
-    let cut = (cut as usize * rest.len()) / 255;
-    let (cameras, images) = rest.split_at(cut.min(rest.len()));
-    let dir = common::write(&["cameras.bin", "images.bin"], &[Some(cameras), Some(images)]);
-    let _ = gail::io::colmap::read_colmap_binary(dir);
-});
+fuzz_target!(|data: &[u8]| bodies::colmap_binary(data));

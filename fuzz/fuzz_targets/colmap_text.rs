@@ -1,12 +1,9 @@
 #![no_main]
 //! COLMAP text model: cameras.txt, then `\0`, then images.txt.
+//! The body is `bodies::colmap_text`, which `cargo test` also runs on every seed.
 use libfuzzer_sys::fuzz_target;
 
-#[path = "common.rs"]
-mod common;
+#[path = "bodies.rs"]
+mod bodies;
 
-fuzz_target!(|data: &[u8]| {
-    let (cameras, images) = common::split2(data);
-    let dir = common::write(&["cameras.txt", "images.txt"], &[Some(cameras), Some(images.unwrap_or(b""))]);
-    let _ = gail::io::colmap::read_colmap_text(dir);
-});
+fuzz_target!(|data: &[u8]| bodies::colmap_text(data));

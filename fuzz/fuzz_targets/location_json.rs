@@ -1,13 +1,9 @@
 #![no_main]
 //! location.json, then `\0`, then queries/queries.json.
+//! The body is `bodies::location_json`, which `cargo test` also runs on every seed.
 use libfuzzer_sys::fuzz_target;
 
-#[path = "common.rs"]
-mod common;
+#[path = "bodies.rs"]
+mod bodies;
 
-fuzz_target!(|data: &[u8]| {
-    let (location, queries) = common::split2(data);
-    let dir = common::write(&["location.json", "queries/queries.json"], &[Some(location), queries]);
-    let _ = gail::io::location::read_location_file(dir);
-    let _ = gail::io::location::read_queries(dir);
-});
+fuzz_target!(|data: &[u8]| bodies::location_json(data));

@@ -1,7 +1,9 @@
 #![no_main]
 //! OBJ (tobj) through `read_mesh_bytes`.
+//! The body is `bodies::obj`, which `cargo test` also runs on every seed.
 use libfuzzer_sys::fuzz_target;
 
-fuzz_target!(|data: &[u8]| {
-    let _ = gail::io::read_mesh_bytes(data, gail::io::MeshFormat::Obj, std::path::Path::new("fuzz.obj"));
-});
+#[path = "bodies.rs"]
+mod bodies;
+
+fuzz_target!(|data: &[u8]| bodies::obj(data));

@@ -1,15 +1,9 @@
 #![no_main]
 //! Open3D: a trajectory .log, then `\0`, then a PinholeCameraIntrinsic JSON.
+//! The body is `bodies::open3d`, which `cargo test` also runs on every seed.
 use libfuzzer_sys::fuzz_target;
 
-#[path = "common.rs"]
-mod common;
+#[path = "bodies.rs"]
+mod bodies;
 
-fuzz_target!(|data: &[u8]| {
-    let (log, intrinsic) = common::split2(data);
-    let dir = common::write(&["trajectory.log", "intrinsic.json"], &[Some(log), intrinsic]);
-    let _ = gail::io::open3d::read_open3d_log(&dir.join("trajectory.log"));
-    if intrinsic.is_some() {
-        let _ = gail::io::open3d::read_open3d_intrinsic(&dir.join("intrinsic.json"));
-    }
-});
+fuzz_target!(|data: &[u8]| bodies::open3d(data));

@@ -4,6 +4,7 @@
 mod calibrate;
 mod data;
 mod features;
+mod fuzz_corpus;
 mod import;
 mod intake;
 mod pipeline;
