@@ -321,7 +321,8 @@ function setStage(state, stage) {
 // ------------------------------------------------------------------ position hint
 
 // "Use my position": the browser's position is asked for when the box is ticked (the
-// permission prompt follows the person's own click) and again at each upload. The
+// permission prompt follows the person's own click) and again, afresh (no cached
+// position: the device may have moved since), at each upload. The
 // upload never waits for it longer than POSITION_WAIT_MS, and goes without a hint
 // when the browser gives none (refused, unavailable, too slow).
 const POSITION_WAIT_MS = 5000;
@@ -358,7 +359,7 @@ function requestPosition() {
         }
         resolve(null);
       },
-      { enableHighAccuracy: true, timeout: 15000, maximumAge: 60000 },
+      { enableHighAccuracy: true, timeout: 15000, maximumAge: 0 },
     );
   });
   positionRequest = request;
