@@ -261,17 +261,30 @@ try {
         if (outcome === 'accepted') assert(job.result.frame === 'geo-referenced', `frame ${job.result.frame}`);
       }
       await p.screenshot({ path: join(args.out, 'position.png'), fullPage: true });
-      if (pipeline) {
-        // 10 km north: no location near it, refused before any feature is extracted.
-        await located.setGeolocation({ ...here, latitude: here.latitude + 0.09 });
+    } finally {
+      await located.close();
+    }
+    if (pipeline) {
+      // 10 km north (a context of its own: an emulated position, once read, may be
+      // served again): no location near it, refused before any feature is extracted.
+      const away = await browser.newContext({
+        viewport: { width: 1280, height: 1000 },
+        geolocation: { ...here, latitude: here.latitude + 0.09 },
+        permissions: ['geolocation'],
+      });
+      try {
+        const p = await open(away);
+        await p.check('#use-position');
+        await p.waitForFunction(() => /Position found/.test(document.getElementById('position-status').textContent), null, { timeout: TIMEOUT });
         const far = await upload(p);
-        console.log(`     10 km away: ${far.outcome} (${far.job.result && far.job.result.code}), retrieval ${far.job.result && far.job.result.timings_ms.retrieval} ms`);
+        console.log(`     10 km away: ${far.outcome} (${far.job.result && far.job.result.code}), hint ${JSON.stringify(far.job.hint)}, retrieval ${far.job.result && far.job.result.timings_ms.retrieval} ms`);
+        assert(far.job.hint && Math.abs(far.job.hint.latitude - (here.latitude + 0.09)) < 1e-9, `hint ${JSON.stringify(far.job.hint)}`);
         assert(far.outcome === 'rejected' && far.job.result.code === 'no-location-near-hint', `outcome ${far.outcome}: ${JSON.stringify(far.job.result)}`);
         const verdict = await p.textContent('#verdict');
         assert(/near the position sent with the photo/.test(verdict) && /Untick/.test(verdict), `verdict: ${verdict}`);
+      } finally {
+        await away.close();
       }
-    } finally {
-      await located.close();
     }
     // A browser that is not allowed to tell its position (no permission granted): the
     // upload goes without a hint.
