@@ -576,7 +576,10 @@ impl TestServer {
         });
         let (addr, state) = addr_rx.await.unwrap().expect("the server starts");
         if opts.wait_loaded {
-            tokio::time::timeout(Duration::from_secs(120), state.cluster.wait_initial_load())
+            // Generous: a real location's first load (features, BVH) shares two
+            // cores with the rest of the suite, and a failure here says only
+            // that the machine was busy.
+            tokio::time::timeout(Duration::from_secs(400), state.cluster.wait_initial_load())
                 .await
                 .expect("the locations there were at start load");
         }
