@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, Point3, Vector3};
 
 use crate::engine::geometry::camera::{BundlerCamera, camera_to_bundler};
+use crate::io::calibrated::CalibratedPhoto;
 use crate::io::error::{IoError, Result};
-use crate::io::import::CalibratedPhoto;
 use crate::io::text::{Line, lines, read_text};
 
 /// A 3D point of a bundle (its view list is counted and checked, not kept).

@@ -26,8 +26,8 @@ use crate::engine::geometry::camera::{
     ColmapModel, intrinsics_from_colmap, intrinsics_to_colmap, pose_from_colmap, pose_to_colmap,
 };
 use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
+use crate::io::calibrated::CalibratedPhoto;
 use crate::io::error::{IoError, Result};
-use crate::io::import::CalibratedPhoto;
 use crate::io::text::{BinCursor, Line, lines, parse_token, read_bytes, read_text};
 
 /// The camera model names this reader accepts (for error messages).

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::engine::geometry::camera::camera_from_bundler;
 use crate::engine::geometry::{Camera, CameraJson, Sim3};
 use crate::engine::mesh::{DepthKind, DepthMapOptions, Mesh, RayCaster, RayCasterOptions, render_depth};
+use crate::io::calibrated::CalibratedPhoto;
 use crate::io::error::{IoError, Result};
 use crate::io::location::{
     GeoReference, LocationFile, PhotoEntry, StagedDir, read_location_file, write_location_file,
@@ -36,14 +37,6 @@ use crate::io::{bundler, colmap, open3d};
 pub const IMAGES_DIR: &str = "images";
 /// The mesh file an import writes.
 pub const MESH_FILE: &str = "mesh.ply";
-
-/// A photo's name and its calibration, as the readers and writers exchange them.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CalibratedPhoto {
-    /// Path of the photo relative to an image folder, forward slashes.
-    pub name: String,
-    pub camera: Camera,
-}
 
 /// The calibration formats `gail import` reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -2,6 +2,7 @@
 
 pub mod archive;
 pub mod bundler;
+pub mod calibrated;
 pub mod clock;
 pub mod colmap;
 pub mod error;

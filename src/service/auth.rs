@@ -9,7 +9,9 @@
 //! not prove a local caller, so [`check_anonymous_request`] also refuses what a
 //! web page or a proxy can send to it.
 
-use axum::extract::FromRequestParts;
+use std::sync::Arc;
+
+use axum::extract::{FromRef, FromRequestParts};
 use axum::http::HeaderMap;
 use axum::http::request::Parts;
 use sha2::{Digest, Sha256};
@@ -17,7 +19,6 @@ use subtle::ConstantTimeEq;
 
 use super::config::{ApiKey, Role};
 use super::problem::Problem;
-use super::state::AppState;
 
 pub const ANONYMOUS: &str = "anonymous";
 
@@ -47,9 +48,11 @@ impl Caller {
     }
 }
 
+/// The configured keys, hashed. Cheap to clone (shared), so that the [`Caller`]
+/// extractor can take it from any router state through [`FromRef`].
 #[derive(Clone)]
 pub struct Auth {
-    keys: Vec<([u8; 32], String, Role)>,
+    keys: Arc<[([u8; 32], String, Role)]>,
 }
 
 impl std::fmt::Debug for Auth {
@@ -177,11 +180,15 @@ pub fn check_anonymous_request(headers: &HeaderMap, allowed_origins: &[String]) 
     Ok(())
 }
 
-impl FromRequestParts<AppState> for Caller {
+impl<S> FromRequestParts<S> for Caller
+where
+    S: Send + Sync,
+    Auth: FromRef<S>,
+{
     type Rejection = Problem;
 
-    async fn from_request_parts(parts: &mut Parts, state: &AppState) -> Result<Self, Self::Rejection> {
-        state.auth.authenticate(&parts.headers)
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Self::Rejection> {
+        Auth::from_ref(state).authenticate(&parts.headers)
     }
 }
 

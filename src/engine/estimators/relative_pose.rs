@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Point2, Point3, Vector2, Vector3};
 use rand::Rng;
 
 use crate::engine::deadline::Deadline;
-use crate::engine::geometry::Rigid3;
+use crate::engine::geometry::{Rigid3, essential_from_pose};
 use crate::engine::optim::bundle::RobustLoss;
 use crate::engine::optim::relative_pose::{
     RelativePoseRefineOptions, RelativePoseRefineReport, refine_relative_pose,
@@ -26,9 +26,7 @@ use crate::engine::ransac::{Estimator, RansacError, RansacOptions, RansacReport,
 use crate::engine::solvers::eight_point::{
     fundamental_eight_point, fundamental_seven_point_into, sampson_error_sq,
 };
-use crate::engine::solvers::essential::{
-    EssentialError, closest_essential, essential_from_pose, pose_from_essential,
-};
+use crate::engine::solvers::essential::{EssentialError, closest_essential, pose_from_essential};
 use crate::engine::solvers::five_point::five_point_into;
 use crate::engine::solvers::triangulation::{
     triangulate_midpoint, triangulate_midpoint_depths, triangulation_angle,

@@ -950,6 +950,38 @@ mod tests {
         assert!(pose_uncertainty(&cam, &clean_px[..4], &pts[..4], None, true, false).is_none());
     }
 
+    /// Tsai's third step (the solver gives steps 1–2): refining the linear
+    /// estimate over `R`, `t`, `f` brings noisy pixels to their noise level.
+    #[test]
+    fn refining_tsais_linear_estimate_brings_noisy_estimates_to_the_noise_level() {
+        use crate::engine::solvers::test_support::{centred_on_image, tsai_scene};
+        use crate::engine::solvers::tsai_linear;
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        for _ in 0..20 {
+            let (cam, px, pts) = tsai_scene(&mut rng, 20, 1.0, false);
+            let pf = tsai_linear(&centred_on_image(&px, 1600, 1200), &pts).unwrap();
+            let lin = Camera::new(Intrinsics::centred(1600, 1200, pf.focal), pf.cam_from_world);
+            let opts = AbsolutePoseRefineOptions {
+                loss: RobustLoss::Trivial,
+                refine_focal: true,
+                ..Default::default()
+            };
+            let c = refine_absolute_pose(&lin, &px, &pts, None, &opts).unwrap().camera;
+            assert!(c.intrinsics.fx > 0.0);
+            let rms = |c: &Camera| {
+                (px.iter()
+                    .zip(&pts)
+                    .map(|(u, p)| (c.project(p).unwrap() - u).norm_squared())
+                    .sum::<f64>()
+                    / 20.0)
+                    .sqrt()
+            };
+            assert!(rms(&c) <= rms(&lin) + 1e-9);
+            assert!(rms(&c) < 1.0, "rms {}", rms(&c));
+            assert!((c.intrinsics.fx - cam.intrinsics.fx).abs() < 0.05 * cam.intrinsics.fx);
+        }
+    }
+
     #[test]
     fn refuses_too_few_points() {
         let mut rng = ChaCha8Rng::seed_from_u64(4);

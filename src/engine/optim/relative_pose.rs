@@ -11,8 +11,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use super::bundle::Termination;
 use super::loss::RobustLoss;
-use crate::engine::geometry::Rigid3;
-use crate::engine::solvers::essential::{essential_from_pose, skew};
+use crate::engine::geometry::{Rigid3, essential_from_pose, skew};
 
 /// Options of [`refine_relative_pose`].
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -207,7 +207,7 @@ pub fn sampson_error_sq(f: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::solvers::essential::essential_from_pose;
+    use crate::engine::geometry::essential_from_pose;
     use crate::engine::solvers::test_support::random_relative_problem;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;

@@ -4,6 +4,7 @@
 //! `x2ᵀ E x1 = 0` for the images `x1`, `x2` (homogeneous normalised
 //! coordinates or bearing vectors) of one point. `t` is known only up to scale:
 //! decompositions return `|t| = 1`.
+//! `E` of a known pose is [`crate::engine::geometry::essential_from_pose`].
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -19,16 +20,6 @@ pub enum EssentialError {
     LengthMismatch { x1: usize, x2: usize },
     #[error("no correspondence triangulates in front of both cameras")]
     NoPointInFront,
-}
-
-/// `[v]×`, the matrix of `w ↦ v × w`.
-pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
-}
-
-/// `E = [t]× R` of a relative pose.
-pub fn essential_from_pose(cam2_from_cam1: &Rigid3) -> Matrix3<f64> {
-    skew(&cam2_from_cam1.translation) * cam2_from_cam1.rotation_matrix()
 }
 
 /// The essential matrix nearest to `m` in Frobenius norm: singular values
@@ -109,6 +100,7 @@ pub fn pose_from_essential(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::geometry::essential_from_pose;
     use crate::engine::solvers::test_support::random_relative_problem;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;

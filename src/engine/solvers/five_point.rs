@@ -381,7 +381,7 @@ pub fn five_point(x1: &[Vector3<f64>], x2: &[Vector3<f64>]) -> Result<Vec<Matrix
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::solvers::essential::essential_from_pose;
+    use crate::engine::geometry::essential_from_pose;
     use crate::engine::solvers::test_support::{RelativeProblem, random_relative_problem};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;

@@ -16,7 +16,8 @@
 //! - [`dlt`]: normalised direct linear transform from six or more points,
 //!   decomposed into `K`, `R`, `t`.
 //! - [`tsai`]: Tsai's calibration (radial alignment constraint, then focal
-//!   and depth, then non-linear refinement), the paper's calibration step.
+//!   and depth), the paper's calibration step; its non-linear refinement is
+//!   the optimiser's, run by the estimator.
 
 pub mod dlt;
 pub mod eight_point;
@@ -39,7 +40,7 @@ use super::geometry::Rigid3;
 pub use dlt::{DltCamera, dlt};
 pub use p3p::{p3p, p3p_fixed};
 pub use p4pf::p4pf;
-pub use tsai::{TsaiOptions, tsai_calibrate, tsai_linear};
+pub use tsai::tsai_linear;
 
 /// A camera pose with a focal length in pixels (square pixels, zero skew,
 /// principal point known elsewhere): the paper's 7-parameter camera.

@@ -1,10 +1,10 @@
 //! Generated problems with known answers, shared by the tests of the
-//! relative-pose, triangulation and bundle-adjustment code.
+//! relative-pose, triangulation, Tsai and refinement code.
 
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use nalgebra::{Point2, Point3, UnitQuaternion, Vector2, Vector3};
 use rand::Rng;
 
-use crate::engine::geometry::Rigid3;
+use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
 
 /// A standard normal sample (Box–Muller).
 pub fn gaussian<R: Rng + ?Sized>(rng: &mut R) -> f64 {
@@ -65,4 +65,39 @@ pub fn random_relative_problem<R: Rng + ?Sized>(rng: &mut R, n: usize, sigma: f6
         x1,
         x2,
     }
+}
+
+/// A 1600 × 1200 camera (focal 800–2500 px, principal point at the centre)
+/// looking at `n` points it sees in a box 15 in front of it, flat (`y = 0`)
+/// when `planar`; pixels with uniform noise of ±`noise`. Tsai's test scene.
+pub fn tsai_scene<R: Rng + ?Sized>(
+    rng: &mut R,
+    n: usize,
+    noise: f64,
+    planar: bool,
+) -> (Camera, Vec<Point2<f64>>, Vec<Point3<f64>>) {
+    let k = Intrinsics::centred(1600, 1200, rng.random_range(800.0..2500.0));
+    let cam = Camera::look_at(
+        k,
+        Point3::new(rng.random_range(-5.0..5.0), -15.0, rng.random_range(0.0..5.0)),
+        Point3::new(0.0, 0.0, 1.0),
+        Vector3::z(),
+    );
+    let mut px = Vec::new();
+    let mut pts = Vec::new();
+    while pts.len() < n {
+        let y = if planar { 0.0 } else { rng.random_range(-4.0..4.0) };
+        let p = Point3::new(rng.random_range(-4.0..4.0), y, rng.random_range(-2.0..4.0));
+        if let Some(u) = cam.project(&p).filter(|u| k.contains(u)) {
+            px.push(u + Vector2::new(rng.random_range(-noise..=noise), rng.random_range(-noise..=noise)));
+            pts.push(p);
+        }
+    }
+    (cam, px, pts)
+}
+
+/// Pixels of a `width × height` image centred on the image centre.
+pub fn centred_on_image(pixels: &[Point2<f64>], width: u32, height: u32) -> Vec<Vector2<f64>> {
+    let centre = Vector2::new(width as f64 / 2.0, height as f64 / 2.0);
+    pixels.iter().map(|p| p.coords - centre).collect()
 }

@@ -88,7 +88,7 @@ pub fn triangulate_two_view_optimal(
     x1: &Vector2<f64>,
     x2: &Vector2<f64>,
 ) -> Option<Point3<f64>> {
-    let e = crate::engine::solvers::essential::essential_from_pose(cam2_from_cam1);
+    let e = crate::engine::geometry::essential_from_pose(cam2_from_cam1);
     let (c1, c2) = correct_correspondence(&e, x1, x2)?;
     triangulate_midpoint(
         cam2_from_cam1,
@@ -556,7 +556,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(15);
         let p = random_relative_problem(&mut rng, 200, 1.0 / 800.0);
         let pose = p.cam2_from_cam1;
-        let e = crate::engine::solvers::essential::essential_from_pose(&pose);
+        let e = crate::engine::geometry::essential_from_pose(&pose);
         let reproj = |q: &Point3<f64>, a: &Vector3<f64>, b: &Vector3<f64>| {
             let q2 = pose.transform_point(q);
             (q.coords.xy() / q.z - a.xy()).norm_squared() + (q2.coords.xy() / q2.z - b.xy()).norm_squared()

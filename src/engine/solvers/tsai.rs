@@ -11,37 +11,17 @@
 //!    common sign; `r3 = r1 × r2`.
 //! 2. `f` and `tz` from `u·(r3·X + tz) = f·(r1·X + tx)` (and the same in `v`) by
 //!    least squares; a negative `f` selects the other sign of step 1.
-//! 3. Levenberg–Marquardt on the reprojection error over `R`, `t`, `f`
-//!    ([`crate::engine::optim::refine_absolute_pose`]).
+//!
+//! Tsai's third step, Levenberg–Marquardt on the reprojection error over `R`,
+//! `t`, `f`, is not here: the solvers stay below the optimiser. The estimator
+//! (`estimators::absolute_pose::TsaiEstimator`) runs `optim`'s
+//! `refine_absolute_pose` on each sample's linear estimate and on the inliers.
 
-use nalgebra::{Matrix2, Matrix3, Point2, Point3, SMatrix, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Point3, SMatrix, Vector2, Vector3};
 
 use super::dlt::{MIN_NONLINEARITY, MIN_NONPLANARITY};
 use super::{PoseError, PoseFocal, check_input, point_cloud_shape};
-use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
-use crate::engine::optim::{AbsolutePoseRefineOptions, RobustLoss, refine_absolute_pose};
-
-/// Options of [`tsai_calibrate`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TsaiOptions {
-    /// Run the non-linear stage (step 3).
-    pub refine: bool,
-    /// Options of the non-linear stage; `refine_focal` is forced on.
-    pub refine_options: AbsolutePoseRefineOptions,
-}
-
-impl Default for TsaiOptions {
-    fn default() -> Self {
-        Self {
-            refine: true,
-            refine_options: AbsolutePoseRefineOptions {
-                loss: RobustLoss::Trivial,
-                refine_focal: true,
-                ..Default::default()
-            },
-        }
-    }
-}
+use crate::engine::geometry::Rigid3;
 
 /// Steps 1–2 on image points centred on the principal point (pixels):
 /// the pose and focal length in pixels.
@@ -152,75 +132,30 @@ pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<P
     })
 }
 
-/// The full calibration on pixels of a `width × height` image: principal
-/// point at the centre, steps 1–3.
-pub fn tsai_calibrate(
-    pixels: &[Point2<f64>],
-    points: &[Point3<f64>],
-    width: u32,
-    height: u32,
-    options: &TsaiOptions,
-) -> Result<Camera, PoseError> {
-    let centre = Vector2::new(width as f64 / 2.0, height as f64 / 2.0);
-    let centred: Vec<Vector2<f64>> = pixels.iter().map(|p| p.coords - centre).collect();
-    let pf = tsai_linear(&centred, points)?;
-    let camera = Camera::new(Intrinsics::centred(width, height, pf.focal), pf.cam_from_world);
-    if !options.refine {
-        return Ok(camera);
-    }
-    let mut ropts = options.refine_options;
-    ropts.refine_focal = true;
-    let refined = refine_absolute_pose(&camera, pixels, points, None, &ropts)?;
-    if !(refined.camera.intrinsics.fx > 0.0) {
-        return Err(PoseError::BadFocal {
-            focal: refined.camera.intrinsics.fx,
-        });
-    }
-    Ok(refined.camera)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, SeedableRng};
+    use crate::engine::geometry::{Camera, Intrinsics};
+    use crate::engine::solvers::test_support::{centred_on_image, tsai_scene};
+    use nalgebra::Point2;
+    use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
-    fn scene(
-        rng: &mut ChaCha8Rng,
-        n: usize,
-        noise: f64,
-        planar: bool,
-    ) -> (Camera, Vec<Point2<f64>>, Vec<Point3<f64>>) {
-        let k = Intrinsics::centred(1600, 1200, rng.random_range(800.0..2500.0));
-        let cam = Camera::look_at(
-            k,
-            Point3::new(rng.random_range(-5.0..5.0), -15.0, rng.random_range(0.0..5.0)),
-            Point3::new(0.0, 0.0, 1.0),
-            Vector3::z(),
-        );
-        let mut px = Vec::new();
-        let mut pts = Vec::new();
-        while pts.len() < n {
-            let y = if planar { 0.0 } else { rng.random_range(-4.0..4.0) };
-            let p = Point3::new(rng.random_range(-4.0..4.0), y, rng.random_range(-2.0..4.0));
-            if let Some(u) = cam.project(&p).filter(|u| k.contains(u)) {
-                px.push(u + Vector2::new(rng.random_range(-noise..=noise), rng.random_range(-noise..=noise)));
-                pts.push(p);
-            }
-        }
-        (cam, px, pts)
+    /// Steps 1–2 on the pixels of a 1600 × 1200 image, principal point at the centre.
+    fn linear_camera(px: &[Point2<f64>], pts: &[Point3<f64>]) -> Result<Camera, PoseError> {
+        let pf = tsai_linear(&centred_on_image(px, 1600, 1200), pts)?;
+        Ok(Camera::new(
+            Intrinsics::centred(1600, 1200, pf.focal),
+            pf.cam_from_world,
+        ))
     }
 
     #[test]
     fn exact_points_give_the_exact_camera() {
         let mut rng = ChaCha8Rng::seed_from_u64(41);
         for _ in 0..50 {
-            let (cam, px, pts) = scene(&mut rng, 20, 0.0, false);
-            let opts = TsaiOptions {
-                refine: false,
-                ..Default::default()
-            };
-            let c = tsai_calibrate(&px, &pts, 1600, 1200, &opts).unwrap();
+            let (cam, px, pts) = tsai_scene(&mut rng, 20, 0.0, false);
+            let c = linear_camera(&px, &pts).unwrap();
             assert!(c.cam_from_world.rotation_angle_to(&cam.cam_from_world) < 1e-8);
             assert!((c.position() - cam.position()).norm() < 1e-6);
             assert!((c.intrinsics.fx - cam.intrinsics.fx).abs() < 1e-6 * cam.intrinsics.fx);
@@ -228,56 +163,19 @@ mod tests {
     }
 
     #[test]
-    fn refinement_brings_noisy_estimates_to_the_noise_level() {
-        let mut rng = ChaCha8Rng::seed_from_u64(42);
-        for _ in 0..20 {
-            let (cam, px, pts) = scene(&mut rng, 20, 1.0, false);
-            let lin = tsai_calibrate(
-                &px,
-                &pts,
-                1600,
-                1200,
-                &TsaiOptions {
-                    refine: false,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            let c = tsai_calibrate(&px, &pts, 1600, 1200, &TsaiOptions::default()).unwrap();
-            let rms = |c: &Camera| {
-                (px.iter()
-                    .zip(&pts)
-                    .map(|(u, p)| (c.project(p).unwrap() - u).norm_squared())
-                    .sum::<f64>()
-                    / 20.0)
-                    .sqrt()
-            };
-            assert!(rms(&c) <= rms(&lin) + 1e-9);
-            assert!(rms(&c) < 1.0, "rms {}", rms(&c));
-            assert!((c.intrinsics.fx - cam.intrinsics.fx).abs() < 0.05 * cam.intrinsics.fx);
-        }
-    }
-
-    #[test]
     fn degenerate_inputs_are_errors() {
         let mut rng = ChaCha8Rng::seed_from_u64(43);
-        let (_, px, pts) = scene(&mut rng, 20, 0.0, true);
+        let (_, px, pts) = tsai_scene(&mut rng, 20, 0.0, true);
+        assert_eq!(linear_camera(&px, &pts).unwrap_err(), PoseError::CoplanarPoints);
+        let (_, px, pts) = tsai_scene(&mut rng, 6, 0.0, false);
         assert_eq!(
-            tsai_calibrate(&px, &pts, 1600, 1200, &TsaiOptions::default()).unwrap_err(),
-            PoseError::CoplanarPoints
-        );
-        let (_, px, pts) = scene(&mut rng, 6, 0.0, false);
-        assert_eq!(
-            tsai_calibrate(&px, &pts, 1600, 1200, &TsaiOptions::default()).unwrap_err(),
+            linear_camera(&px, &pts).unwrap_err(),
             PoseError::TooFewPoints { have: 6, need: 7 }
         );
         let line: Vec<Point3<f64>> = (0..10)
             .map(|i| Point3::new(i as f64, 1.0, 2.0 * i as f64))
             .collect();
         let px: Vec<Point2<f64>> = (0..10).map(|i| Point2::new(100.0 + i as f64, 50.0)).collect();
-        assert_eq!(
-            tsai_calibrate(&px, &line, 1600, 1200, &TsaiOptions::default()).unwrap_err(),
-            PoseError::CollinearPoints
-        );
+        assert_eq!(linear_camera(&px, &line).unwrap_err(), PoseError::CollinearPoints);
     }
 }
