@@ -38,13 +38,14 @@ fn main() -> anyhow::Result<()> {
         popts.max_working_side = Some(m);
     }
     let mut photos = Vec::new();
-    for i in 0..cameras.len() {
+    for (i, camera) in cameras.iter().enumerate() {
         let photo = load_photo(&location.photo_path(i), &popts)?;
         let features = extract_sift(&photo.image, &SiftOptions::default());
-        photos.push((cameras[i].scaled(photo.scale), features));
+        photos.push((camera.scaled(photo.scale), features));
     }
     // Per octave: count, sum of residuals in a and in b, residual norms.
-    let mut stats: Vec<(usize, Vector2<f64>, Vector2<f64>, Vec<f64>)> = Vec::new();
+    type OctaveStats = (usize, Vector2<f64>, Vector2<f64>, Vec<f64>);
+    let mut stats: Vec<OctaveStats> = Vec::new();
     for i in 0..photos.len() {
         for j in (i + 1)..photos.len().min(i + 3) {
             let (ca, fa) = &photos[i];

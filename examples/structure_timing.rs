@@ -225,7 +225,7 @@ fn main() {
             bundle_adjust(
                 &mut bc,
                 &mut pts,
-                &observations,
+                observations,
                 &BundleOptions {
                     solver,
                     ..Default::default()

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 
+use crate::engine::cmp::not_above;
 use crate::io::import::{
     ImportFormat, ImportOptions, ImportRequest, ImportSource, check_geo_reference, export_bundler,
     export_colmap, import, read_geo_reference, read_similarity,
@@ -112,7 +113,7 @@ fn geo_of(args: &ImportArgs) -> anyhow::Result<Option<GeoReference>> {
         Some(q) => {
             let q = numbers::<4>("geo-enu-from-frame", q)?;
             let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if !(n > 0.0) {
+            if not_above(n, 0.0) {
                 bail!("--geo-enu-from-frame: a zero quaternion");
             }
             q.map(|x| x / n)

@@ -5,6 +5,7 @@
 //! generators are passed in; every stage takes an explicit options struct.
 
 pub mod calibrate;
+pub mod cmp;
 pub mod deadline;
 pub mod estimators;
 pub mod features;

@@ -74,7 +74,7 @@ impl std::str::FromStr for PhotoVariant {
             }
             "small" => {
                 let px = number(param)?;
-                if !(px >= 64.0 && px <= 30_000.0 && px.fract() == 0.0) {
+                if !((64.0..=30_000.0).contains(&px) && px.fract() == 0.0) {
                     return Err(err(
                         "the longer side must be a whole number of pixels, 64 … 30000",
                     ));

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::camera::{BundlerCamera, camera_to_bundler};
 use crate::io::calibrated::CalibratedPhoto;
 use crate::io::error::{IoError, Result};
@@ -104,11 +105,11 @@ pub fn read_bundle_out(path: &Path) -> Result<BundleFile> {
             cameras.push(None);
             continue;
         }
-        if !(fk[0] > 0.0) {
+        if not_above(fk[0], 0.0) {
             return Err(first_line.error(format!("camera {i}: focal length {} is not positive", fk[0])));
         }
         let orthogonality = (r.transpose() * r - Matrix3::identity()).norm();
-        if orthogonality > 1e-3 || !(r.determinant() > 0.0) {
+        if orthogonality > 1e-3 || not_above(r.determinant(), 0.0) {
             return Err(first_line.error(format!(
                 "camera {i}: the 3×3 matrix on the next lines is not a rotation (‖RᵀR − I‖ = {orthogonality:.2e}, det = {:.3})",
                 r.determinant()

@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Point3;
 
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::camera::{
     ColmapModel, intrinsics_from_colmap, intrinsics_to_colmap, pose_from_colmap, pose_to_colmap,
 };
@@ -429,7 +430,7 @@ fn pose(v: &[f64; 7]) -> std::result::Result<Rigid3, String> {
     let q = [v[0], v[1], v[2], v[3]];
     let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
     // COLMAP writes unit quaternions to 12+ digits; far from unit means a corrupt line.
-    if !(norm > 1e-6) || (norm - 1.0).abs() > 1e-3 {
+    if not_above(norm, 1e-6) || (norm - 1.0).abs() > 1e-3 {
         return Err(format!("quaternion has norm {norm}, expected 1"));
     }
     Ok(pose_from_colmap(q, [v[4], v[5], v[6]]))

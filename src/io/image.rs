@@ -582,6 +582,9 @@ fn working_scale(width: u32, height: u32, options: &PhotoOptions) -> f64 {
     }
 }
 
+/// What [`decode_scaled`] returns: the channels, the stored size and the scale.
+type Scaled = (Vec<GrayImage>, (u32, u32), f64);
+
 /// The photo decoded, turned upright by `orientation` (HEIF: by libheif
 /// itself) and downscaled to the working size row by row: one channel
 /// (grey) or three (R, G, B). The size limits and the memory budget
@@ -594,7 +597,7 @@ fn decode_scaled(
     options: &PhotoOptions,
     grey: bool,
     orientation: Orientation,
-) -> Result<(Vec<GrayImage>, (u32, u32), f64), IoError> {
+) -> Result<Scaled, IoError> {
     let cost = decode_cost(bytes, options)?;
     let needed = if grey { cost.grey_bytes } else { cost.rgb_bytes };
     if needed > options.max_decode_bytes {

@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix4, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::camera::camera_from_bundler;
 use crate::engine::geometry::{Camera, CameraJson, Sim3};
 use crate::engine::mesh::{DepthKind, DepthMapOptions, Mesh, RayCaster, RayCasterOptions, render_depth};
@@ -395,7 +396,7 @@ pub fn check_geo_reference(geo: &GeoReference) -> std::result::Result<(), String
     }
     let q = geo.enu_from_frame_wxyz;
     let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if !((n - 1.0).abs() < 1e-6) {
+    if not_above(1e-6, (n - 1.0).abs()) {
         return Err(format!(
             "enu_from_frame_wxyz {q:?} is not a unit quaternion (norm {n})"
         ));

@@ -55,6 +55,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::geo::GeoFrame;
 use crate::engine::geometry::{Camera, CameraJson};
 use crate::engine::mesh::Mesh;
@@ -292,7 +293,8 @@ fn check_photos(path: &Path, photos: &[PhotoEntry]) -> Result<()> {
         let k = &p.camera.intrinsics;
         if k.width == 0
             || k.height == 0
-            || !(k.fx > 0.0 && k.fy > 0.0)
+            || not_above(k.fx, 0.0)
+            || not_above(k.fy, 0.0)
             || !k.fx.is_finite()
             || !k.fy.is_finite()
             || !k.cx.is_finite()
@@ -306,7 +308,7 @@ fn check_photos(path: &Path, photos: &[PhotoEntry]) -> Result<()> {
         let t = &p.camera.cam_from_world;
         let q = t.rotation_wxyz;
         let qn = q.iter().map(|c| c * c).sum::<f64>().sqrt();
-        if !t.translation.iter().chain(&q).all(|c| c.is_finite()) || !(qn > 1e-6) {
+        if !t.translation.iter().chain(&q).all(|c| c.is_finite()) || not_above(qn, 1e-6) {
             return Err(IoError::invalid(
                 path,
                 format!(

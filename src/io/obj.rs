@@ -25,7 +25,6 @@ pub fn read_obj(bytes: &[u8], name: &Path) -> Result<Mesh> {
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mut reader = bytes;
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))

@@ -16,6 +16,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, Matrix4};
 use serde::{Deserialize, Serialize};
 
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Distortion, Intrinsics, Rigid3};
 use crate::io::error::{IoError, Result};
 use crate::io::text::{lines, read_text};
@@ -80,7 +81,7 @@ fn rigid_from_matrix(m: &Matrix4<f64>) -> std::result::Result<Rigid3, String> {
     }
     let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
     let orthogonality = (r.transpose() * r - Matrix3::identity()).norm();
-    if orthogonality > 1e-3 || !(r.determinant() > 0.0) {
+    if orthogonality > 1e-3 || not_above(r.determinant(), 0.0) {
         return Err(format!(
             "the matrix's 3×3 block is not a rotation (‖RᵀR − I‖ = {orthogonality:.2e}, det = {:.3})",
             r.determinant()

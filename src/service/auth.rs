@@ -150,13 +150,13 @@ fn is_loopback_origin(origin: &str) -> bool {
 ///   anywhere (configure API keys to serve behind one).
 pub fn check_anonymous_request(headers: &HeaderMap, allowed_origins: &[String]) -> Result<(), Problem> {
     let text = |name: &str| headers.get(name).map(|v| v.to_str().unwrap_or("\u{fffd}"));
-    if let Some(host) = text("host") {
-        if !is_loopback_host(host.trim()) {
-            return Err(Problem::forbidden(
-                "anonymous mode answers only requests addressed to a loopback name \
-                 (localhost, 127.0.0.1, [::1]); configure API keys to serve other names",
-            ));
-        }
+    if let Some(host) = text("host")
+        && !is_loopback_host(host.trim())
+    {
+        return Err(Problem::forbidden(
+            "anonymous mode answers only requests addressed to a loopback name \
+             (localhost, 127.0.0.1, [::1]); configure API keys to serve other names",
+        ));
     }
     if let Some(origin) = text("origin") {
         let origin = origin.trim();

@@ -47,10 +47,10 @@ pub fn check_callback_url(url: &str, settings: &WebhookSettings) -> Result<(), S
         .iter()
         .map(|h| h.trim().to_ascii_lowercase())
         .collect();
-    if entries.iter().any(|h| *h == with_port) {
+    if entries.contains(&with_port) {
         return Ok(());
     }
-    if !entries.iter().any(|h| *h == host) {
+    if !entries.contains(&host) {
         return Err(format!("host {host:?} is not in webhooks.allowed_hosts"));
     }
     if settings.allowed_ports.contains(&port) {

@@ -186,8 +186,10 @@ fn every_rejection_stage_is_reachable() {
     assert_eq!((l.result.units, l.result.frame), (None, None));
 
     // Reconstruction: more registered support photos demanded than selected.
-    let mut options = PipelineOptions::default();
-    options.min_registered_support = 1000;
+    let options = PipelineOptions {
+        min_registered_support: 1000,
+        ..PipelineOptions::default()
+    };
     let (l, _) = run_on(&sceaux.sites, path, &options, &scope);
     assert_eq!(
         l.result.stage,

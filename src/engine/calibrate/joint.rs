@@ -26,6 +26,7 @@ use std::collections::HashMap;
 use nalgebra::Point3;
 
 use super::Correspondences;
+use crate::engine::cmp::not_at_most;
 use crate::engine::deadline::Deadline;
 use crate::engine::geometry::Camera;
 use crate::engine::optim::bundle::{
@@ -160,7 +161,7 @@ pub fn refine_with_support_rays(
         ..BundleOptions::default()
     };
     let report = bundle_adjust(&mut cameras, &mut points, &observations, &bundle, deadline)?;
-    if !(report.final_rms_px <= options.max_rms_px) {
+    if not_at_most(report.final_rms_px, options.max_rms_px) {
         return Err(JointError::Inconsistent {
             rms_px: report.final_rms_px,
             max_px: options.max_rms_px,

@@ -323,6 +323,9 @@ pub fn correspondences_from_matches(
     (corr, stats)
 }
 
+/// A track's point and the observations it was made from (view, pixel).
+type TrackPoint = (Point3<f64>, Vec<(usize, Point2<f64>)>);
+
 /// A track's point and the `(view, pixel)` observations it was made from,
 /// or `None`: fewer than two views, two keypoints in one view (an ambiguous
 /// track), a degenerate or narrow-angle geometry, or no subset of ≥ 2 views
@@ -332,7 +335,7 @@ fn triangulate_track(
     members: &[(usize, u32)],
     options: &TriangulationOptions,
     max_px: f64,
-) -> Option<(Point3<f64>, Vec<(usize, Point2<f64>)>)> {
+) -> Option<TrackPoint> {
     let mut seen: Vec<usize> = members.iter().map(|m| m.0).collect();
     seen.sort_unstable();
     if seen.windows(2).any(|w| w[0] == w[1]) {

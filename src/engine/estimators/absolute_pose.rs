@@ -15,6 +15,7 @@
 use nalgebra::{Matrix3, Point2, Point3, Vector2, Vector3};
 use rand::Rng;
 
+use crate::engine::cmp::not_above;
 use crate::engine::deadline::Deadline;
 use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
 use crate::engine::optim::abs_pose::{AbsPoseProblem, Params};
@@ -107,7 +108,7 @@ impl PoseModel {
         point: &Point3<f64>,
     ) -> f64 {
         let xc: Vector3<f64> = self.rotation * point.coords + self.translation;
-        if !(xc.z > 0.0) {
+        if not_above(xc.z, 0.0) {
             return f64::INFINITY;
         }
         let iz = 1.0 / xc.z;

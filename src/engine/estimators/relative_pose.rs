@@ -320,13 +320,11 @@ mod tests {
 
     const F: f64 = 800.0;
 
+    /// Points in both images, the true pose, and which points are inliers.
+    type Problem = (Vec<Vector2<f64>>, Vec<Vector2<f64>>, Rigid3, Vec<bool>);
+
     /// Normalised correspondences, a share of them replaced by random points.
-    fn with_outliers(
-        seed: u64,
-        n: usize,
-        outlier_ratio: f64,
-        sigma_px: f64,
-    ) -> (Vec<Vector2<f64>>, Vec<Vector2<f64>>, Rigid3, Vec<bool>) {
+    fn with_outliers(seed: u64, n: usize, outlier_ratio: f64, sigma_px: f64) -> Problem {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let p = random_relative_problem(&mut rng, n, sigma_px / F);
         let mut x1: Vec<Vector2<f64>> = p.x1.iter().map(|v| v.xy()).collect();

@@ -180,12 +180,10 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
-    fn problem(
-        seed: u64,
-        n: usize,
-        outliers: f64,
-        noise: f64,
-    ) -> (Vec<Point3<f64>>, Vec<Point3<f64>>, Sim3, Vec<bool>) {
+    /// Points in both frames, the true similarity, and which points are inliers.
+    type Problem = (Vec<Point3<f64>>, Vec<Point3<f64>>, Sim3, Vec<bool>);
+
+    fn problem(seed: u64, n: usize, outliers: f64, noise: f64) -> Problem {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let truth = Sim3::new(
             7.5,

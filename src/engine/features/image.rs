@@ -4,6 +4,8 @@
 //! pixel convention (origin at the top-left corner of the top-left pixel), so
 //! its centre is at `(x + 0.5, y + 0.5)`.
 
+use crate::engine::cmp::not_above;
+
 /// A grey image, row-major, values nominally in `[0, 1]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GrayImage {
@@ -160,7 +162,7 @@ impl GrayImage {
     /// that would reach past the source is averaged over the part inside.
     /// A factor ≥ 1 returns a copy.
     pub fn downscale(&self, factor: f64) -> GrayImage {
-        if !(factor < 1.0) || self.width == 0 || self.height == 0 {
+        if not_above(1.0, factor) || self.width == 0 || self.height == 0 {
             return self.clone();
         }
         let (nw, nh) = Self::scaled_size(self.width, self.height, factor);

@@ -407,9 +407,9 @@ fn reduce_lanes(b1: &[i32], b2: &[i32], idx: &[i32], offset: i64) -> NearestTwo 
         }
     }
     let mut second = b2[w];
-    for l in 0..b1.len() {
+    for (l, &b) in b1.iter().enumerate() {
         if l != w {
-            second = second.min(b1[l]);
+            second = second.min(b);
         }
     }
     let d = |s: i32| -> u32 {
@@ -541,6 +541,10 @@ mod vnni {
     }
 
     /// One row of `MR` queries against train tiles `t0..t1`.
+    // `m` and `v` are the register tile's row and column: `acc[m][v]`, the
+    // query at `m·32`, the norms at `(t·NV + v)·LANES`. Kept as index loops
+    // (this kernel needs AVX-512 VNNI to be tested, which CI's machine lacks).
+    #[allow(clippy::needless_range_loop)]
     #[target_feature(enable = "avx512f,avx512bw,avx512vnni")]
     unsafe fn tile_row(
         q: &[u8],
@@ -870,17 +874,17 @@ mod avx2 {
                     for (v, bv) in b.iter_mut().enumerate() {
                         *bv = _mm256_loadu_si256(base.add((v * steps + g) * 32) as *const _);
                     }
-                    for m in 0..MR {
+                    for (m, acc_m) in acc.iter_mut().enumerate() {
                         let a = _mm256_set1_epi32(std::ptr::read_unaligned(
                             qp.add(m * stride + 4 * g) as *const i32
                         ));
-                        for v in 0..NV {
+                        for (acc_mv, &bv) in acc_m.iter_mut().zip(&b) {
                             let prod = match MODE {
-                                QUERY_U8 => _mm256_madd_epi16(_mm256_maddubs_epi16(a, b[v]), ones),
-                                TRAIN_U8 => _mm256_madd_epi16(_mm256_maddubs_epi16(b[v], a), ones),
-                                _ => _mm256_madd_epi16(a, b[v]),
+                                QUERY_U8 => _mm256_madd_epi16(_mm256_maddubs_epi16(a, bv), ones),
+                                TRAIN_U8 => _mm256_madd_epi16(_mm256_maddubs_epi16(bv, a), ones),
+                                _ => _mm256_madd_epi16(a, bv),
                             };
-                            acc[m][v] = _mm256_add_epi32(acc[m][v], prod);
+                            *acc_mv = _mm256_add_epi32(*acc_mv, prod);
                         }
                     }
                 }

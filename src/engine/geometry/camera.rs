@@ -18,6 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use super::rigid::{Rigid3, RigidJson};
 
+use crate::engine::cmp::not_above;
+
 /// A ray: `origin + t * dir`, `dir` of unit length.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
@@ -183,7 +185,7 @@ impl Intrinsics {
 
     /// Pixel of a point in the camera frame; `None` behind or on the image plane.
     pub fn project(&self, point_in_cam: &Point3<f64>) -> Option<Point2<f64>> {
-        if !(point_in_cam.z > 1e-12) {
+        if not_above(point_in_cam.z, 1e-12) {
             return None;
         }
         let n = self.distortion.apply(Vector2::new(

@@ -8,6 +8,8 @@
 use nalgebra::{Matrix3, Matrix4, Point3, Rotation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::engine::cmp::not_above;
+
 /// A proper rigid motion (rotation, then translation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rigid3 {
@@ -176,7 +178,7 @@ impl Sim3 {
         }
         let a: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
         let det = a.determinant();
-        if !(det > 0.0) || !det.is_finite() {
+        if not_above(det, 0.0) || !det.is_finite() {
             return None;
         }
         let scale = det.cbrt();

@@ -261,8 +261,8 @@ mod tests {
         }
         let r = render_depth(&caster, &camera, &DepthMapOptions::new(64, 48, DepthKind::Range));
         // Pixel (0, 0): centre (0.5, 0.5) of the 64×48 image, focal 50.
-        let (nx, ny) = ((0.5 - 32.0) / 50.0, (0.5 - 24.0) / 50.0);
-        let expect = 5.0 * (1.0 + nx * nx + ny * ny as f64).sqrt();
+        let (nx, ny): (f64, f64) = ((0.5 - 32.0) / 50.0, (0.5 - 24.0) / 50.0);
+        let expect = 5.0 * (1.0 + nx * nx + ny * ny).sqrt();
         assert!((r.get(0, 0) - expect).abs() < 1e-5, "{} vs {expect}", r.get(0, 0));
         // Range limit makes it background.
         let mut o = DepthMapOptions::new(8, 6, DepthKind::Range);

@@ -16,6 +16,7 @@ use nalgebra::{DMatrix, DVector, Point2, Point3, UnitQuaternion, Vector2, Vector
 
 use super::lm::{LeastSquaresProblem, LmOptions, LmSummary, levenberg_marquardt};
 use super::loss::RobustLoss;
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Camera, Rigid3};
 use crate::engine::solvers::PoseError;
 
@@ -258,7 +259,7 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
         self.for_each_index(|i| {
             let rx = r * self.points[i].coords;
             let xc = rx + p.translation;
-            if !(xc.z > 1e-12) {
+            if not_above(xc.z, 1e-12) {
                 cost += self.loss.cost(BEHIND_SQ);
                 return;
             }
@@ -331,11 +332,11 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
             cost += d.norm_squared();
         }
         let inv = self.radial_prior.inv_sigmas();
-        for j in 0..radial_free {
+        for (j, &s) in inv.iter().enumerate().take(radial_free) {
             let k = radial_index + j;
-            a[k][k] += inv[j] * inv[j];
-            g[k] += inv[j] * inv[j] * p.k[j];
-            cost += (p.k[j] * inv[j]).powi(2);
+            a[k][k] += s * s;
+            g[k] += s * s * p.k[j];
+            cost += (p.k[j] * s).powi(2);
         }
         for k in 0..n {
             jtr[k] = g[k];
@@ -396,7 +397,7 @@ pub fn refine_absolute_pose(
     if used < need {
         return Err(PoseError::TooFewPoints { have: used, need });
     }
-    if !(k.fx > 0.0) || !(k.fy > 0.0) {
+    if not_above(k.fx, 0.0) || not_above(k.fy, 0.0) {
         return Err(PoseError::BadFocal { focal: k.fx });
     }
     let pp_prior = match options.principal_point {

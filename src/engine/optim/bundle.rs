@@ -46,6 +46,7 @@ use nalgebra::{
     Vector3,
 };
 
+use crate::engine::cmp::not_above;
 use crate::engine::deadline::Deadline;
 use crate::engine::geometry::Camera;
 
@@ -215,7 +216,7 @@ fn project_with_jacobians(
     let r = camera.cam_from_world.rotation_matrix();
     let rx = r * point.coords;
     let pc = rx + camera.cam_from_world.translation;
-    if !(pc.z.abs() > 1e-12) {
+    if not_above(pc.z.abs(), 1e-12) {
         return None;
     }
     let iz = 1.0 / pc.z;
@@ -508,7 +509,7 @@ fn solve_cg(s: &Structure, r: &Reduced, max_iterations: usize, tolerance: f64) -
     for _ in 0..max_iterations {
         block_matvec(s, r, &p, &mut ap);
         let pap = dot(&p, &ap);
-        if !(pap > 0.0) {
+        if not_above(pap, 0.0) {
             return None;
         }
         let alpha = rz / pap;

@@ -11,6 +11,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use super::bundle::Termination;
 use super::loss::RobustLoss;
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Rigid3, essential_from_pose, skew};
 
 /// Options of [`refine_relative_pose`].
@@ -54,7 +55,7 @@ fn sampson_and_gradient(e: &Matrix3<f64>, x1: &Vector3<f64>, x2: &Vector3<f64>) 
     let b = e.transpose() * x2;
     let c = x2.dot(&a);
     let d2 = a.x * a.x + a.y * a.y + b.x * b.x + b.y * b.y;
-    if !(d2 > 0.0) {
+    if not_above(d2, 0.0) {
         return (0.0, [0.0; 9]);
     }
     let d = d2.sqrt();

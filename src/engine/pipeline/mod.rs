@@ -34,6 +34,7 @@ use crate::engine::calibrate::{
     Calibration, CalibrationOptions, Correspondences, PointStats, SupportView, ViewMatches, calibrate,
     correspondences_from_matches,
 };
+use crate::engine::cmp::not_at_most;
 use crate::engine::deadline::{Deadline, Stopwatch};
 use crate::engine::features::{Features, GrayImage, Match, MatchOptions, SiftOptions, extract_sift};
 use crate::engine::geometry::geo::geopose;
@@ -326,10 +327,10 @@ impl PositionHint {
     /// A caller's hint, checked: latitude within ±90°, longitude within
     /// ±180°, a positive finite radius.
     pub fn new(latitude_deg: f64, longitude_deg: f64, radius_m: f64) -> Result<Self, String> {
-        if !(latitude_deg.abs() <= 90.0) {
+        if not_at_most(latitude_deg.abs(), 90.0) {
             return Err(format!("the hint's latitude {latitude_deg} is not within ±90°"));
         }
-        if !(longitude_deg.abs() <= 180.0) {
+        if not_at_most(longitude_deg.abs(), 180.0) {
             return Err(format!(
                 "the hint's longitude {longitude_deg} is not within ±180°"
             ));
@@ -1105,23 +1106,22 @@ pub fn localize(
         && options.lens_refit_on_model_failure
         && supports_agree
         && query.intrinsics.is_none()
-    {
-        if let Some(refit) = crate::engine::calibrate::with_lens_refit(
+        && let Some(refit) = crate::engine::calibrate::with_lens_refit(
             &calibration,
             &corr,
             width,
             height,
             &options.calibration,
-        ) {
-            let refit_bias = bias_of(&refit);
-            trace.lens_refit = Some(refit_bias.as_ref().is_some_and(|(fits, _)| *fits));
-            if let Some((true, _)) = &refit_bias {
-                calibration = refit;
-                bias = refit_bias;
-                focal_borrowed = false;
-                lens_borrowed = false;
-                trace.calibrated = Some(calibration.camera);
-            }
+        )
+    {
+        let refit_bias = bias_of(&refit);
+        trace.lens_refit = Some(refit_bias.as_ref().is_some_and(|(fits, _)| *fits));
+        if let Some((true, _)) = &refit_bias {
+            calibration = refit;
+            bias = refit_bias;
+            focal_borrowed = false;
+            lens_borrowed = false;
+            trace.calibrated = Some(calibration.camera);
         }
     }
     trace.radial_bias = bias.as_ref().map(|(_, b)| b.clone());
@@ -1301,7 +1301,7 @@ pub fn localize(
         }
         if let Some(a) = &options.validation.agreement {
             let ratio = validation.position_gap / validation.scene_depth;
-            if validation.rotation_gap_deg > a.max_rotation_deg || !(ratio <= a.max_position_ratio) {
+            if validation.rotation_gap_deg > a.max_rotation_deg || not_at_most(ratio, a.max_position_ratio) {
                 why.push(format!(
                     "the two cameras differ by {:.1}° (at most {}) and {:.1} % of the scene depth (at most {} %)",
                     validation.rotation_gap_deg,

@@ -7,6 +7,7 @@
 use nalgebra::{Matrix3, Matrix3x4, Point2, Point3, SMatrix, UnitQuaternion, Vector3, Vector4};
 
 use super::{PoseError, PoseFocal, check_input, point_cloud_shape};
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
 
 /// Below this ratio of the thinnest to the largest spread, points count as
@@ -58,7 +59,7 @@ pub fn dlt(pixels: &[Point2<f64>], points: &[Point3<f64>]) -> Result<DltCamera, 
         return Err(PoseError::NonFinite);
     }
     let (mean, rms, shape) = point_cloud_shape(points.iter());
-    if shape[1] < MIN_NONLINEARITY || !(rms > 0.0) {
+    if shape[1] < MIN_NONLINEARITY || not_above(rms, 0.0) {
         return Err(PoseError::CollinearPoints);
     }
     if shape[2] < MIN_NONPLANARITY {
@@ -75,7 +76,7 @@ pub fn dlt(pixels: &[Point2<f64>], points: &[Point3<f64>]) -> Result<DltCamera, 
         .sum::<f64>()
         / n)
         .sqrt();
-    if !(img_rms > 0.0) {
+    if not_above(img_rms, 0.0) {
         return Err(PoseError::Degenerate {
             condition: f64::INFINITY,
         });
@@ -106,7 +107,7 @@ pub fn dlt(pixels: &[Point2<f64>], points: &[Point3<f64>]) -> Result<DltCamera, 
         eig.eigenvalues[order[0]].max(0.0),
         eig.eigenvalues[order[1]].max(0.0),
     );
-    if !(l1 > 1e-14 * eig.eigenvalues[order[11]]) {
+    if not_above(l1, 1e-14 * eig.eigenvalues[order[11]]) {
         return Err(PoseError::Degenerate {
             condition: l0 / l1.max(1e-300),
         });
@@ -154,7 +155,7 @@ pub fn decompose_projection(p: &Matrix3x4<f64>) -> Result<DltCamera, PoseError> 
     let mut p = *p;
     let m: Matrix3<f64> = p.fixed_view::<3, 3>(0, 0).into_owned();
     let det = m.determinant();
-    if !(det.abs() > 1e-14 * m.norm().powi(3)) {
+    if not_above(det.abs(), 1e-14 * m.norm().powi(3)) {
         return Err(PoseError::Degenerate { condition: det });
     }
     if det < 0.0 {

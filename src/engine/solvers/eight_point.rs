@@ -10,6 +10,8 @@ use nalgebra::{Matrix3, Point2, SMatrix, Vector3};
 use super::essential::closest_essential;
 use super::sturm;
 
+use crate::engine::cmp::not_above;
+
 /// Why a linear epipolar solver gave nothing.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum EightPointError {
@@ -33,7 +35,7 @@ fn normalising_transform(points: &[Point2<f64>]) -> Option<Matrix3<f64>> {
         .map(|p| ((p.x - c.x).powi(2) + (p.y - c.y).powi(2)).sqrt())
         .sum::<f64>()
         / n;
-    if !(mean > 1e-12 * (1.0 + c.norm())) || !mean.is_finite() {
+    if not_above(mean, 1e-12 * (1.0 + c.norm())) || !mean.is_finite() {
         return None;
     }
     let s = 2f64.sqrt() / mean;
@@ -113,12 +115,12 @@ pub fn fundamental_eight_point(
     let ata = normal_matrix(p1.iter().map(|p| lift(p, &t1)), p2.iter().map(|p| lift(p, &t2)));
     let (v, values) = smallest_eigenvectors(&ata, 1);
     // A second (near) null vector: the data do not determine F (e.g. a plane).
-    if !(values[1] > 1e-10 * values[8]) {
+    if not_above(values[1], 1e-10 * values[8]) {
         return Err(EightPointError::Degenerate);
     }
     let f = t2.transpose() * rank_two(&v[0]) * t1;
     let norm = f.norm();
-    if !(norm > 0.0) || !norm.is_finite() {
+    if not_above(norm, 0.0) || !norm.is_finite() {
         return Err(EightPointError::Degenerate);
     }
     Ok(f / norm)
@@ -139,7 +141,7 @@ pub fn fundamental_seven_point_into(
     };
     let ata = normal_matrix(p1.iter().map(|p| lift(p, &t1)), p2.iter().map(|p| lift(p, &t2)));
     let (v, values) = smallest_eigenvectors(&ata, 2);
-    if !(values[2] > 1e-10 * values[8]) {
+    if not_above(values[2], 1e-10 * values[8]) {
         return 0;
     }
     let (f1, f2) = (v[0], v[1]);
@@ -170,7 +172,7 @@ pub fn essential_eight_point(
     check_lengths(x1.len(), x2.len(), 8)?;
     let ata = normal_matrix(x1.iter().copied(), x2.iter().copied());
     let (v, values) = smallest_eigenvectors(&ata, 1);
-    if !(values[1] > 1e-10 * values[8]) {
+    if not_above(values[1], 1e-10 * values[8]) {
         return Err(EightPointError::Degenerate);
     }
     Ok(closest_essential(&v[0]))

@@ -9,6 +9,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::triangulation::triangulate_midpoint_depths;
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::Rigid3;
 
 /// Why an essential matrix gave no pose.
@@ -39,7 +40,7 @@ pub fn decompose_essential(e: &Matrix3<f64>) -> Result<[Rigid3; 4], EssentialErr
     let svd = e.svd(true, true);
     let s = svd.singular_values;
     let singular_values = [s[0], s[1], s[2]];
-    if !(s[0] > 0.0) || !s[0].is_finite() || s[0] - s[1] > 1e-2 * s[0] || s[2] > 1e-2 * s[0] {
+    if not_above(s[0], 0.0) || !s[0].is_finite() || s[0] - s[1] > 1e-2 * s[0] || s[2] > 1e-2 * s[0] {
         return Err(EssentialError::NotEssential { singular_values });
     }
     let mut u = svd.u.unwrap();

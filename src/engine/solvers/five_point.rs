@@ -19,6 +19,8 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::sturm;
 
+use crate::engine::cmp::not_above;
+
 /// Why the five-point solver gave nothing.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FivePointError {
@@ -142,7 +144,7 @@ fn null_space(rows: &[[f64; 9]; 5]) -> Option<[[f64; 9]; 4]> {
     let mut m = *rows;
     let mut vs = [[0.0f64; 9]; 5];
     let scale = rows.iter().flatten().fold(0.0f64, |a, &b| a.max(b.abs()));
-    if !(scale > 0.0) || !scale.is_finite() {
+    if not_above(scale, 0.0) || !scale.is_finite() {
         return None;
     }
     for k in 0..5 {
@@ -152,16 +154,14 @@ fn null_space(rows: &[[f64; 9]; 5]) -> Option<[[f64; 9]; 4]> {
         }
         let alpha = if m[k][k] > 0.0 { -norm } else { norm };
         let mut v = [0.0; 9];
-        for r in k..9 {
-            v[r] = m[k][r];
-        }
+        v[k..9].copy_from_slice(&m[k][k..9]);
         v[k] -= alpha;
         let vnorm = (k..9).map(|r| v[r] * v[r]).sum::<f64>().sqrt();
         if vnorm == 0.0 {
             return None;
         }
-        for r in k..9 {
-            v[r] /= vnorm;
+        for x in &mut v[k..9] {
+            *x /= vnorm;
         }
         for col in m.iter_mut().skip(k) {
             let d: f64 = (k..9).map(|r| v[r] * col[r]).sum();
@@ -244,8 +244,8 @@ pub fn five_point_into(x1: &[Vector3<f64>], x2: &[Vector3<f64>], out: &mut Vec<M
     for i in 0..3 {
         for j in i..3 {
             let mut s = [0.0; 20];
-            for k in 0..3 {
-                s = add(&s, &mul_linear(&e[i][k], &e[j][k]), 1.0, 1.0);
+            for (eik, ejk) in e[i].iter().zip(&e[j]) {
+                s = add(&s, &mul_linear(eik, ejk), 1.0, 1.0);
             }
             eet[i][j] = s;
             eet[j][i] = s;
@@ -274,7 +274,7 @@ pub fn five_point_into(x1: &[Vector3<f64>], x2: &[Vector3<f64>], out: &mut Vec<M
 
     // Gauss–Jordan on the first ten columns, partial pivoting.
     let scale = a.iter().flatten().fold(0.0f64, |m, &v| m.max(v.abs()));
-    if !(scale > 0.0) || !scale.is_finite() {
+    if not_above(scale, 0.0) || !scale.is_finite() {
         return 0;
     }
     for col in 0..10 {

@@ -16,6 +16,7 @@
 use nalgebra::{Matrix2, Matrix3, Point3, Vector3};
 
 use super::poly::{cubic_roots, quadratic_roots};
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::Rigid3;
 
 /// Poses `cam_from_world` with `bearings[i] ∝ R·points[i] + t` and every
@@ -40,13 +41,16 @@ pub fn p3p_fixed(bearings: &[Vector3<f64>; 3], points: &[Point3<f64>; 3]) -> ([R
     (out, n)
 }
 
+/// A pose as its rotation matrix and translation.
+pub(crate) type PoseMatrices = (Matrix3<f64>, Vector3<f64>);
+
 /// The solutions as rotation matrices (orthonormal to rounding: the
 /// polished depths make the triangles congruent) and translations, for
 /// callers that score many points and want no quaternion round trip.
 pub(crate) fn p3p_matrices(
     bearings: &[Vector3<f64>; 3],
     points: &[Point3<f64>; 3],
-) -> ([(Matrix3<f64>, Vector3<f64>); 4], usize) {
+) -> ([PoseMatrices; 4], usize) {
     let mut out = [(Matrix3::identity(), Vector3::zeros()); 4];
     let mut count = 0;
     let mut depths = [[0.0; 3]; 4];
@@ -93,7 +97,7 @@ fn p3p_depths(y: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], depths: &mut [[f
     let area2 = (points[1] - points[0])
         .cross(&(points[2] - points[0]))
         .norm_squared();
-    if !(area2 > 1e-20 * amax * amax) {
+    if not_above(area2, 1e-20 * amax * amax) {
         return 0;
     }
     // Normalise lengths for conditioning (depths scale back at the end).
@@ -125,7 +129,9 @@ fn p3p_depths(y: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], depths: &mut [[f
     // a pair of planes; failing that, the one closest to being one.
     let (mut roots, nroots) = cubic_roots(c3, c2, c1, c0);
     roots[..nroots].sort_by(|a, b| b.total_cmp(a));
-    let mut best: Option<(f64, Matrix3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>)> = None;
+    // A root's score, its degenerate conic `d0`, its null vector `n` and basis `u`, `v`.
+    type Candidate = (f64, Matrix3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>);
+    let mut best: Option<Candidate> = None;
     for &g in &roots[..nroots] {
         let d0 = d1 + d2 * g;
         let Some((n, u, v)) = null_and_basis(&d0) else {
@@ -165,7 +171,7 @@ fn p3p_depths(y: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], depths: &mut [[f
         if !polish_depths(&mut lam, [b12, b13, b23], [a12, a13, a23]) {
             return;
         }
-        if lam.iter().any(|&l| !(l > 0.0)) {
+        if lam.iter().any(|&l| not_above(l, 0.0)) {
             return;
         }
         // Skip duplicates (a double root seen from both planes).
@@ -189,7 +195,7 @@ fn p3p_depths(y: &[Vector3<f64>; 3], points: &[Point3<f64>; 3], depths: &mut [[f
         for &(a, b) in &dirs[..nd] {
             let dir = n * a + w * b;
             let s = dir.dot(&(msum * dir));
-            if !(s > 0.0) {
+            if not_above(s, 0.0) {
                 continue;
             }
             let mut lam = dir * (asum / s).sqrt();
@@ -217,7 +223,7 @@ fn null_and_basis(m: &Matrix3<f64>) -> Option<(Vector3<f64>, Vector3<f64>, Vecto
         .iter()
         .max_by(|a, b| a.norm_squared().total_cmp(&b.norm_squared()))?;
     let nn = n.norm();
-    if !(nn > 0.0) || !nn.is_finite() {
+    if not_above(nn, 0.0) || !nn.is_finite() {
         return None;
     }
     let n = n / nn;
@@ -353,7 +359,7 @@ mod tests {
             let (pose, b, p) = random_problem(&mut rng);
             let mut sols = Vec::new();
             let n = p3p(&b, &p, &mut sols);
-            assert!(n >= 1 && n <= 4);
+            assert!((1..=4).contains(&n));
             let (dr, dt) = closest_error(&sols, &pose);
             worst = worst.max(dr).max(dt);
             // Every solution reprojects the three points exactly.

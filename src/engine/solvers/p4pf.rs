@@ -20,6 +20,7 @@ use nalgebra::{Matrix3, Matrix4, Point3, Rotation3, SMatrix, Vector2, Vector3, V
 
 use super::PoseFocal;
 use super::poly::real_quartic_roots;
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::Rigid3;
 
 /// Monomials of degree ≤ 3 in (x, y, z) as exponent triples; the last four
@@ -103,7 +104,7 @@ pub fn p4pf(centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4], out: &mut Ve
         / 4.0)
         .sqrt();
     let si = (centred.iter().map(|u| u.norm_squared()).sum::<f64>() / 4.0).sqrt();
-    if !(sw > 0.0) || !(si > 0.0) || !sw.is_finite() || !si.is_finite() {
+    if not_above(sw, 0.0) || not_above(si, 0.0) || !sw.is_finite() || !si.is_finite() {
         return 0;
     }
     let xh: [Vector4<f64>; 4] = std::array::from_fn(|i| {
@@ -178,7 +179,7 @@ pub fn p4pf(centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4], out: &mut Ve
                 piv = r;
             }
         }
-        if !(tmpl[piv][col].abs() > 1e-12) {
+        if not_above(tmpl[piv][col].abs(), 1e-12) {
             return 0;
         }
         tmpl.swap(col, piv);
@@ -243,10 +244,10 @@ pub fn p4pf(centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4], out: &mut Ve
             continue;
         };
         let cvec = Vector4::new(lambda, yz.x, yz.y, 1.0);
-        if let Some(pf) = extract(&n1, &n2, &d, &cvec, &xh, sw, si, &mean) {
-            if let Some(pf) = polish(pf, centred, points) {
-                out.push(pf);
-            }
+        if let Some(pf) = extract(&n1, &n2, &d, &cvec, &xh, sw, si, &mean)
+            && let Some(pf) = polish(pf, centred, points)
+        {
+            out.push(pf);
         }
     }
     out.len() - start
@@ -268,7 +269,7 @@ fn extract(
     let (mut p1, mut p2, mut p3) = (n1 * c, n2 * c, d * c);
     let (a1, a2, a3) = (p1.xyz(), p2.xyz(), p3.xyz());
     let (l1, l2) = (a1.norm(), a2.norm());
-    if !(l1 > 0.0) || !(l2 > 0.0) {
+    if not_above(l1, 0.0) || not_above(l2, 0.0) {
         return None;
     }
     // The system is overdetermined by one, so with noise no eigenvector
@@ -286,7 +287,7 @@ fn extract(
     let r2o = (r2 - r1 * (0.5 * e)).normalize();
     let r3 = r1o.cross(&r2o);
     let w = p3.xyz().dot(&r3) / s;
-    if !(w > 0.0) || !w.is_finite() {
+    if not_above(w, 0.0) || !w.is_finite() {
         return None;
     }
     let t = Vector3::new(p1[3] / s, p2[3] / s, p3[3] / (w * s));
@@ -324,7 +325,7 @@ fn polish(pf: PoseFocal, centred: &[Vector2<f64>; 4], points: &[Point3<f64>; 4])
         let mut c = 0.0;
         for (u, x) in centred.iter().zip(points) {
             let xc = r * x.coords + t;
-            if !(xc.z > 0.0) {
+            if not_above(xc.z, 0.0) {
                 return f64::INFINITY;
             }
             c += (Vector2::new(f * xc.x / xc.z, f * xc.y / xc.z) - u).norm_squared();
@@ -398,7 +399,7 @@ fn null_space_4x8(a: &SMatrix<f64, 4, 8>) -> Option<SMatrix<f64, 8, 4>> {
     let mut m = *a;
     let mut cols: [usize; 8] = std::array::from_fn(|i| i);
     let scale = m.amax();
-    if !(scale > 0.0) {
+    if not_above(scale, 0.0) {
         return None;
     }
     for k in 0..4 {
@@ -566,8 +567,8 @@ mod tests {
             p4pf(&u, &p, &mut sols);
             for s in &sols {
                 prop_assert!(s.focal > 0.0);
-                for i in 0..4 {
-                    let c = s.cam_from_world.transform_point(&p[i]);
+                for pi in &p[..4] {
+                    let c = s.cam_from_world.transform_point(pi);
                     prop_assert!(c.z > 0.0);
                 }
             }

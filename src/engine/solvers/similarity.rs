@@ -7,6 +7,7 @@
 
 use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::Sim3;
 
 /// Why no similarity was computed.
@@ -58,13 +59,13 @@ fn moments(a: &[Point3<f64>], b: &[Point3<f64>]) -> Result<Moments, SimilarityEr
     var_b /= n;
     var_a /= n;
     let tiny = 1e-12 * (1.0 + mean_b.norm_squared());
-    if !(var_b > tiny) || !(var_a > 1e-12 * (1.0 + mean_a.norm_squared())) {
+    if not_above(var_b, tiny) || not_above(var_a, 1e-12 * (1.0 + mean_a.norm_squared())) {
         return Err(SimilarityError::Degenerate);
     }
     let svd = cov.svd(true, true);
     let d = svd.singular_values;
     // Rank < 2: collinear points leave the rotation about their line free.
-    if !(d[1] > 1e-9 * d[0]) {
+    if not_above(d[1], 1e-9 * d[0]) {
         return Err(SimilarityError::Degenerate);
     }
     let (u, v_t) = (svd.u.unwrap(), svd.v_t.unwrap());
@@ -94,7 +95,7 @@ fn to_sim3(m: &Moments, scale: f64) -> Sim3 {
 pub fn similarity_from_points(a: &[Point3<f64>], b: &[Point3<f64>]) -> Result<Sim3, SimilarityError> {
     let m = moments(a, b)?;
     let scale = m.trace / m.var_b;
-    if !(scale > 0.0) || !scale.is_finite() {
+    if not_above(scale, 0.0) || !scale.is_finite() {
         return Err(SimilarityError::Degenerate);
     }
     Ok(to_sim3(&m, scale))
@@ -107,7 +108,7 @@ pub fn similarity_with_scale(
     b: &[Point3<f64>],
     scale: f64,
 ) -> Result<Sim3, SimilarityError> {
-    if !(scale > 0.0) || !scale.is_finite() {
+    if not_above(scale, 0.0) || !scale.is_finite() {
         return Err(SimilarityError::InvalidScale { scale });
     }
     let m = moments(a, b)?;

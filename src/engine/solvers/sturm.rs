@@ -168,8 +168,8 @@ fn real_roots_balanced(p: &[f64]) -> Vec<f64> {
     if !bound.is_finite() {
         return Vec::new();
     }
-    for i in 1..=n {
-        chain.c[1][i - 1] = monic[i] * i as f64;
+    for (i, &c) in monic.iter().enumerate().take(n + 1).skip(1) {
+        chain.c[1][i - 1] = c * i as f64;
     }
     chain.len[1] = n;
     // Negated remainders, each rescaled to unit max coefficient (positive

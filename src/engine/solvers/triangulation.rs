@@ -10,6 +10,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Point2, Point3, Vector2, Vector3};
 
+use crate::engine::cmp::{not_above, not_at_most};
 use crate::engine::geometry::{Camera, Rigid3};
 
 /// Depths `(d1, d2)` with `d1·x1` (camera 1) and `d2·x2` (camera 2) the closest
@@ -26,7 +27,7 @@ pub fn triangulate_midpoint_depths(
     let t = cam2_from_cam1.translation;
     let (aa, bb, ab) = (a.dot(&a), b.dot(&b), a.dot(&b));
     let det = aa * bb - ab * ab;
-    if !(det > 1e-14 * aa * bb) {
+    if not_above(det, 1e-14 * aa * bb) {
         return None;
     }
     let (at, bt) = (a.dot(&t), b.dot(&t));
@@ -136,7 +137,7 @@ pub fn triangulate_dlt(cam_from_world: &[Rigid3], normalised: &[Vector2<f64>]) -
     order.sort_by(|&a, &b| eig.eigenvalues[a].partial_cmp(&eig.eigenvalues[b]).unwrap());
     let next = eig.eigenvalues[order[1]];
     // A null space of dimension > 1: the rays do not pin the point down.
-    if !(next > 1e-14 * eig.eigenvalues[order[3]].max(1e-300)) {
+    if not_above(next, 1e-14 * eig.eigenvalues[order[3]].max(1e-300)) {
         return None;
     }
     let h = eig.eigenvectors.column(order[0]);
@@ -231,7 +232,7 @@ pub fn triangulate(
     }
     for (i, v) in views.iter().enumerate() {
         let depth = v.camera.depth_of(&point);
-        if !(depth > options.min_depth) {
+        if not_above(depth, options.min_depth) {
             return Err(TriangulationError::BehindCamera { view: i, depth });
         }
     }
@@ -241,7 +242,7 @@ pub fn triangulate(
             Some(px) => (px - v.pixel).norm(),
             None => f64::INFINITY,
         };
-        if !(err <= options.max_reprojection_error_px) {
+        if not_at_most(err, options.max_reprojection_error_px) {
             return Err(TriangulationError::ReprojectionError {
                 view: i,
                 error_px: err,
@@ -251,7 +252,7 @@ pub fn triangulate(
         sum_err += err;
     }
     let angle_deg = triangulation_angle(views.iter().map(|v| v.camera.position()), &point).to_degrees();
-    if !(angle_deg >= options.min_angle_deg) {
+    if not_at_most(options.min_angle_deg, angle_deg) {
         return Err(TriangulationError::SmallAngle { angle_deg });
     }
     Ok(TriangulatedPoint {
@@ -295,7 +296,7 @@ fn refine_point(
         for (v, x) in views.iter().zip(normalised) {
             let k = &v.camera.intrinsics;
             let pc = v.camera.cam_from_world.transform_point(p);
-            if !(pc.z > 1e-12) {
+            if not_above(pc.z, 1e-12) {
                 return (f64::INFINITY, jtj, jtr);
             }
             let r = Vector2::new(k.fx * (pc.x / pc.z - x.x), k.fy * (pc.y / pc.z - x.y));

@@ -21,6 +21,7 @@ use nalgebra::{Matrix2, Matrix3, Point3, SMatrix, Vector2, Vector3};
 
 use super::dlt::{MIN_NONLINEARITY, MIN_NONPLANARITY};
 use super::{PoseError, PoseFocal, check_input, point_cloud_shape};
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::Rigid3;
 
 /// Steps 1–2 on image points centred on the principal point (pixels):
@@ -31,7 +32,7 @@ pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<P
         return Err(PoseError::NonFinite);
     }
     let (mean, rms, shape) = point_cloud_shape(points.iter());
-    if shape[1] < MIN_NONLINEARITY || !(rms > 0.0) {
+    if shape[1] < MIN_NONLINEARITY || not_above(rms, 0.0) {
         return Err(PoseError::CollinearPoints);
     }
     if shape[2] < MIN_NONPLANARITY {
@@ -39,7 +40,7 @@ pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<P
     }
     let n = points.len() as f64;
     let si = (centred.iter().map(|u| u.norm_squared()).sum::<f64>() / n).sqrt();
-    if !(si > 0.0) {
+    if not_above(si, 0.0) {
         return Err(PoseError::Degenerate {
             condition: f64::INFINITY,
         });
@@ -71,7 +72,7 @@ pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<P
         eig.eigenvalues[order[7]],
     );
     // A second (near) null vector: the constraint does not fix the camera.
-    if !(l1 > 1e-10 * lmax) || l0 > 0.5 * l1 {
+    if not_above(l1, 1e-10 * lmax) || l0 > 0.5 * l1 {
         return Err(PoseError::Degenerate {
             condition: l0 / l1.max(1e-300),
         });
@@ -80,7 +81,7 @@ pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<P
     let a1 = Vector3::new(v[0], v[1], v[2]);
     let b1 = Vector3::new(v[4], v[5], v[6]);
     let s = 0.5 * (a1.norm() + b1.norm());
-    if !(s > 0.0) {
+    if not_above(s, 0.0) {
         return Err(PoseError::Degenerate { condition: 0.0 });
     }
     let (r1, r2) = (a1 / a1.norm(), b1 / b1.norm());
@@ -111,7 +112,7 @@ pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<P
         (r1, r2, tx, ty) = (-r1, -r2, -tx, -ty);
         (f, tz) = solve_f_tz(&r1, &r2, tx, ty).ok_or(PoseError::Degenerate { condition: 0.0 })?;
     }
-    if !(f > 0.0) || !f.is_finite() {
+    if not_above(f, 0.0) || !f.is_finite() {
         return Err(PoseError::BadFocal { focal: f * si });
     }
     let t = Vector3::new(tx, ty, tz);

@@ -283,8 +283,8 @@ pub fn render(
         let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
         let r2 = ((x - cx).powi(2) + (y - cy).powi(2)) / r2max;
         let gain = look.exposure * (1.0 - options.vignetting * r2);
-        for c in 0..3 {
-            let v = radiance[i][c] * gain * look.white_balance[c];
+        for (c, &r) in radiance[i].iter().enumerate() {
+            let v = r * gain * look.white_balance[c];
             let toned = 1.0 - (-1.6 * v.max(0.0)).exp();
             let x = toned.clamp(0.0, 1.0) * LUT as f64;
             let k = (x as usize).min(LUT - 1);

@@ -98,10 +98,8 @@ pub fn sample_camera(
         let focal = options.width as f64 * range(rng, options.focal);
         let roll = rng.random_range(-1.0..1.0) * options.max_roll_deg.to_radians();
         // Keep the tested margin at least the camera's own clearance.
-        if !layout.is_free(&eye_xy, 0.8) {
-            if attempt + 1 < options.attempts {
-                continue;
-            }
+        if !layout.is_free(&eye_xy, 0.8) && attempt + 1 < options.attempts {
+            continue;
         }
         let eye = Point3::new(eye_xy.x, eye_xy.y, z + 0.05 * rng.random_range(-1.0..1.0));
         let intrinsics = Intrinsics::centred(options.width, options.height, focal);

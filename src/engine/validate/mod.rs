@@ -36,6 +36,7 @@ pub use model_fit::{RadialBias, RadialBiasOptions, radial_bias};
 use nalgebra::Point3;
 use rand::Rng;
 
+use crate::engine::cmp::not_at_most;
 use crate::engine::deadline::NoDeadline;
 use crate::engine::estimators::similarity::{
     SimilarityRansacError, SimilarityRansacOptions, bounding_box_prior, estimate_similarity,
@@ -247,7 +248,7 @@ pub fn validate<R: Rng + ?Sized>(
         let (c, b) = (&calibrated.intrinsics, &query_in_gamma.intrinsics);
         let gap = principal_point_gap(c, b);
         // NaN (a broken camera) is refused too.
-        if !(gap <= max_gap) {
+        if not_at_most(gap, max_gap) {
             return Err(ValidationError::PrincipalPointDisagreement {
                 calibrated_px: [c.cx, c.cy],
                 reconstructed_px: [b.cx, b.cy],

@@ -179,10 +179,8 @@ pub fn served(state: &AppState) -> Value {
         }
     }
     request_bodies(&mut doc);
-    if anonymous {
-        if let Some(c) = doc["components"].as_object_mut() {
-            c.remove("securitySchemes");
-        }
+    if anonymous && let Some(c) = doc["components"].as_object_mut() {
+        c.remove("securitySchemes");
     }
     let mode = if anonymous {
         "This server runs anonymously (no API keys): every local caller is the admin, and no \
