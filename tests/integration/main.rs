@@ -9,3 +9,4 @@ mod intake;
 mod pipeline;
 mod service;
 mod synth;
+mod tidy;
