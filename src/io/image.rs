@@ -389,32 +389,63 @@ struct JpegFrame {
     rgb_coded: bool,
 }
 
+/// One marker segment of a JPEG: its marker, the offset of its two length
+/// bytes (the segment's data follows them) and that length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct JpegSegment {
+    marker: u8,
+    at: usize,
+    len: usize,
+}
+
+/// A start-of-frame marker (SOF0–SOF15 but DHT, JPG and DAC, which share the range).
+fn is_jpeg_sof(marker: u8) -> bool {
+    matches!(marker, 0xC0..=0xCF) && !matches!(marker, 0xC4 | 0xC8 | 0xCC)
+}
+
+/// The marker segments of a JPEG after its SOI, in order, the standalone
+/// markers (SOI, TEM, RSTn) skipped. Ends at EOI, at a byte that is not a
+/// marker, or where the bytes end; callers stop at SOS (entropy-coded data
+/// follows it). The one walker of the headers ([`jpeg_frame`],
+/// [`header_dimensions`]).
+fn jpeg_segments(bytes: &[u8]) -> impl Iterator<Item = JpegSegment> + '_ {
+    let mut next = Some(2usize);
+    std::iter::from_fn(move || {
+        let mut i = next.take()?;
+        loop {
+            if *bytes.get(i)? != 0xFF {
+                return None;
+            }
+            while *bytes.get(i)? == 0xFF {
+                i += 1;
+            }
+            let marker = *bytes.get(i)?;
+            i += 1;
+            match marker {
+                0xD8 | 0x01 | 0xD0..=0xD7 => continue,
+                0xD9 => return None,
+                _ => {}
+            }
+            let len = u16::from_be_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as usize;
+            next = Some(i + len);
+            return Some(JpegSegment { marker, at: i, len });
+        }
+    })
+}
+
 fn jpeg_frame(bytes: &[u8]) -> Option<JpegFrame> {
-    let be16 = |i: usize| -> Option<usize> {
-        Some(u16::from_be_bytes(bytes.get(i..i + 2)?.try_into().ok()?) as usize)
-    };
-    let mut i = 2;
     let mut frame: Option<(JpegFrame, u8)> = None;
     let mut adobe_no_transform = false;
-    loop {
-        if *bytes.get(i)? != 0xFF {
-            return None;
-        }
-        while *bytes.get(i)? == 0xFF {
-            i += 1;
-        }
-        let m = *bytes.get(i)?;
-        i += 1;
-        match m {
-            0xD8 | 0x01 | 0xD0..=0xD7 => continue,
-            0xD9 => return None,
-            _ => {}
-        }
-        let len = be16(i)?;
+    for JpegSegment {
+        marker: m,
+        at: i,
+        len,
+    } in jpeg_segments(bytes)
+    {
         let seg = bytes.get(i + 2..i + len.max(2))?;
         match m {
             0xEE if seg.starts_with(b"Adobe") && seg.len() >= 12 => adobe_no_transform = seg[11] == 0,
-            0xC0..=0xCF if m != 0xC4 && m != 0xC8 && m != 0xCC && frame.is_none() => {
+            _ if is_jpeg_sof(m) && frame.is_none() => {
                 let h = u16::from_be_bytes([*seg.get(1)?, *seg.get(2)?]) as u64;
                 let w = u16::from_be_bytes([*seg.get(3)?, *seg.get(4)?]) as u64;
                 let n = *seg.get(5)?;
@@ -454,8 +485,8 @@ fn jpeg_frame(bytes: &[u8]) -> Option<JpegFrame> {
             }
             _ => {}
         }
-        i += len;
     }
+    None
 }
 
 /// The stored image's rows, downscaled (and turned upright) as they come:
@@ -898,25 +929,15 @@ fn header_dimensions(bytes: &[u8], format: PhotoFormat) -> Option<(u32, u32)> {
         PhotoFormat::Png => (bytes.get(12..16)? == b"IHDR").then_some((be32(16)?, be32(20)?)),
         PhotoFormat::WebP => webp_dimensions(bytes),
         PhotoFormat::Jpeg => {
-            let mut i = 2;
-            loop {
-                if *bytes.get(i)? != 0xFF {
+            for JpegSegment { marker, at, .. } in jpeg_segments(bytes) {
+                if marker == 0xDA {
                     return None;
                 }
-                while *bytes.get(i)? == 0xFF {
-                    i += 1;
-                }
-                let m = *bytes.get(i)?;
-                i += 1;
-                match m {
-                    0xD8 | 0x01 | 0xD0..=0xD7 => continue,
-                    0xDA | 0xD9 => return None,
-                    0xC0..=0xCF if m != 0xC4 && m != 0xC8 && m != 0xCC => {
-                        return Some((be16(i + 5)?, be16(i + 3)?));
-                    }
-                    _ => i += be16(i)? as usize,
+                if is_jpeg_sof(marker) {
+                    return Some((be16(at + 5)?, be16(at + 3)?));
                 }
             }
+            None
         }
         _ => None,
     }
