@@ -140,29 +140,48 @@ pub(super) async fn job(c: &reqwest::Client, srv: &Serve, id: &str) -> Value {
     r.json().await.unwrap()
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
-    let tmp = tempfile::tempdir().unwrap();
-    let site = synth_site(tmp.path());
-    let config = tmp.path().join("gail.toml");
+/// The client of these tests: a minute per request.
+pub(super) fn client() -> reqwest::Client {
+    reqwest::Client::builder()
+        .timeout(Duration::from_secs(60))
+        .build()
+        .unwrap()
+}
+
+/// `DIR/gail.toml` for one node on SQLite in `DIR/data`: `workers` workers, jobs
+/// of up to 600 s and 3 attempts, then `extra` (more sections).
+pub(super) fn serve_config(dir: &Path, workers: u32, extra: &str) -> PathBuf {
+    let config = dir.join("gail.toml");
     std::fs::write(
         &config,
         format!(
-            "[server]\ndata_dir = {:?}\n[jobs]\nworkers = 2\ntimeout_seconds = 600\nmax_attempts = 3\n",
-            tmp.path().join("data").to_string_lossy()
+            "[server]\ndata_dir = {:?}\n[jobs]\nworkers = {workers}\ntimeout_seconds = 600\nmax_attempts = 3\n{extra}",
+            dir.join("data").to_string_lossy()
         ),
     )
     .unwrap();
-    let c = reqwest::Client::builder()
-        .timeout(Duration::from_secs(60))
-        .build()
-        .unwrap();
+    config
+}
 
-    let first = Serve::start(&config, &site);
-    let ready = first.ready(&c).await;
-    assert_eq!(ready["pipeline"], true, "this build cannot localize: {ready}");
+/// `DIR/NODE.toml` for one node of a cluster on the database `url`, its data in
+/// `DIR/NODE`: `workers` workers, short leases, polls and heartbeats.
+fn cluster_config(dir: &Path, node: &str, url: &str, workers: u32) -> PathBuf {
+    let path = dir.join(format!("{node}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "[server]\ndata_dir = {:?}\n[database]\nurl = {url:?}\n[jobs]\nworkers = {workers}\n\
+             timeout_seconds = 600\nmax_attempts = 3\nlease_seconds = 3\npoll_interval_ms = 100\n\
+             [cluster]\nheartbeat_ms = 200\nnode_timeout_ms = 1500\n",
+            dir.join(node).to_string_lossy(),
+        ),
+    )
+    .unwrap();
+    path
+}
 
-    // Every query photo, twice over (so some are still queued at the crash).
+/// The site's query photos (PNG), in name order.
+pub(super) fn query_photos(site: &Path) -> Vec<PathBuf> {
     let mut queries: Vec<PathBuf> = std::fs::read_dir(site.join("queries"))
         .unwrap()
         .flatten()
@@ -170,28 +189,46 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
         .filter(|p| p.extension().is_some_and(|x| x == "png"))
         .collect();
     queries.sort();
+    queries
+}
+
+/// POST a PNG to `/v1/localizations?location=synth-1` and `query` (`&name=value…`):
+/// 202, and the job's id.
+pub(super) async fn post_photo(c: &reqwest::Client, srv: &Serve, photo: &[u8], query: &str) -> String {
+    let r = c
+        .post(srv.url(&format!("/v1/localizations?location=synth-1{query}")))
+        .header("content-type", "image/png")
+        .body(photo.to_vec())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202, "{}", r.text().await.unwrap());
+    r.json::<Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+/// Each query photo, `rounds` times over, sent to `nodes` in turn (`client_ref=qI`):
+/// the jobs' ids.
+async fn post_queries(c: &reqwest::Client, nodes: &[&Serve], site: &Path, rounds: usize) -> Vec<String> {
+    let queries = query_photos(site);
     assert!(!queries.is_empty());
     let mut ids = Vec::new();
-    for (i, q) in queries.iter().chain(&queries).enumerate() {
-        let r = c
-            .post(first.url(&format!("/v1/localizations?location=synth-1&client_ref=q{i}")))
-            .header("content-type", "image/png")
-            .body(std::fs::read(q).unwrap())
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(r.status(), 202, "{}", r.text().await.unwrap());
-        let v: Value = r.json().await.unwrap();
-        ids.push(v["id"].as_str().unwrap().to_string());
+    for (i, q) in (0..rounds).flat_map(|_| &queries).enumerate() {
+        let photo = std::fs::read(q).unwrap();
+        ids.push(post_photo(c, nodes[i % nodes.len()], &photo, &format!("&client_ref=q{i}")).await);
     }
+    ids
+}
 
-    // Kill it while workers are inside the pipeline: at once when a job is
-    // seen running (a look at every job first took long enough, on a fast
-    // machine, for the one seen running to finish before the kill).
-    let deadline = Instant::now() + Duration::from_secs(120);
-    let running_at_crash: Vec<String> = loop {
+/// Wait (up to `secs`) until `srv` lists at least `n` running jobs (on one database,
+/// the cluster's): their ids.
+async fn wait_running(c: &reqwest::Client, srv: &Serve, n: usize, secs: u64) -> Vec<String> {
+    let deadline = Instant::now() + Duration::from_secs(secs);
+    loop {
         let v: Value = c
-            .get(first.url("/v1/localizations?state=running"))
+            .get(srv.url("/v1/localizations?state=running"))
             .send()
             .await
             .unwrap()
@@ -204,39 +241,45 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
             .iter()
             .map(|j| j["id"].as_str().unwrap().to_string())
             .collect();
-        if !running.is_empty() {
-            break running;
+        if running.len() >= n {
+            return running;
         }
-        assert!(Instant::now() < deadline, "no job started running");
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    };
+        assert!(Instant::now() < deadline, "not {n} jobs running at once");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
+    let tmp = tempfile::tempdir().unwrap();
+    let site = synth_site(tmp.path());
+    let config = serve_config(tmp.path(), 2, "");
+    let c = client();
+
+    let first = Serve::start(&config, &site);
+    let ready = first.ready(&c).await;
+    assert_eq!(ready["pipeline"], true, "this build cannot localize: {ready}");
+
+    // Every query photo, twice over (so some are still queued at the crash).
+    let ids = post_queries(&c, &[&first], &site, 2).await;
+
+    // Kill it while workers are inside the pipeline: at once when a job is
+    // seen running (a look at every job first took long enough, on a fast
+    // machine, for the one seen running to finish before the kill).
+    let running_at_crash = wait_running(&c, &first, 1, 120).await;
     first.kill();
 
     // Restart on the same data: the jobs left running are queued again, and all end.
     let second = Serve::start(&config, &site);
     second.ready(&c).await;
-    let deadline = Instant::now() + Duration::from_secs(900);
-    let mut rerun = 0;
+    // Every one done, none run more than twice (once before the crash, once after).
+    let rerun = wait_done(&c, &second, &ids).await;
     for id in &ids {
-        let v = loop {
-            let v = job(&c, &second, id).await;
-            if matches!(v["state"].as_str(), Some("done" | "failed" | "cancelled")) {
-                break v;
-            }
-            assert!(Instant::now() < deadline, "job {id} did not end: {v}");
-            tokio::time::sleep(Duration::from_millis(200)).await;
-        };
-        assert_eq!(v["state"], "done", "every accepted job completes: {v}");
+        let v = job(&c, &second, id).await;
         assert!(
             matches!(v["result"]["status"].as_str(), Some("accepted" | "rejected")),
             "{v}"
         );
-        // No job ran more than twice (once before the crash, once after).
-        let attempts = v["attempts"].as_u64().unwrap();
-        assert!((1..=2).contains(&attempts), "{v}");
-        if attempts == 2 {
-            rerun += 1;
-        }
     }
     // The kill interrupted the jobs in the workers' hands (the queue was
     // not empty, so they were busy), and those ran again. Not only the ones
@@ -284,24 +327,8 @@ async fn two_gail_serve_nodes_share_a_location_through_postgres_and_survive_a_si
     let db = super::support::shared(super::support::Backend::Postgres).await;
     let tmp = tempfile::tempdir().unwrap();
     let site = synth_site(tmp.path());
-    let config = |node: &str| {
-        let path = tmp.path().join(format!("{node}.toml"));
-        std::fs::write(
-            &path,
-            format!(
-                "[server]\ndata_dir = {:?}\n[database]\nurl = {:?}\n[jobs]\nworkers = 1\ntimeout_seconds = 600\n\
-                 lease_seconds = 3\npoll_interval_ms = 100\n[cluster]\nheartbeat_ms = 200\nnode_timeout_ms = 1500\n",
-                tmp.path().join(node).to_string_lossy(),
-                db.database_url
-            ),
-        )
-        .unwrap();
-        path
-    };
-    let c = reqwest::Client::builder()
-        .timeout(Duration::from_secs(60))
-        .build()
-        .unwrap();
+    let config = |node: &str| cluster_config(tmp.path(), node, &db.database_url, 1);
+    let c = client();
     let a = Serve::start(&config("a"), &site);
     a.ready(&c).await;
     let b = Serve::start_with(&config("b"), &[]);
@@ -322,48 +349,9 @@ async fn two_gail_serve_nodes_share_a_location_through_postgres_and_survive_a_si
             .is_file()
     );
 
-    let mut queries: Vec<PathBuf> = std::fs::read_dir(site.join("queries"))
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "png"))
-        .collect();
-    queries.sort();
-    let mut ids = Vec::new();
-    for (i, q) in queries.iter().chain(&queries).enumerate() {
-        let node = if i % 2 == 0 { &a } else { &b };
-        let r = c
-            .post(node.url(&format!("/v1/localizations?location=synth-1&client_ref=q{i}")))
-            .header("content-type", "image/png")
-            .body(std::fs::read(q).unwrap())
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(r.status(), 202, "{}", r.text().await.unwrap());
-        ids.push(
-            r.json::<Value>().await.unwrap()["id"]
-                .as_str()
-                .unwrap()
-                .to_string(),
-        );
-    }
+    let ids = post_queries(&c, &[&a, &b], &site, 2).await;
     // One worker a node: with two jobs running, one of them is A's.
-    let deadline = Instant::now() + Duration::from_secs(120);
-    loop {
-        let v: Value = c
-            .get(b.url("/v1/localizations?state=running"))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
-        if v["items"].as_array().unwrap().len() >= 2 {
-            break;
-        }
-        assert!(Instant::now() < deadline, "no two jobs ran at once");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
+    wait_running(&c, &b, 2, 120).await;
     a.kill();
     let rerun = wait_done(&c, &b, &ids).await;
     assert!(rerun >= 1, "the job A was running ran again on B");
@@ -383,25 +371,8 @@ async fn three_gail_serve_nodes_finish_every_job_when_one_is_sigkilled_holding_c
     let db = super::support::shared(super::support::Backend::Postgres).await;
     let tmp = tempfile::tempdir().unwrap();
     let site = synth_site(tmp.path());
-    let config = |node: &str, workers: u32| {
-        let path = tmp.path().join(format!("{node}.toml"));
-        std::fs::write(
-            &path,
-            format!(
-                "[server]\ndata_dir = {:?}\n[database]\nurl = {:?}\n[jobs]\nworkers = {workers}\n\
-                 timeout_seconds = 600\nmax_attempts = 3\nlease_seconds = 3\npoll_interval_ms = 100\n\
-                 [cluster]\nheartbeat_ms = 200\nnode_timeout_ms = 1500\n",
-                tmp.path().join(node).to_string_lossy(),
-                db.database_url
-            ),
-        )
-        .unwrap();
-        path
-    };
-    let c = reqwest::Client::builder()
-        .timeout(Duration::from_secs(60))
-        .build()
-        .unwrap();
+    let config = |node: &str, workers: u32| cluster_config(tmp.path(), node, &db.database_url, workers);
+    let c = client();
     let a = Serve::start(&config("a", 1), &site);
     a.ready(&c).await;
     let b = Serve::start_with(&config("b", 2), &[]);
@@ -418,49 +389,9 @@ async fn three_gail_serve_nodes_finish_every_job_when_one_is_sigkilled_holding_c
         .unwrap();
     assert_eq!(listed["nodes"].as_array().map(Vec::len), Some(3), "{listed}");
 
-    let mut queries: Vec<PathBuf> = std::fs::read_dir(site.join("queries"))
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "png"))
-        .collect();
-    queries.sort();
-    let nodes = [&a, &b, &cc];
-    let mut ids = Vec::new();
-    for (i, q) in queries.iter().chain(&queries).chain(&queries).enumerate() {
-        let node = nodes[i % 3];
-        let r = c
-            .post(node.url(&format!("/v1/localizations?location=synth-1&client_ref=q{i}")))
-            .header("content-type", "image/png")
-            .body(std::fs::read(q).unwrap())
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(r.status(), 202, "{}", r.text().await.unwrap());
-        ids.push(
-            r.json::<Value>().await.unwrap()["id"]
-                .as_str()
-                .unwrap()
-                .to_string(),
-        );
-    }
+    let ids = post_queries(&c, &[&a, &b, &cc], &site, 3).await;
     // Four workers in all (A 1, B 2, C 1): with four jobs running, two are B's.
-    let deadline = Instant::now() + Duration::from_secs(180);
-    loop {
-        let v: Value = c
-            .get(a.url("/v1/localizations?state=running"))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
-        if v["items"].as_array().unwrap().len() >= 4 {
-            break;
-        }
-        assert!(Instant::now() < deadline, "no four jobs ran at once");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
+    wait_running(&c, &a, 4, 180).await;
     b.kill();
     let rerun_a = wait_done(&c, &a, &ids).await;
     // Both of B's claims, as a rule; one at least (one of them may have ended in the

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-use super::crash::{Serve, synth_site, wait_done};
+use super::crash::{Serve, client, post_photo, query_photos, serve_config, synth_site, wait_done};
 use super::support::*;
 use super::webhook::{SECRET, host_port, receiver, verify};
 
@@ -375,50 +375,9 @@ async fn a_full_disk_is_507_and_loses_no_job() {
 
 // ---------------------------------------------------------------- SIGKILL
 
-fn serve_config(dir: &Path, extra: &str) -> PathBuf {
-    let config = dir.join("gail.toml");
-    std::fs::write(
-        &config,
-        format!(
-            "[server]\ndata_dir = {:?}\n[jobs]\nworkers = 1\ntimeout_seconds = 600\nmax_attempts = 3\n{extra}",
-            dir.join("data").to_string_lossy()
-        ),
-    )
-    .unwrap();
-    config
-}
-
-fn client() -> reqwest::Client {
-    reqwest::Client::builder()
-        .timeout(Duration::from_secs(60))
-        .build()
-        .unwrap()
-}
-
+/// The first query photo of the site.
 fn first_query(site: &Path) -> Vec<u8> {
-    let mut queries: Vec<PathBuf> = std::fs::read_dir(site.join("queries"))
-        .unwrap()
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "png"))
-        .collect();
-    queries.sort();
-    std::fs::read(&queries[0]).unwrap()
-}
-
-async fn post_photo(c: &reqwest::Client, srv: &Serve, photo: &[u8], query: &str) -> String {
-    let r = c
-        .post(srv.url(&format!("/v1/localizations?location=synth-1{query}")))
-        .header("content-type", "image/png")
-        .body(photo.to_vec())
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(r.status(), 202, "{}", r.text().await.unwrap());
-    r.json::<Value>().await.unwrap()["id"]
-        .as_str()
-        .unwrap()
-        .to_string()
+    std::fs::read(&query_photos(site)[0]).unwrap()
 }
 
 /// `gail serve` SIGKILLed while its callback is being delivered (the receiver has the
@@ -432,6 +391,7 @@ async fn sigkill_during_a_webhook_delivery_delivers_it_after_restart() {
     rec.delay_ms.store(120_000, Ordering::SeqCst);
     let config = serve_config(
         tmp.path(),
+        1,
         &format!(
             "[webhooks]\nallowed_hosts = [{:?}]\nsecret = \"{SECRET}\"\npoll_interval_ms = 50\n\
              timeout_seconds = 2\ninitial_backoff_ms = 100\n",
@@ -451,7 +411,7 @@ async fn sigkill_during_a_webhook_delivery_delivers_it_after_restart() {
     node.kill();
     // The receiver answers from now on; the delivery the kill cut short is made again.
     rec.delay_ms.store(0, Ordering::SeqCst);
-    let node = Serve::start_with(&config, &[std::ffi::OsStr::new("--location"), site.as_os_str()]);
+    let node = Serve::start(&config, &site);
     node.ready(&c).await;
     let r2 = rec.clone();
     eventually(60, "the callback delivered after the restart", || {
@@ -518,7 +478,7 @@ async fn sigkill_during_an_upload_leaves_nothing_and_loses_no_job() {
     use tokio::io::AsyncWriteExt;
     let tmp = tempfile::tempdir().unwrap();
     let site = synth_site(tmp.path());
-    let config = serve_config(tmp.path(), "");
+    let config = serve_config(tmp.path(), 1, "");
     let c = client();
     let node = Serve::start(&config, &site);
     node.ready(&c).await;
@@ -547,7 +507,7 @@ async fn sigkill_during_an_upload_leaves_nothing_and_loses_no_job() {
     node.kill();
     drop(conn);
 
-    let node = Serve::start_with(&config, &[std::ffi::OsStr::new("--location"), site.as_os_str()]);
+    let node = Serve::start(&config, &site);
     node.ready(&c).await;
     assert_eq!(spooled(), 0, "the spool of the cut upload was swept");
     let r = c.get(node.url("/v1/locations/plaza")).send().await.unwrap();
