@@ -1600,6 +1600,42 @@ mod tests {
         out
     }
 
+    /// The one marker walker serves both header readers, and both give up
+    /// on a header cut short.
+    #[test]
+    fn one_jpeg_marker_walker_reads_the_frame_and_the_dimensions() {
+        let jpeg = jpeg_rgb(24, 16, |x, y| [(x * 10) as u8, (y * 10) as u8, 7]);
+        let before_scan: Vec<JpegSegment> = jpeg_segments(&jpeg).take_while(|s| s.marker != 0xDA).collect();
+        let sof = before_scan
+            .iter()
+            .find(|s| is_jpeg_sof(s.marker))
+            .expect("a frame header");
+        assert_eq!(sof.marker, 0xC0, "baseline");
+        assert!(
+            before_scan
+                .iter()
+                .any(|s| s.marker == 0xC4 && !is_jpeg_sof(s.marker))
+        );
+        // Each segment starts where the one before it ends.
+        for w in before_scan.windows(2) {
+            assert!(w[1].at > w[0].at + w[0].len, "{w:?}");
+        }
+        assert_eq!(header_dimensions(&jpeg, PhotoFormat::Jpeg), Some((24, 16)));
+        let frame = jpeg_frame(&jpeg).expect("frame and scan");
+        assert_eq!(frame.components, 3);
+        assert!(!frame.keeps_coefficients && !frame.rgb_coded);
+        assert!(frame.padded_samples >= 24 * 16, "{frame:?}");
+        // Cut inside the frame header: neither reads it.
+        let cut = &jpeg[..sof.at + 4];
+        assert_eq!(header_dimensions(cut, PhotoFormat::Jpeg), None);
+        assert_eq!(jpeg_frame(cut), None);
+        // Cut after the frame header but before the scan: the size is known,
+        // the frame (which needs the first scan) is not.
+        let cut = &jpeg[..sof.at + sof.len];
+        assert_eq!(header_dimensions(cut, PhotoFormat::Jpeg), Some((24, 16)));
+        assert_eq!(jpeg_frame(cut), None);
+    }
+
     #[test]
     fn decompression_bombs_are_refused_from_the_header() {
         let o = PhotoOptions::default();
