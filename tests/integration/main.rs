@@ -10,3 +10,4 @@ mod intake;
 mod pipeline;
 mod service;
 mod synth;
+mod tidy;

@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Point2, Point3, Vector2, Vector3};
 use rand::Rng;
 
 use crate::engine::deadline::Deadline;
-use crate::engine::geometry::Rigid3;
+use crate::engine::geometry::{Rigid3, essential_from_pose};
 use crate::engine::optim::bundle::RobustLoss;
 use crate::engine::optim::relative_pose::{
     RelativePoseRefineOptions, RelativePoseRefineReport, refine_relative_pose,
@@ -26,9 +26,7 @@ use crate::engine::ransac::{Estimator, RansacError, RansacOptions, RansacReport,
 use crate::engine::solvers::eight_point::{
     fundamental_eight_point, fundamental_seven_point_into, sampson_error_sq,
 };
-use crate::engine::solvers::essential::{
-    EssentialError, closest_essential, essential_from_pose, pose_from_essential,
-};
+use crate::engine::solvers::essential::{EssentialError, closest_essential, pose_from_essential};
 use crate::engine::solvers::five_point::five_point_into;
 use crate::engine::solvers::triangulation::{
     triangulate_midpoint, triangulate_midpoint_depths, triangulation_angle,
@@ -322,13 +320,11 @@ mod tests {
 
     const F: f64 = 800.0;
 
+    /// Points in both images, the true pose, and which points are inliers.
+    type Problem = (Vec<Vector2<f64>>, Vec<Vector2<f64>>, Rigid3, Vec<bool>);
+
     /// Normalised correspondences, a share of them replaced by random points.
-    fn with_outliers(
-        seed: u64,
-        n: usize,
-        outlier_ratio: f64,
-        sigma_px: f64,
-    ) -> (Vec<Vector2<f64>>, Vec<Vector2<f64>>, Rigid3, Vec<bool>) {
+    fn with_outliers(seed: u64, n: usize, outlier_ratio: f64, sigma_px: f64) -> Problem {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let p = random_relative_problem(&mut rng, n, sigma_px / F);
         let mut x1: Vec<Vector2<f64>> = p.x1.iter().map(|v| v.xy()).collect();

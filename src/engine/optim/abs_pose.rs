@@ -16,6 +16,7 @@ use nalgebra::{DMatrix, DVector, Point2, Point3, UnitQuaternion, Vector2, Vector
 
 use super::lm::{LeastSquaresProblem, LmOptions, LmSummary, levenberg_marquardt};
 use super::loss::RobustLoss;
+use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Camera, Rigid3};
 use crate::engine::solvers::PoseError;
 
@@ -258,7 +259,7 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
         self.for_each_index(|i| {
             let rx = r * self.points[i].coords;
             let xc = rx + p.translation;
-            if !(xc.z > 1e-12) {
+            if not_above(xc.z, 1e-12) {
                 cost += self.loss.cost(BEHIND_SQ);
                 return;
             }
@@ -331,11 +332,11 @@ impl LeastSquaresProblem for AbsPoseProblem<'_> {
             cost += d.norm_squared();
         }
         let inv = self.radial_prior.inv_sigmas();
-        for j in 0..radial_free {
+        for (j, &s) in inv.iter().enumerate().take(radial_free) {
             let k = radial_index + j;
-            a[k][k] += inv[j] * inv[j];
-            g[k] += inv[j] * inv[j] * p.k[j];
-            cost += (p.k[j] * inv[j]).powi(2);
+            a[k][k] += s * s;
+            g[k] += s * s * p.k[j];
+            cost += (p.k[j] * s).powi(2);
         }
         for k in 0..n {
             jtr[k] = g[k];
@@ -396,7 +397,7 @@ pub fn refine_absolute_pose(
     if used < need {
         return Err(PoseError::TooFewPoints { have: used, need });
     }
-    if !(k.fx > 0.0) || !(k.fy > 0.0) {
+    if not_above(k.fx, 0.0) || not_above(k.fy, 0.0) {
         return Err(PoseError::BadFocal { focal: k.fx });
     }
     let pp_prior = match options.principal_point {
@@ -948,6 +949,38 @@ mod tests {
         let held = pose_uncertainty(&cam, &noisy(&mut rng), &pts, None, false, false).unwrap();
         assert!(held.focal_rel.is_none() && held.position < predicted.position);
         assert!(pose_uncertainty(&cam, &clean_px[..4], &pts[..4], None, true, false).is_none());
+    }
+
+    /// Tsai's third step (the solver gives steps 1–2): refining the linear
+    /// estimate over `R`, `t`, `f` brings noisy pixels to their noise level.
+    #[test]
+    fn refining_tsais_linear_estimate_brings_noisy_estimates_to_the_noise_level() {
+        use crate::engine::solvers::test_support::{centred_on_image, tsai_scene};
+        use crate::engine::solvers::tsai_linear;
+        let mut rng = ChaCha8Rng::seed_from_u64(42);
+        for _ in 0..20 {
+            let (cam, px, pts) = tsai_scene(&mut rng, 20, 1.0, false);
+            let pf = tsai_linear(&centred_on_image(&px, 1600, 1200), &pts).unwrap();
+            let lin = Camera::new(Intrinsics::centred(1600, 1200, pf.focal), pf.cam_from_world);
+            let opts = AbsolutePoseRefineOptions {
+                loss: RobustLoss::Trivial,
+                refine_focal: true,
+                ..Default::default()
+            };
+            let c = refine_absolute_pose(&lin, &px, &pts, None, &opts).unwrap().camera;
+            assert!(c.intrinsics.fx > 0.0);
+            let rms = |c: &Camera| {
+                (px.iter()
+                    .zip(&pts)
+                    .map(|(u, p)| (c.project(p).unwrap() - u).norm_squared())
+                    .sum::<f64>()
+                    / 20.0)
+                    .sqrt()
+            };
+            assert!(rms(&c) <= rms(&lin) + 1e-9);
+            assert!(rms(&c) < 1.0, "rms {}", rms(&c));
+            assert!((c.intrinsics.fx - cam.intrinsics.fx).abs() < 0.05 * cam.intrinsics.fx);
+        }
     }
 
     #[test]
