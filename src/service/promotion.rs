@@ -15,6 +15,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use crate::engine::cmp::not_at_most;
 use crate::engine::result::{FocalSource, LocalizationResult};
 
 use super::config::JobSettings;
@@ -52,7 +53,7 @@ pub fn auto_promote_verdict(jobs: &JobSettings, result: &LocalizationResult) -> 
         ));
     }
     let rms = quality.inlier_rms_px;
-    if !(rms <= jobs.auto_promote_max_inlier_rms_px) {
+    if not_at_most(rms, jobs.auto_promote_max_inlier_rms_px) {
         return Err(format!(
             "inlier RMS {rms:.3} px > {} px",
             jobs.auto_promote_max_inlier_rms_px
@@ -63,7 +64,7 @@ pub fn auto_promote_verdict(jobs: &JobSettings, result: &LocalizationResult) -> 
         ("E_XOR", validation.e_xor, quality.max_e_xor),
         ("E_SSD", validation.e_ssd, quality.max_e_ssd),
     ] {
-        if !(value <= keep * max) {
+        if not_at_most(value, keep * max) {
             return Err(format!(
                 "{name} {value:.4} is above {keep:.2} of its threshold {max} (margin {:.2} < {})",
                 1.0 - value / max,
@@ -72,7 +73,7 @@ pub fn auto_promote_verdict(jobs: &JobSettings, result: &LocalizationResult) -> 
         }
     }
     let rot = quality.rotation_accuracy_deg;
-    if !(rot <= jobs.auto_promote_max_rotation_accuracy_deg) {
+    if not_at_most(rot, jobs.auto_promote_max_rotation_accuracy_deg) {
         return Err(format!(
             "rotation accuracy {rot:.3}° > {}°",
             jobs.auto_promote_max_rotation_accuracy_deg
@@ -80,7 +81,7 @@ pub fn auto_promote_verdict(jobs: &JobSettings, result: &LocalizationResult) -> 
     }
     if jobs.auto_promote_max_position_accuracy_m > 0.0
         && let Some(m) = quality.position_accuracy_m
-        && !(m <= jobs.auto_promote_max_position_accuracy_m)
+        && not_at_most(m, jobs.auto_promote_max_position_accuracy_m)
     {
         return Err(format!(
             "position accuracy {m:.3} m > {} m",
@@ -88,7 +89,7 @@ pub fn auto_promote_verdict(jobs: &JobSettings, result: &LocalizationResult) -> 
         ));
     }
     if let Some(pct) = quality.focal_accuracy_pct
-        && !(pct <= jobs.auto_promote_max_focal_accuracy_pct)
+        && not_at_most(pct, jobs.auto_promote_max_focal_accuracy_pct)
     {
         return Err(format!(
             "focal length accuracy {pct:.2} % > {} %",
