@@ -185,7 +185,10 @@ async fn request_context(State(state): State<AppState>, req: Request, next: Next
                 drain(req.into_body()).await;
                 return Problem::body_too_large(limit).into_response();
             }
-            match tokio::time::timeout(timeout, next.run(req)).await {
+            let (parts, body) = req.into_parts();
+            let body = ReclaimableBody::new(body);
+            let req = Request::from_parts(parts, axum::body::Body::new(body.clone()));
+            let res = match tokio::time::timeout(timeout, next.run(req)).await {
                 Ok(r) => r,
                 Err(_) => Problem::unavailable(
                     "request-timeout",
@@ -193,7 +196,9 @@ async fn request_context(State(state): State<AppState>, req: Request, next: Next
                 )
                 .retry_after(1)
                 .into_response(),
-            }
+            };
+            body.drain_rest().await;
+            res
         })
         .instrument(span.clone())
         .await;
@@ -225,6 +230,63 @@ fn method_label(m: &Method) -> &'static str {
         Method::CONNECT => "CONNECT",
         Method::TRACE => "TRACE",
         _ => "other",
+    }
+}
+
+/// A request body the middleware takes back once the handler is done, to read what the
+/// handler left (an answer given before the body's end: a bad form field, a bad query).
+///
+/// Why: hyper closes a connection whose request body was not read to its end, after
+/// sending the answer without `Connection: close`. A client that put the connection back
+/// in its pool and sends its next request on it meets the close: a reset, not an answer.
+/// Reading the rest (bounded by [`drain`]) keeps the connection usable.
+#[derive(Clone)]
+struct ReclaimableBody(std::sync::Arc<std::sync::Mutex<Option<axum::body::Body>>>);
+
+impl ReclaimableBody {
+    fn new(body: axum::body::Body) -> Self {
+        Self(std::sync::Arc::new(std::sync::Mutex::new(Some(body))))
+    }
+
+    /// Take the body back and read what is left of it (nothing when the handler read it all).
+    async fn drain_rest(&self) {
+        let rest = self.0.lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(body) = rest.filter(|b| !hyper::body::Body::is_end_stream(b)) {
+            drain(body).await;
+        }
+    }
+}
+
+impl hyper::body::Body for ReclaimableBody {
+    type Data = axum::body::Bytes;
+    type Error = axum::Error;
+
+    fn poll_frame(
+        self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Option<Result<hyper::body::Frame<Self::Data>, Self::Error>>> {
+        let mut body = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        match body.as_mut() {
+            Some(b) => std::pin::Pin::new(b).poll_frame(cx),
+            None => std::task::Poll::Ready(None),
+        }
+    }
+
+    fn is_end_stream(&self) -> bool {
+        self.0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .as_ref()
+            .is_none_or(hyper::body::Body::is_end_stream)
+    }
+
+    fn size_hint(&self) -> hyper::body::SizeHint {
+        self.0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .as_ref()
+            .map(hyper::body::Body::size_hint)
+            .unwrap_or_else(|| hyper::body::SizeHint::with_exact(0))
     }
 }
 

@@ -245,3 +245,88 @@ async fn bad_uploads_get_problems(b: Backend) {
     assert_eq!(srv.wait_final(&id).await["state"], "done");
     srv.stop().await;
 }
+
+/// One HTTP/1.1 exchange on `conn`: the request written whole, then the answer's status
+/// and head read back (the body is read by its `content-length`). `None` when the server
+/// closed the connection instead of answering.
+async fn exchange(conn: &mut tokio::net::TcpStream, request: &[u8]) -> Option<(u16, String)> {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    conn.write_all(request).await.ok()?;
+    let mut got = Vec::new();
+    let mut buf = [0u8; 8192];
+    let head_end = loop {
+        if let Some(i) = got.windows(4).position(|w| w == b"\r\n\r\n") {
+            break i + 4;
+        }
+        let n = tokio::time::timeout(std::time::Duration::from_secs(20), conn.read(&mut buf))
+            .await
+            .expect("the server neither answered nor closed within 20 s")
+            .ok()?;
+        if n == 0 {
+            return None;
+        }
+        got.extend_from_slice(&buf[..n]);
+    };
+    let head = String::from_utf8_lossy(&got[..head_end]).to_ascii_lowercase();
+    let status = head.split(' ').nth(1)?.parse().ok()?;
+    let length: usize = head
+        .lines()
+        .find_map(|l| l.strip_prefix("content-length:"))
+        .map(|v| v.trim().parse().unwrap())
+        .unwrap_or(0);
+    while got.len() < head_end + length {
+        let n = conn.read(&mut buf).await.ok()?;
+        if n == 0 {
+            return None;
+        }
+        got.extend_from_slice(&buf[..n]);
+    }
+    Some((status, head))
+}
+
+/// A request refused before its body's end (a bad form field first, a big photo after it)
+/// leaves its connection usable: the server reads the rest before answering, so a client
+/// reusing the connection gets its next answer instead of a reset. (hyper alone closes
+/// such a connection, and a pooled client's next request on it fails; seen in CI.)
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_request_refused_early_leaves_its_connection_usable() {
+    let srv = TestServer::start(Opts::new(Backend::Sqlite).toml("[server]\nmax_body_bytes = 2000000")).await;
+    let boundary = "gailboundary";
+    let mut form = format!(
+        "--{boundary}\r\ncontent-disposition: form-data; name=\"colour\"\r\n\r\nblue\r\n\
+         --{boundary}\r\ncontent-disposition: form-data; name=\"image\"; filename=\"p.jpg\"\r\n\
+         content-type: image/jpeg\r\n\r\n"
+    )
+    .into_bytes();
+    form.extend(std::iter::repeat_n(0xA5u8, 1_500_000));
+    form.extend_from_slice(format!("\r\n--{boundary}--\r\n").as_bytes());
+    let mut first = format!(
+        "POST /v1/localizations HTTP/1.1\r\nhost: 127.0.0.1\r\ncontent-type: multipart/form-data; boundary={boundary}\r\n\
+         content-length: {}\r\n\r\n",
+        form.len()
+    )
+    .into_bytes();
+    first.extend_from_slice(&form);
+    // The same for a raw body refused for its query, before a byte of it is read.
+    let photo = jpeg(20);
+    let mut query = format!(
+        "POST /v1/localizations?wait=soon HTTP/1.1\r\nhost: 127.0.0.1\r\ncontent-type: image/jpeg\r\ncontent-length: {}\r\n\r\n",
+        photo.len()
+    )
+    .into_bytes();
+    query.extend_from_slice(&photo);
+    let next = b"GET /healthz HTTP/1.1\r\nhost: 127.0.0.1\r\n\r\n";
+
+    let mut conn = tokio::net::TcpStream::connect(srv.addr).await.unwrap();
+    let (status, head) = exchange(&mut conn, &first).await.expect("an answer to the form");
+    assert_eq!(status, 400, "{head}");
+    assert!(!head.contains("connection: close"), "{head}");
+    let (status, head) = exchange(&mut conn, &query)
+        .await
+        .expect("an answer on the same connection");
+    assert_eq!(status, 400, "{head}");
+    let (status, head) = exchange(&mut conn, next)
+        .await
+        .expect("an answer on the same connection");
+    assert_eq!(status, 200, "{head}");
+}
