@@ -124,27 +124,26 @@ pub async fn promote_job(
             .lock_location(&location, wait)
             .await?
             .ok_or_else(|| busy(state, format!("another node is changing location {location:?}")))?;
-        // Not while a location folder is being installed, replaced or synced on this
-        // node: the photo goes into the folder its location was loaded from.
-        let one_at_a_time = state.location_admin.lock().await;
-        // This node must hold the catalog's version: another node's promotion (or
-        // reload) reaches this node's copy through its sync, which may be on its way.
-        let catalog = match state.db.catalog_version(&location).await {
-            Ok(v) => v,
-            Err(e) => {
-                drop(one_at_a_time);
-                lock.release().await;
-                return Err(e.into());
+        // The outcome under both locks; `None` while this node's copy is behind.
+        let outcome = {
+            // Not while a location folder is being installed, replaced or synced on
+            // this node: the photo goes into the folder its location was loaded from.
+            let _one_at_a_time = state.location_admin.lock().await;
+            // This node must hold the catalog's version: another node's promotion (or
+            // reload) reaches this node's copy through its sync, which may be on its way.
+            match state.db.catalog_version(&location).await {
+                Err(e) => Some(Err(e.into())),
+                Ok(catalog) if catalog.is_none() || catalog == state.cluster.version_of(&location) => {
+                    Some(promote_locked(state, job, result).await)
+                }
+                Ok(_) => None,
             }
         };
-        if catalog.is_none() || catalog == state.cluster.version_of(&location) {
-            let outcome = promote_locked(state, job, result).await;
-            drop(one_at_a_time);
-            lock.release().await;
+        // This node's lock is free again (dropped above), then the cluster's.
+        lock.release().await;
+        if let Some(outcome) = outcome {
             return outcome;
         }
-        drop(one_at_a_time);
-        lock.release().await;
         if Instant::now() >= until {
             return Err(busy(
                 state,
