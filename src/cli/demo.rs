@@ -4,7 +4,7 @@
 //! support features lifted onto the mesh by ray casting, and a robust camera
 //! with unknown focal length (P4Pf in LO-RANSAC) — the direct calibration
 //! path, without the retrieval, SfM and validation stages the full pipeline
-//! (issue 7) adds. Prints each query's error against its true camera.
+//! (`gail localize`, `gail eval`) adds. Prints each query's error against its true camera.
 
 use std::path::PathBuf;
 use std::time::Instant;

@@ -3,7 +3,7 @@
 //! (it is excluded from retrieval, so neither its features nor its camera
 //! take part), the location's `queries/` when it has them, and photos of other
 //! places that must be rejected. Prints a table in the style of the paper's
-//! Table 1 and writes the JSON report (DESIGN.md §4).
+//! Table 1 and writes the JSON report (`engine::pipeline::eval::EvalReport`).
 
 use std::path::{Path, PathBuf};
 

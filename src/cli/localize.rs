@@ -1,5 +1,5 @@
 //! `gail localize --location DIR [--location DIR …] PHOTO…`: one JSON object
-//! per photo on stdout (DESIGN.md §4), in the order given.
+//! per photo on stdout (README.md, "The result JSON"), in the order given.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -1,4 +1,4 @@
-//! The localization result: the contract of DESIGN.md §4, shared by the CLI
+//! The localization result: the contract README.md's "The result JSON" documents, shared by the CLI
 //! (`gail localize`) and the HTTP service.
 //!
 //! Pure data. The pipeline produces it, the shells serialise it. A rejection
@@ -382,7 +382,7 @@ pub struct Quality {
     pub max_e_ssd: f64,
 }
 
-/// The answer for one photo (DESIGN.md §4).
+/// The answer for one photo (README.md, "The result JSON").
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct LocalizationResult {
     pub status: Status,

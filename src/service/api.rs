@@ -39,7 +39,7 @@ pub struct JobDoc {
     pub finished_at: Option<String>,
     /// How many times a worker started the job (more than one after a crash).
     pub attempts: u32,
-    /// The localization result (DESIGN.md §4) once `state` is `done`.
+    /// The localization result (README.md, "The result JSON") once `state` is `done`.
     pub result: Option<LocalizationResult>,
     /// Why the job failed (`state` = `failed`).
     pub error: Option<String>,
@@ -181,7 +181,8 @@ pub struct Readiness {
     /// The photo store (under the data directory) takes writes.
     pub storage: bool,
     pub locations: usize,
-    /// Whether this build can localize (false until the pipeline, issue 7, is wired in).
+    /// Whether this server can localize (false for a server built without a pipeline,
+    /// which serves locations only).
     pub pipeline: bool,
     /// Whether the locations there were at start (configured folders, the catalog) have
     /// been loaded (or failed to).

@@ -1,4 +1,4 @@
-//! The figures of `gail eval` (DESIGN.md §4 report, the paper's Table 1),
+//! The figures of `gail eval` (the JSON report of README.md's `gail eval`, in the style of the paper's Table 1),
 //! computed from per-photo outcomes. Pure arithmetic: the shell localizes,
 //! times and writes.
 
@@ -91,7 +91,7 @@ pub struct CaseReport {
     pub detail: String,
 }
 
-/// The evaluation report (DESIGN.md §4).
+/// The evaluation report `gail eval --json` writes: these fields are its contract.
 #[derive(Clone, Debug, Serialize)]
 pub struct EvalReport {
     /// Positive photos.

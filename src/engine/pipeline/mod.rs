@@ -1,4 +1,4 @@
-//! The GAIL pipeline end to end (DESIGN.md §1): from one photo to a validated
+//! The GAIL pipeline end to end (ARCHITECTURE.md, bird's-eye view): from one photo to a validated
 //! camera on a location's mesh, or a rejection that names its stage and reason.
 //!
 //! 1. **Retrieval**: SIFT on the photo; tf-idf shortlist over every loaded
@@ -458,7 +458,7 @@ pub struct ValidationSummary {
     pub mapped_query: Camera,
 }
 
-/// The result (DESIGN.md §4) and the trace.
+/// The result (README.md, "The result JSON") and the trace.
 #[derive(Clone, Debug)]
 pub struct Localization {
     pub result: LocalizationResult,

@@ -1,5 +1,5 @@
 //! Data selection: image retrieval over the support photos of every loaded
-//! location (the paper's "classification" stage, DESIGN.md §1).
+//! location (the paper's "classification" stage, ARCHITECTURE.md's bird's-eye view).
 //!
 //! - [`vocabulary`]: a hierarchical k-means vocabulary tree over SIFT
 //!   descriptors (`[u8; 128]`), 10⁵–10⁶ words.

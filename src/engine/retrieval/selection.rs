@@ -1,5 +1,5 @@
 //! From a query to the support photos the rest of the pipeline uses: the
-//! paper's kNN classification with its pruning (DESIGN.md §1, data selection).
+//! paper's kNN classification with its pruning (ARCHITECTURE.md's bird's-eye view, data selection).
 //!
 //! 1. tf-idf scoring of every indexed photo; the best `shortlist` with a
 //!    cosine of at least `min_bow_score` go on;

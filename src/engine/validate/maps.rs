@@ -28,7 +28,7 @@ impl Default for ValidationOptions {
     }
 }
 
-/// The two figures and the verdict (DESIGN.md §4 `validation`).
+/// The two figures and the verdict (the result JSON's `validation`, README.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValidationMetrics {
     pub e_xor: f64,
