@@ -23,6 +23,8 @@ use crate::io::location::{Location, META_FILE};
 use crate::io::ply::{PlyPrecision, write_ply};
 use crate::io::thumbnail::thumbnail_jpeg;
 
+use super::conditional;
+
 /// How the browser's copies are made.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AssetOptions {
@@ -108,6 +110,11 @@ pub struct Prepared {
     pub mesh_ply: Vec<u8>,
     /// JPEG of the first support photo, when it decodes.
     pub thumbnail: Option<Vec<u8>>,
+    /// The ETags of the scene's JSON, the mesh and the thumbnail
+    /// ([`conditional::etag_of`]), computed once here rather than at each request.
+    pub scene_etag: String,
+    pub mesh_etag: String,
+    pub thumbnail_etag: Option<String>,
 }
 
 type Stamp = Option<(SystemTime, u64)>;
@@ -234,23 +241,30 @@ pub fn prepare(dir: &Path, options: &AssetOptions) -> Result<Prepared, IoError> 
         },
         None => None,
     };
-    Ok(Prepared {
-        scene: SceneDoc {
-            name: location.meta.name.clone(),
-            units: location.meta.units.clone(),
-            origin: origin.into(),
-            up: up.into(),
-            up_source: up_source.into(),
-            bounds_min: bounds.min.into(),
-            bounds_max: bounds.max.into(),
-            mesh: MeshStats {
-                triangles: mesh.num_triangles() as u64,
-                vertices: mesh.num_vertices() as u64,
-                display_triangles: local.num_triangles() as u64,
-                display_vertices: local.num_vertices() as u64,
-            },
-            cameras,
+    let scene = SceneDoc {
+        name: location.meta.name.clone(),
+        units: location.meta.units.clone(),
+        origin: origin.into(),
+        up: up.into(),
+        up_source: up_source.into(),
+        bounds_min: bounds.min.into(),
+        bounds_max: bounds.max.into(),
+        mesh: MeshStats {
+            triangles: mesh.num_triangles() as u64,
+            vertices: mesh.num_vertices() as u64,
+            display_triangles: local.num_triangles() as u64,
+            display_vertices: local.num_vertices() as u64,
         },
+        cameras,
+    };
+    // Numbers and strings only: serializing cannot fail (serde_json writes a
+    // non-finite number as null), and the JSON is the bytes the route sends.
+    let scene_json = serde_json::to_vec(&scene).unwrap_or_default();
+    Ok(Prepared {
+        scene_etag: conditional::etag_of(&scene_json),
+        mesh_etag: conditional::etag_of(&mesh_ply),
+        thumbnail_etag: thumbnail.as_deref().map(conditional::etag_of),
+        scene,
         mesh_ply,
         thumbnail,
     })

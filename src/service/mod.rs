@@ -8,6 +8,7 @@
 //! - [`cluster`]: nodes on one database: the catalog of locations, what each node holds,
 //!   location files and photos as blobs in PostgreSQL;
 //! - [`photo`]: upload checks and the content-addressed photo store;
+//! - [`conditional`]: ETags and 304 for what the web page downloads;
 //! - [`auth`]: API keys and roles; [`webhook`]: signed callbacks; [`telemetry`]: logs.
 //!
 //! The pipeline is behind the [`Localizer`] trait ([`localizer`]): `gail serve` runs
@@ -17,6 +18,7 @@ pub mod api;
 pub mod assets;
 pub mod auth;
 pub mod cluster;
+pub mod conditional;
 pub mod config;
 pub mod db;
 pub mod error;

@@ -17,6 +17,7 @@ use axum::http::{HeaderMap, HeaderValue, Method, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
+use tower_http::compression::CompressionLayer;
 use tower_http::cors::{AllowOrigin, Any, CorsLayer};
 use tracing::Instrument;
 use utoipa::OpenApi;
@@ -90,13 +91,21 @@ pub fn router(state: AppState) -> Router {
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics_text))
         .route("/openapi.json", get(openapi_json))
+        .route("/v1/openapi.json", get(openapi_json))
         .merge(viewer::routes(Default::default()))
         .merge(web::routes())
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(s.server.max_body_bytes))
-        .layer(cors)
         .layer(middleware::from_fn_with_state(state.clone(), request_context))
+        // Outside the request context, so that its own answers (413 on the declared
+        // length, the timeout's 503, anonymous mode's 403) carry CORS headers too: a
+        // page on an allowed origin reads why, instead of an opaque network error.
+        .layer(cors)
+        // gzip for whoever asks (Accept-Encoding): the page's script, the scene, the
+        // mesh, the JSON. Not images (already compressed: tower-http's default
+        // predicate leaves image/* alone) nor bodies under 32 bytes.
+        .layer(CompressionLayer::new().gzip(true))
         .with_state(state)
 }
 

@@ -5,13 +5,14 @@ use std::sync::Arc;
 
 use super::PathParam;
 use axum::extract::State;
-use axum::http::header;
-use axum::response::{IntoResponse, Response};
+use axum::http::{HeaderMap, header};
+use axum::response::Response;
 use axum::routing::get;
 use axum::{Extension, Json, Router};
 
 use crate::service::assets::{AssetError, AssetOptions, LocationAssets, Prepared, SceneDoc};
 use crate::service::auth::Caller;
+use crate::service::conditional;
 use crate::service::problem::{Problem, ProblemDoc};
 use crate::service::state::AppState;
 
@@ -54,8 +55,6 @@ async fn prepared(
 
 /// The revalidation the page relies on: the assets change when a location is
 /// reloaded, so the browser asks again each time (the answer is cached here).
-const REVALIDATE: (header::HeaderName, &str) = (header::CACHE_CONTROL, "no-cache");
-
 /// A location's scene for the 3D view: support cameras, frame, mesh sizes.
 #[utoipa::path(get, path = "/v1/locations/{name}/scene", tag = "locations",
     params(("name" = String, Path, description = "Location name")),
@@ -69,10 +68,16 @@ pub async fn scene(
     State(state): State<AppState>,
     Extension(assets): Extension<Arc<LocationAssets>>,
     _caller: Caller,
+    headers: HeaderMap,
     PathParam(name): PathParam<String>,
 ) -> Result<Response, Problem> {
     let p = prepared(&state, &assets, &name).await?;
-    Ok(([REVALIDATE], Json(p.scene.clone())).into_response())
+    Ok(conditional::respond(
+        &headers,
+        &p.scene_etag,
+        &[],
+        Json(p.scene.clone()),
+    ))
 }
 
 /// The location's mesh decimated for a browser: binary little-endian PLY, f32
@@ -89,14 +94,16 @@ pub async fn mesh_ply(
     State(state): State<AppState>,
     Extension(assets): Extension<Arc<LocationAssets>>,
     _caller: Caller,
+    headers: HeaderMap,
     PathParam(name): PathParam<String>,
 ) -> Result<Response, Problem> {
     let p = prepared(&state, &assets, &name).await?;
-    Ok((
-        [(header::CONTENT_TYPE, "application/octet-stream"), REVALIDATE],
+    Ok(conditional::respond(
+        &headers,
+        &p.mesh_etag,
+        &[(header::CONTENT_TYPE, "application/octet-stream")],
         p.mesh_ply.clone(),
-    )
-        .into_response())
+    ))
 }
 
 /// A JPEG of the location's first support photo, at most 320 px a side.
@@ -111,12 +118,17 @@ pub async fn thumbnail(
     State(state): State<AppState>,
     Extension(assets): Extension<Arc<LocationAssets>>,
     _caller: Caller,
+    headers: HeaderMap,
     PathParam(name): PathParam<String>,
 ) -> Result<Response, Problem> {
     let p = prepared(&state, &assets, &name).await?;
-    let jpeg = p
-        .thumbnail
-        .clone()
-        .ok_or_else(|| asset_problem(AssetError::NoThumbnail { name }))?;
-    Ok(([(header::CONTENT_TYPE, "image/jpeg"), REVALIDATE], jpeg).into_response())
+    let (Some(jpeg), Some(etag)) = (p.thumbnail.clone(), p.thumbnail_etag.as_deref()) else {
+        return Err(asset_problem(AssetError::NoThumbnail { name }));
+    };
+    Ok(conditional::respond(
+        &headers,
+        etag,
+        &[(header::CONTENT_TYPE, "image/jpeg")],
+        jpeg,
+    ))
 }

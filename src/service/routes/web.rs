@@ -6,11 +6,15 @@
 //! from elsewhere at run time. A test below fails when `web/dist` is older than
 //! its sources (run `npm --prefix web run build`).
 
+use std::sync::LazyLock;
+
 use super::PathParam;
 use axum::Router;
-use axum::http::header;
-use axum::response::{IntoResponse, Response};
+use axum::http::{HeaderMap, header};
+use axum::response::Response;
 use axum::routing::get;
+
+use crate::service::conditional::{self, etag_of};
 
 use crate::service::problem::Problem;
 use crate::service::state::AppState;
@@ -46,34 +50,37 @@ pub fn routes() -> Router<AppState> {
 /// The web page (HTML; its script and style are under `/assets/`).
 #[utoipa::path(get, path = "/", tag = "web",
     responses((status = 200, description = "The web page", content_type = "text/html")))]
-pub async fn index() -> Response {
-    (
-        [
+pub async fn index(headers: HeaderMap) -> Response {
+    static ETAG: LazyLock<String> = LazyLock::new(|| etag_of(INDEX_HTML.as_bytes()));
+    conditional::respond(
+        &headers,
+        &ETAG,
+        &[
             (header::CONTENT_TYPE, "text/html; charset=utf-8"),
-            (header::CACHE_CONTROL, "no-cache"),
             (header::CONTENT_SECURITY_POLICY, CSP),
             (header::X_CONTENT_TYPE_OPTIONS, "nosniff"),
         ],
         INDEX_HTML,
     )
-        .into_response()
 }
 
-async fn asset(PathParam(file): PathParam<String>) -> Result<Response, Problem> {
-    let (_, ty, bytes) = ASSETS
+async fn asset(headers: HeaderMap, PathParam(file): PathParam<String>) -> Result<Response, Problem> {
+    static ETAGS: LazyLock<Vec<String>> =
+        LazyLock::new(|| ASSETS.iter().map(|(_, _, bytes)| etag_of(bytes)).collect());
+    let i = ASSETS
         .iter()
-        .find(|(name, _, _)| *name == file)
+        .position(|(name, _, _)| *name == file)
         .ok_or_else(|| Problem::not_found(format!("no asset {file:?}")))?;
-    Ok((
-        [
-            (header::CONTENT_TYPE, *ty),
-            // The names do not change with the content: revalidate.
-            (header::CACHE_CONTROL, "no-cache"),
+    let (_, ty, bytes) = ASSETS[i];
+    Ok(conditional::respond(
+        &headers,
+        &ETAGS[i],
+        &[
+            (header::CONTENT_TYPE, ty),
             (header::X_CONTENT_TYPE_OPTIONS, "nosniff"),
         ],
-        *bytes,
-    )
-        .into_response())
+        bytes,
+    ))
 }
 
 #[cfg(test)]

@@ -330,3 +330,56 @@ async fn a_request_refused_early_leaves_its_connection_usable() {
         .expect("an answer on the same connection");
     assert_eq!(status, 200, "{head}");
 }
+
+/// The middleware's own answers (413 on the declared length, anonymous mode's 403)
+/// carry CORS headers like the handlers' do: a page on an allowed origin can read why.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn refusals_before_the_handler_carry_cors_headers() {
+    let origin = "https://app.example";
+    let srv = TestServer::start(Opts::new(Backend::Sqlite).toml(&format!(
+        "[server]\nmax_body_bytes = 1000\n[cors]\nallowed_origins = [{origin:?}]\n"
+    )))
+    .await;
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations"))
+        .header("origin", origin)
+        .header("content-type", "image/jpeg")
+        .body(vec![0xFFu8; 5000])
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        r.headers()
+            .get("access-control-allow-origin")
+            .map(|v| v.to_str().unwrap()),
+        Some(origin)
+    );
+    assert_problem(r, 413, "body-too-large").await;
+    let r = srv
+        .client
+        .get(srv.url("/v1/localizations"))
+        .header("origin", origin)
+        .header("host", "gail.example")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        r.headers()
+            .get("access-control-allow-origin")
+            .map(|v| v.to_str().unwrap()),
+        Some(origin)
+    );
+    assert_problem(r, 403, "forbidden").await;
+    // Another origin gets no grant, on a refusal as on an answer.
+    let r = srv
+        .client
+        .post(srv.url("/v1/localizations"))
+        .header("origin", "https://elsewhere.example")
+        .header("content-type", "image/jpeg")
+        .body(vec![0xFFu8; 5000])
+        .send()
+        .await
+        .unwrap();
+    assert!(r.headers().get("access-control-allow-origin").is_none());
+}

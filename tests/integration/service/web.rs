@@ -129,6 +129,98 @@ async fn page_assets_and_location_data() {
     }
     assert!(doc["components"]["schemas"]["SceneDoc"].is_object());
 
+    // Revalidation: each download has a strong ETag, and If-None-Match is 304 with no body.
+    for path in [
+        "/",
+        "/assets/app.js",
+        "/v1/locations/plaza/scene",
+        "/v1/locations/plaza/mesh.ply",
+        "/v1/locations/plaza/thumbnail.jpg",
+    ] {
+        let r = srv.client.get(srv.url(path)).send().await.unwrap();
+        assert_eq!(r.status(), 200, "{path}");
+        let etag = r.headers()["etag"].to_str().unwrap().to_string();
+        assert!(etag.starts_with('"') && !etag.starts_with("W/"), "{path}: {etag}");
+        assert_eq!(r.headers()["cache-control"], "no-cache", "{path}");
+        let again = srv.client.get(srv.url(path)).send().await.unwrap();
+        assert_eq!(
+            again.headers()["etag"].to_str().unwrap(),
+            etag,
+            "{path}: the same ETag twice"
+        );
+        let r = srv
+            .client
+            .get(srv.url(path))
+            .header("if-none-match", format!("\"0000\", {etag}"))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 304, "{path}");
+        assert_eq!(r.headers()["etag"].to_str().unwrap(), etag);
+        assert!(r.bytes().await.unwrap().is_empty(), "{path}: a 304 has no body");
+        let r = srv
+            .client
+            .get(srv.url(path))
+            .header("if-none-match", "\"0000\"")
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 200, "{path}: another ETag is not a match");
+    }
+
+    // gzip for a client that asks, none for one that does not, never for a JPEG.
+    let plain = srv
+        .client
+        .get(srv.url("/v1/locations/plaza/mesh.ply"))
+        .send()
+        .await
+        .unwrap();
+    assert!(plain.headers().get("content-encoding").is_none());
+    let plain = plain.bytes().await.unwrap();
+    for path in [
+        "/assets/app.js",
+        "/v1/locations/plaza/mesh.ply",
+        "/v1/locations/plaza/scene",
+    ] {
+        let r = srv
+            .client
+            .get(srv.url(path))
+            .header("accept-encoding", "gzip")
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), 200);
+        assert_eq!(r.headers()["content-encoding"], "gzip", "{path}");
+        let zipped = r.bytes().await.unwrap();
+        let mut unzipped = Vec::new();
+        std::io::Read::read_to_end(&mut flate2::read::GzDecoder::new(&zipped[..]), &mut unzipped).unwrap();
+        assert!(
+            zipped.len() < unzipped.len(),
+            "{path}: {} >= {}",
+            zipped.len(),
+            unzipped.len()
+        );
+        if path.ends_with("mesh.ply") {
+            assert_eq!(unzipped, plain.to_vec(), "the same mesh, compressed");
+        }
+    }
+    let r = srv
+        .client
+        .get(srv.url("/v1/locations/plaza/thumbnail.jpg"))
+        .header("accept-encoding", "gzip")
+        .send()
+        .await
+        .unwrap();
+    assert!(
+        r.headers().get("content-encoding").is_none(),
+        "a JPEG is not compressed again"
+    );
+
+    // The OpenAPI document under /v1 too.
+    let (s, v1doc) = srv.get_json("/v1/openapi.json").await;
+    assert_eq!(s, 200);
+    assert_eq!(v1doc, doc);
+
     // Unknown locations are 404 problems, not the route fallback.
     for path in ["scene", "mesh.ply", "thumbnail.jpg"] {
         let (s, v): (u16, Value) = srv.get_json(&format!("/v1/locations/nowhere/{path}")).await;
