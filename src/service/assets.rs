@@ -115,6 +115,10 @@ pub struct Prepared {
     pub scene_etag: String,
     pub mesh_etag: String,
     pub thumbnail_etag: Option<String>,
+    /// `mesh_ply` gzip-compressed, once: compressing the 3.5 MB of a 150k-triangle
+    /// mesh takes 0.2–0.4 s of a core, too much to spend on every download.
+    pub mesh_ply_gzip: Vec<u8>,
+    pub mesh_gzip_etag: String,
 }
 
 type Stamp = Option<(SystemTime, u64)>;
@@ -260,7 +264,10 @@ pub fn prepare(dir: &Path, options: &AssetOptions) -> Result<Prepared, IoError> 
     // Numbers and strings only: serializing cannot fail (serde_json writes a
     // non-finite number as null), and the JSON is the bytes the route sends.
     let scene_json = serde_json::to_vec(&scene).unwrap_or_default();
+    let mesh_ply_gzip = gzip(&mesh_ply);
     Ok(Prepared {
+        mesh_gzip_etag: conditional::etag_of(&mesh_ply_gzip),
+        mesh_ply_gzip,
         scene_etag: conditional::etag_of(&scene_json),
         mesh_etag: conditional::etag_of(&mesh_ply),
         thumbnail_etag: thumbnail.as_deref().map(conditional::etag_of),
@@ -268,6 +275,17 @@ pub fn prepare(dir: &Path, options: &AssetOptions) -> Result<Prepared, IoError> 
         mesh_ply,
         thumbnail,
     })
+}
+
+fn gzip(bytes: &[u8]) -> Vec<u8> {
+    use std::io::Write;
+    let mut z = flate2::write::GzEncoder::new(
+        Vec::with_capacity(bytes.len() / 3),
+        flate2::Compression::default(),
+    );
+    // Writing to a Vec cannot fail.
+    let _ = z.write_all(bytes);
+    z.finish().unwrap_or_default()
 }
 
 /// People hold cameras upright: the mean of the cameras' image-up directions

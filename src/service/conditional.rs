@@ -26,6 +26,25 @@ pub fn none_match_hits(headers: &HeaderMap, etag: &str) -> bool {
         .any(|tag| tag == "*" || tag.strip_prefix("W/").unwrap_or(tag) == etag)
 }
 
+/// Whether the request's `Accept-Encoding` takes gzip (`gzip`, `x-gzip` or `*`, at a
+/// quality above 0).
+pub fn accepts_gzip(headers: &HeaderMap) -> bool {
+    headers
+        .get_all(header::ACCEPT_ENCODING)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(','))
+        .any(|item| {
+            let mut parts = item.split(';');
+            let coding = parts.next().unwrap_or("").trim().to_ascii_lowercase();
+            let quality = parts
+                .filter_map(|p| p.trim().strip_prefix("q="))
+                .find_map(|q| q.trim().parse::<f32>().ok())
+                .unwrap_or(1.0);
+            matches!(coding.as_str(), "gzip" | "x-gzip" | "*") && quality > 0.0
+        })
+}
+
 /// `body` with its `etag` and `headers`, or 304 with the ETag alone when the client
 /// already holds it.
 pub fn respond<B: IntoResponse>(
@@ -75,6 +94,22 @@ mod tests {
         assert!(none_match_hits(&with("*"), &a));
         assert!(!none_match_hits(&with("\"other\""), &a));
         assert!(!none_match_hits(&HeaderMap::new(), &a));
+    }
+
+    #[test]
+    fn gzip_is_taken_as_accept_encoding_says() {
+        let with = |v: &str| {
+            let mut h = HeaderMap::new();
+            h.insert(header::ACCEPT_ENCODING, HeaderValue::from_str(v).unwrap());
+            h
+        };
+        assert!(accepts_gzip(&with("gzip, deflate, br")));
+        assert!(accepts_gzip(&with("br;q=1.0, GZIP;q=0.5")));
+        assert!(accepts_gzip(&with("*")));
+        assert!(!accepts_gzip(&with("gzip;q=0")));
+        assert!(!accepts_gzip(&with("br, deflate")));
+        assert!(!accepts_gzip(&with("identity")));
+        assert!(!accepts_gzip(&HeaderMap::new()));
     }
 
     #[test]

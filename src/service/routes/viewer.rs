@@ -98,12 +98,31 @@ pub async fn mesh_ply(
     PathParam(name): PathParam<String>,
 ) -> Result<Response, Problem> {
     let p = prepared(&state, &assets, &name).await?;
-    Ok(conditional::respond(
-        &headers,
-        &p.mesh_etag,
-        &[(header::CONTENT_TYPE, "application/octet-stream")],
-        p.mesh_ply.clone(),
-    ))
+    // The compressed copy made once with the mesh (the router's gzip layer leaves an
+    // answer that has a Content-Encoding alone).
+    let mut res = if conditional::accepts_gzip(&headers) {
+        conditional::respond(
+            &headers,
+            &p.mesh_gzip_etag,
+            &[
+                (header::CONTENT_TYPE, "application/octet-stream"),
+                (header::CONTENT_ENCODING, "gzip"),
+            ],
+            p.mesh_ply_gzip.clone(),
+        )
+    } else {
+        conditional::respond(
+            &headers,
+            &p.mesh_etag,
+            &[(header::CONTENT_TYPE, "application/octet-stream")],
+            p.mesh_ply.clone(),
+        )
+    };
+    res.headers_mut().insert(
+        header::VARY,
+        axum::http::HeaderValue::from_static("accept-encoding"),
+    );
+    Ok(res)
 }
 
 /// A JPEG of the location's first support photo, at most 320 px a side.

@@ -176,6 +176,10 @@ async fn page_assets_and_location_data() {
         .await
         .unwrap();
     assert!(plain.headers().get("content-encoding").is_none());
+    let plain_etag = plain
+        .headers()
+        .get("etag")
+        .map(|v| v.to_str().unwrap().to_string());
     let plain = plain.bytes().await.unwrap();
     for path in [
         "/assets/app.js",
@@ -191,6 +195,11 @@ async fn page_assets_and_location_data() {
             .unwrap();
         assert_eq!(r.status(), 200);
         assert_eq!(r.headers()["content-encoding"], "gzip", "{path}");
+        let r_etag = r.headers().get("etag").map(|v| v.to_str().unwrap().to_string());
+        let r_vary = r
+            .headers()
+            .get("vary")
+            .map_or(String::new(), |v| v.to_str().unwrap().to_string());
         let zipped = r.bytes().await.unwrap();
         let mut unzipped = Vec::new();
         std::io::Read::read_to_end(&mut flate2::read::GzDecoder::new(&zipped[..]), &mut unzipped).unwrap();
@@ -202,6 +211,9 @@ async fn page_assets_and_location_data() {
         );
         if path.ends_with("mesh.ply") {
             assert_eq!(unzipped, plain.to_vec(), "the same mesh, compressed");
+            // Compressed once, not at each request: its own strong ETag, and Vary.
+            assert_eq!(r_vary, "accept-encoding");
+            assert_ne!(r_etag, plain_etag, "each encoding has its own ETag");
         }
     }
     let r = srv
