@@ -20,10 +20,11 @@ x-node: &node
     GAIL__DATABASE__URL: postgres://gail:gail@db:5432/gail
     GAIL__AUTH__KEYS: '[{name="client",key="${GAIL_CLIENT_KEY:?set GAIL_CLIENT_KEY}",role="client"},{name="admin",key="${GAIL_ADMIN_KEY:?set GAIL_ADMIN_KEY}",role="admin"}]'
     GAIL__JOBS__WORKERS: "0"
-  # Ready means able to work: the database answers and the locations are loaded (the image
-  # has no curl; bash's /dev/tcp asks /readyz).
+  # Ready means able to work: the database answers and the locations are loaded (the
+  # image's own `gail healthcheck --ready` asks /readyz; the Dockerfile's HEALTHCHECK asks
+  # only /healthz, alive).
   healthcheck:
-    test: ["CMD", "bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/8080 && printf 'GET /readyz HTTP/1.1\\r\\nHost: 127.0.0.1\\r\\nConnection: close\\r\\n\\r\\n' >&3 && head -1 <&3 | grep -q ' 200 '"]
+    test: ["CMD", "gail", "healthcheck", "--ready", "http://127.0.0.1:8080"]
     interval: 10s
     timeout: 5s
     start_period: 600s

@@ -24,6 +24,9 @@ use crate::io::image::{PhotoOptions, load_photo};
 use crate::io::location::Location;
 
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  gail synth --out site && gail demo --location site")]
 pub struct DemoArgs {
     /// A location with `queries/` (for example from `gail synth`).
     #[arg(long)]

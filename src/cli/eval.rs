@@ -23,6 +23,11 @@ use crate::engine::calibrate::PointSource;
 use crate::engine::calibrate::joint::JointOptions;
 
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  gail eval --location site --json report.json
+  gail eval --location site --variant distort:-0.05 --variant jpeg:70
+  gail eval --location site --fit-accuracy")]
 pub struct EvalArgs {
     /// The location to evaluate.
     #[arg(long)]

@@ -31,6 +31,11 @@ impl From<FormatArg> for ImportFormat {
 
 /// Turn calibrated photos and a mesh into a location folder.
 #[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  gail import --format colmap --cameras sparse/0 --images images --mesh site.ply --out sites/square
+  gail import --format bundler --cameras bundle.out --images photos --mesh site.obj --out sites/old \\
+    --geo-origin 48.7687,2.2906,95")]
 pub struct ImportArgs {
     /// The calibration's format.
     #[arg(long, value_enum)]
@@ -178,6 +183,9 @@ pub enum ExportFormatArg {
 
 /// Write a location's cameras back out as COLMAP text or Bundler.
 #[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  gail export --location sites/square --format colmap --out square-colmap")]
 pub struct ExportArgs {
     /// The location folder to export.
     #[arg(long, value_name = "LOCATION_DIR")]

@@ -16,6 +16,10 @@ use crate::io::retrieval_cache::index_path;
 use crate::io::support_cache::{IndexOptions, load_or_build_support, support_path};
 
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  gail index --location site           build, or refresh what is stale
+  gail index --location site --force   rebuild everything")]
 pub struct IndexArgs {
     /// The location folder (location.json, mesh, images).
     #[arg(long)]

@@ -14,6 +14,11 @@ use crate::io::clock::WallStopwatch;
 use crate::io::image::{PhotoOptions, load_photo};
 
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  gail localize --location site photo.jpg
+  gail localize --location sites/a --location sites/b --overlay out/ IMG_*.HEIC
+  gail localize --location site --near 48.7687,2.2906,50 photo.jpg")]
 pub struct LocalizeArgs {
     /// A location folder (repeat for several; every one votes).
     #[arg(long = "location", required = true)]

@@ -14,6 +14,10 @@ use crate::io::synth::write_synthetic_location;
 /// their exact cameras, `queries/` with their true cameras and `negatives/`
 /// (photos of another site). The same seed writes the same bytes.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  gail synth --out site
+  gail synth --out big --seed 7 --photos 64 --triangles 1000000 --lens-every 3 --crop-every 4")]
 pub struct SynthArgs {
     /// The location folder to write.
     #[arg(long)]
