@@ -3,6 +3,7 @@
 //! - [`config`]: layered settings; [`startup`]: binding, start, graceful stop;
 //!   [`http`]: the listener (header read timeout, connection cap);
 //! - [`routes`]: the `/v1` API, health, metrics, OpenAPI; [`problem`]: RFC 9457 errors;
+//! - [`exposition`]: the metrics' catalog (HELP texts) and the process metrics;
 //! - [`jobs`]: worker pool and queue housekeeping; [`db`]: SQLite / PostgreSQL job store;
 //! - [`promotion`]: self-training, by an admin or automatically (`jobs.auto_promote`);
 //! - [`cluster`]: nodes on one database: the catalog of locations, what each node holds,
@@ -20,6 +21,7 @@ pub mod cluster;
 pub mod config;
 pub mod db;
 pub mod error;
+pub mod exposition;
 pub mod http;
 pub mod jobs;
 pub mod localizer;

@@ -189,6 +189,7 @@ pub fn prometheus() -> PrometheusHandle {
             if metrics::set_global_recorder(recorder).is_err() {
                 tracing::warn!("a metrics recorder was installed already; /metrics will be empty");
             }
+            super::exposition::describe();
             handle
         })
         .clone()

@@ -1,5 +1,8 @@
 //! Logging with `tracing`: human-readable text or JSON lines, filtered by
-//! `log.filter` (overridden by `RUST_LOG` when set).
+//! `log.filter` (overridden by `RUST_LOG` when set). Colours only when stderr is a
+//! terminal; in JSON mode nothing but JSON lines.
+
+use std::io::IsTerminal;
 
 use tracing_subscriber::EnvFilter;
 
@@ -14,7 +17,8 @@ pub fn init(settings: &LogSettings) {
         .unwrap_or_else(|| EnvFilter::new("info"));
     let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
-        .with_writer(std::io::stderr);
+        .with_writer(std::io::stderr)
+        .with_ansi(settings.format == LogFormat::Text && std::io::stderr().is_terminal());
     let _ = match settings.format {
         LogFormat::Json => builder
             .json()

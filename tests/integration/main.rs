@@ -4,6 +4,7 @@
 mod calibrate;
 mod data;
 mod features;
+mod front_door;
 mod fuzz_corpus;
 mod import;
 mod intake;

@@ -210,8 +210,14 @@ async fn request_context(State(state): State<AppState>, req: Request, next: Next
     metrics::counter!("gail_http_requests_total", "method" => method_label(&method), "route" => route.clone(),
         "status" => status.to_string())
     .increment(1);
-    metrics::histogram!("gail_http_request_seconds", "route" => route).record(secs);
-    span.in_scope(|| tracing::info!(status, ms = (secs * 1000.0) as u64, "request"));
+    metrics::histogram!("gail_http_request_seconds", "route" => route.clone()).record(secs);
+    let ms = (secs * 1000.0) as u64;
+    // Probes come every few seconds: their lines only at debug.
+    if matches!(route.as_str(), "/healthz" | "/readyz") {
+        span.in_scope(|| tracing::debug!(status, ms, "request"));
+    } else {
+        span.in_scope(|| tracing::info!(status, ms, "request"));
+    }
     res
 }
 
@@ -397,7 +403,8 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         .into_response()
 }
 
-/// Prometheus metrics (text exposition format).
+/// Prometheus metrics (text exposition format): the recorder's, each with its HELP text
+/// (`exposition::CATALOG`), then the process metrics (`exposition::process_metrics`).
 #[utoipa::path(get, path = "/metrics", tag = "operations",
     responses(
         (status = 200, description = "Prometheus text format", content_type = "text/plain"),
@@ -411,15 +418,20 @@ pub async fn metrics_text(State(state): State<AppState>, headers: HeaderMap) -> 
     if let Ok(counts) = state.db.count_by_state().await {
         for st in ["queued", "running", "done", "failed", "cancelled"] {
             let n = counts.iter().find(|(s, _)| s == st).map_or(0, |(_, n)| *n);
-            metrics::gauge!("gail_jobs", "state" => st).set(n as f64);
+            metrics::gauge!("gail_queue_jobs", "state" => st).set(n as f64);
         }
         let queued = counts.iter().find(|(s, _)| s == "queued").map_or(0, |(_, n)| *n);
         metrics::gauge!("gail_queue_depth").set(queued as f64);
     }
     metrics::gauge!("gail_locations_loaded").set(state.localizer.locations().len() as f64);
+    let mut text = state.metrics.render();
+    if !text.is_empty() && !text.ends_with('\n') {
+        text.push('\n');
+    }
+    text.push_str(&super::exposition::process_metrics());
     Ok((
         [(header::CONTENT_TYPE, "text/plain; version=0.0.4; charset=utf-8")],
-        state.metrics.render(),
+        text,
     )
         .into_response())
 }
