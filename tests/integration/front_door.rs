@@ -16,10 +16,15 @@ use serde_json::Value;
 use crate::service::support::{Backend, Opts, TestServer};
 
 fn gail(args: &[&str]) -> Output {
+    gail_with(args, &[])
+}
+
+fn gail_with(args: &[&str], env: &[(&str, &str)]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gail"))
         .args(args)
         .env("RUST_BACKTRACE", "1")
         .env_remove("RUST_LOG")
+        .envs(env.iter().copied())
         .output()
         .expect("gail runs")
 }
@@ -65,6 +70,38 @@ fn cli_errors_are_one_line_chains_without_backtraces() {
     for bad in ["Caused by", "backtrace", "Backtrace", " at src/", "\n   0: "] {
         assert!(!err.contains(bad), "{bad:?} in {err}");
     }
+}
+
+/// In JSON log mode a fatal error of `gail serve` is one more JSON line, and nothing
+/// else is written.
+#[test]
+fn serve_errors_in_json_mode_are_json_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let out = gail_with(
+        &[
+            "serve",
+            "--listen",
+            "127.0.0.1:0",
+            "--data-dir",
+            file.to_str().unwrap(),
+        ],
+        &[("GAIL__LOG__FORMAT", "json")],
+    );
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let err = stderr_of(&out);
+    let lines: Vec<Value> = err
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l:?}")))
+        .collect();
+    let last = lines.last().expect("the error is logged");
+    assert_eq!(last["level"], "ERROR", "{err}");
+    let message = last["error"].as_str().unwrap_or_default();
+    assert!(
+        message.starts_with(&format!("gail serve: {}: ", file.display())),
+        "{err}"
+    );
 }
 
 #[test]
@@ -247,6 +284,14 @@ async fn serve_listens_on_a_host_name() {
     let out = healthcheck(&["healthcheck", "--ready", &srv.base]).await;
     assert_eq!(out.status.code(), Some(1), "{out:?}");
     assert!(stderr_of(&out).contains("503 Service Unavailable"), "{out:?}");
+    // No target: server.listen of the configuration (here from a GAIL__ variable).
+    let addr = format!("{}:{}", url.host_str().unwrap(), url.port().unwrap());
+    let out = tokio::task::spawn_blocking(move || {
+        gail_with(&["healthcheck"], &[("GAIL__SERVER__LISTEN", addr.as_str())])
+    })
+    .await
+    .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
     let lines = srv.stop();
     assert!(!lines.is_empty());
     for l in &lines {
