@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 /// A metric's Prometheus type.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Kind {
     Counter,
     Gauge,
@@ -241,6 +241,61 @@ mod tests {
         }
         let p = read_process().unwrap();
         assert!(p.resident_bytes.unwrap() > 0 && p.open_fds.unwrap() >= 3, "{p:?}");
+    }
+
+    /// Every metric the source records (through the `metrics` crate's `counter`, `gauge`
+    /// and `histogram` macros, each with a literal name)
+    /// is in the catalog with that type, so none goes out without its HELP line; and
+    /// the catalog names nothing the source no longer records.
+    #[test]
+    fn the_catalog_lists_exactly_what_the_source_records() {
+        fn rust_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+            for e in std::fs::read_dir(dir).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    rust_files(&p, out);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    out.push(p);
+                }
+            }
+        }
+        let mut files = Vec::new();
+        rust_files(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+            &mut files,
+        );
+        let mut recorded = std::collections::BTreeSet::new();
+        for f in files {
+            let text = std::fs::read_to_string(&f).unwrap();
+            for (macro_name, kind) in [
+                ("counter", Kind::Counter),
+                ("gauge", Kind::Gauge),
+                ("histogram", Kind::Histogram),
+            ] {
+                let call = format!("metrics::{macro_name}!(");
+                for (at, _) in text.match_indices(&call) {
+                    let rest = text[at + call.len()..].trim_start();
+                    let name = rest
+                        .strip_prefix('"')
+                        .and_then(|r| r.split('"').next())
+                        .unwrap_or_else(|| panic!("{}: {call} without a literal name", f.display()));
+                    recorded.insert((name.to_string(), kind));
+                }
+            }
+        }
+        assert!(recorded.len() >= 10, "{recorded:?}");
+        for (name, kind) in &recorded {
+            assert!(
+                CATALOG.iter().any(|&(n, k, _)| n == name && k == *kind),
+                "{name} ({kind:?}) is recorded but not in CATALOG"
+            );
+        }
+        for &(name, kind, _) in CATALOG {
+            assert!(
+                recorded.contains(&(name.to_string(), kind)),
+                "CATALOG lists {name} ({kind:?}), which nothing records"
+            );
+        }
     }
 
     /// Under Prometheus' naming guide no gauge's name is a counter's without its `_total`
