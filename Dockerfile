@@ -16,7 +16,7 @@
 #   /var/lib/gail/data/cache/        a cluster node's copies of the catalog's locations
 # Location folders of your own: mount them (writable if photos are to be promoted into them,
 # as self-training appends to the folder) and name them, e.g.
-#   docker run … -v "$PWD/sites:/var/lib/gail/sites" gail --listen 0.0.0.0:8080 --location /var/lib/gail/sites/sceaux
+#   docker run … -v "$PWD/sites:/var/lib/gail/sites" gail --location /var/lib/gail/sites/sceaux
 # or put them under the data volume's locations/ and register them: POST /v1/locations {"path": "sceaux"}.
 
 FROM rust:1.95-slim-trixie AS builder
@@ -51,7 +51,10 @@ RUN apt-get update \
 COPY --from=builder /src/target/dist/gail /usr/local/bin/gail
 USER gail
 WORKDIR /var/lib/gail
+# The listen address as configuration, not as a flag: `gail healthcheck` (below) reads
+# the same variable, so a port changed with -e GAIL__SERVER__LISTEN=… is the port asked.
 ENV GAIL__SERVER__DATA_DIR=/var/lib/gail/data \
+    GAIL__SERVER__LISTEN=0.0.0.0:8080 \
     GAIL__LOG__FORMAT=json
 VOLUME ["/var/lib/gail"]
 EXPOSE 8080
@@ -59,7 +62,7 @@ STOPSIGNAL SIGTERM
 # Alive: /healthz answers (it does at once; /readyz, `--ready`, waits for the locations,
 # which may take minutes to load: a readiness check for a load balancer or compose's
 # depends_on, deploy/compose.yaml).
+# With no target it asks server.listen (GAIL__SERVER__LISTEN), the wildcard on loopback.
 HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
-    CMD ["gail", "healthcheck", "--timeout", "3", "http://127.0.0.1:8080"]
+    CMD ["gail", "healthcheck", "--timeout", "3"]
 ENTRYPOINT ["gail", "serve"]
-CMD ["--listen", "0.0.0.0:8080"]
