@@ -8,7 +8,7 @@ use anyhow::Context;
 
 use crate::engine::pipeline::PipelineOptions;
 use crate::service::config::{LogFormat, Overrides, Settings};
-use crate::service::pipeline::PipelineLocalizer;
+use crate::service::pipeline_localizer::PipelineLocalizer;
 use crate::service::{Application, startup, telemetry};
 
 #[derive(Debug, clap::Args)]

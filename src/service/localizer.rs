@@ -3,7 +3,7 @@
 //! The service never computes; it hands photos to a [`Localizer`] on worker
 //! threads and stores what comes back. The real implementation (the GAIL
 //! pipeline holding every location's support data and BVH-indexed mesh in
-//! memory) is [`super::pipeline::PipelineLocalizer`]; the integration tests
+//! memory) is [`super::pipeline_localizer::PipelineLocalizer`]; the integration tests
 //! put stand-ins behind the same trait.
 
 use std::path::Path;

@@ -13,7 +13,7 @@
 //! - [`auth`]: API keys and roles; [`webhook`]: signed callbacks; [`telemetry`]: logs.
 //!
 //! The pipeline is behind the [`Localizer`] trait ([`localizer`]): `gail serve` runs
-//! [`pipeline::PipelineLocalizer`]; the tests run stand-ins behind the same trait.
+//! [`pipeline_localizer::PipelineLocalizer`]; the tests run stand-ins behind the same trait.
 
 pub mod api;
 pub mod assets;
@@ -28,7 +28,7 @@ pub mod http;
 pub mod jobs;
 pub mod localizer;
 pub mod photo;
-pub mod pipeline;
+pub mod pipeline_localizer;
 pub mod problem;
 pub mod promotion;
 pub mod routes;

@@ -15,7 +15,7 @@ use gail::io::image::{PhotoOptions, decode_photo};
 use gail::io::location::{Location, read_location_file};
 use gail::io::support_cache::{IndexOptions, load_or_build_support};
 use gail::service::localizer::{LocalizeRequest, Localizer};
-use gail::service::pipeline::PipelineLocalizer;
+use gail::service::pipeline_localizer::PipelineLocalizer;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
