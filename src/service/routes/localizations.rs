@@ -18,7 +18,7 @@ use crate::service::auth::Caller;
 use crate::service::cluster;
 use crate::service::db::{HintRecord, Inserted, JobFilter, JobRecord, JobState, NewJob, QueueBounds};
 use crate::service::localizer::LocalizeError;
-use crate::service::photo::{PhotoError, probe, sha256_hex};
+use crate::service::photo::{PhotoError, PhotoInfo, probe, sha256_hex};
 use crate::service::problem::{Problem, ProblemDoc};
 use crate::service::state::{AppState, is_job_id, new_job_id, now_ms};
 use crate::service::webhook::check_callback_url;
@@ -223,6 +223,229 @@ fn media_type(headers: &HeaderMap) -> String {
         .unwrap_or_default()
 }
 
+/// A submission as its request states it (the form and the query merged), with every
+/// check that needs only the request and the settings passed: what [`submit`] then
+/// admits against the cluster and the queue.
+struct SubmitForm {
+    image: Bytes,
+    info: PhotoInfo,
+    location: Option<String>,
+    focal_px: Option<f64>,
+    hint: Option<HintRecord>,
+    client_ref: Option<String>,
+    callback_url: Option<String>,
+    idempotency_key: Option<String>,
+}
+
+impl SubmitForm {
+    /// Read and check the request: its Idempotency-Key, body (multipart or a raw photo),
+    /// the query's fields merged in, the photo (type, size, decoding budget), the
+    /// reference, callback and position hint.
+    async fn read(state: &AppState, query: &SubmitQuery, req: Request) -> Result<Self, Problem> {
+        let headers = req.headers().clone();
+        let idempotency_key = match headers.get("idempotency-key") {
+            None => None,
+            Some(v) => {
+                let k = v.to_str().map(str::trim).unwrap_or_default();
+                if k.is_empty() || k.len() > 200 {
+                    return Err(Problem::bad_request(
+                        "invalid-idempotency-key",
+                        "Idempotency-Key must be 1 to 200 visible ASCII characters",
+                    ));
+                }
+                Some(k.to_string())
+            }
+        };
+        let limit = state.settings.server.max_body_bytes;
+        let mt = media_type(&headers);
+        let mut fields = match mt.as_str() {
+            "multipart/form-data" => read_multipart(state, req).await?,
+            t if crate::io::image::PHOTO_MEDIA_TYPES.contains(&t) => {
+                let body = super::read_limited(req.into_body(), limit).await?;
+                Fields {
+                    image: Some(body),
+                    declared_type: Some(mt.clone()),
+                    ..Fields::default()
+                }
+            }
+            "" => {
+                return Err(Problem::new(
+                    StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                    "unsupported-media-type",
+                    "Unsupported media type",
+                    "no Content-Type: send multipart/form-data or the photo (image/jpeg, image/png, image/webp, image/heic, image/heif, image/avif)",
+                ));
+            }
+            other => {
+                return Err(Problem::new(
+                    StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                    "unsupported-media-type",
+                    "Unsupported media type",
+                    format!(
+                        "Content-Type {other} is not multipart/form-data nor a photo type we read (image/jpeg, image/png, image/webp, image/heic, image/heif, image/avif)"
+                    ),
+                ));
+            }
+        };
+        // The job's fields come from the query (a raw photo body has no other place for them)
+        // and, with multipart, from the form as well: a field given in both must agree.
+        let focal = match query.focal_px {
+            Some(f) => Some(parse_focal(&f.to_string())?),
+            None => None,
+        };
+        merge_field("location", &mut fields.location, query.location.clone())?;
+        merge_field("focal_px", &mut fields.focal_px, focal)?;
+        merge_field("hint_latitude", &mut fields.hint_latitude, query.hint_latitude)?;
+        merge_field("hint_longitude", &mut fields.hint_longitude, query.hint_longitude)?;
+        merge_field("hint_radius_m", &mut fields.hint_radius_m, query.hint_radius_m)?;
+        merge_field("client_ref", &mut fields.client_ref, query.client_ref.clone())?;
+        merge_field(
+            "callback_url",
+            &mut fields.callback_url,
+            query.callback_url.clone(),
+        )?;
+
+        let Some(image) = fields.image.take() else {
+            return Err(Problem::bad_request(
+                "missing-field",
+                "the form has no field \"image\"",
+            ));
+        };
+        let info = probe(&image).map_err(|e| match e {
+            PhotoError::Empty => Problem::bad_request("empty-image", "the image is empty"),
+            PhotoError::NotAnImage => Problem::unprocessable(
+                "invalid-image",
+                "the upload is not a JPEG, PNG, WebP or HEIF image",
+            ),
+            e @ PhotoError::Damaged(..) => Problem::unprocessable("invalid-image", e.to_string()),
+        })?;
+        // A declared photo type must agree with the bytes; a generic one
+        // (application/octet-stream, a multipart part without a type) says nothing.
+        if let Some(declared) = fields.declared_type.as_deref().map(|t| {
+            t.split(';')
+                .next()
+                .unwrap_or_default()
+                .trim()
+                .to_ascii_lowercase()
+        }) && declared.starts_with("image/")
+            && !info.format.matches_media_type(&declared)
+        {
+            return Err(Problem::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "media-type-mismatch",
+                "Unsupported media type",
+                format!(
+                    "declared {declared} but the content is {}",
+                    info.format.media_type()
+                ),
+            ));
+        }
+        // The decoder's own reading of the header: its size limits, and what decoding will
+        // hold (the per-worker budget), before the job is admitted.
+        admit_photo(&image, &state.settings.photo_options())?;
+        if fields.location.as_deref() == Some("") {
+            fields.location = None;
+        }
+        if let Some(r) = &fields.client_ref
+            && r.len() > 200
+        {
+            return Err(Problem::bad_request(
+                "invalid-field",
+                "client_ref is longer than 200 bytes",
+            ));
+        }
+        if let Some(url) = &fields.callback_url {
+            check_callback_url(url, &state.settings.webhooks).map_err(|why| {
+                Problem::unprocessable("callback-not-allowed", format!("callback_url refused: {why}"))
+            })?;
+        }
+
+        let hint = parse_hint(fields.hint_latitude, fields.hint_longitude, fields.hint_radius_m)?;
+        Ok(SubmitForm {
+            image,
+            info,
+            location: fields.location,
+            focal_px: fields.focal_px,
+            hint,
+            client_ref: fields.client_ref,
+            callback_url: fields.callback_url,
+            idempotency_key,
+        })
+    }
+
+    /// The job's row (its id from `now`), with the hash an idempotent replay must
+    /// match; the photo's bytes and header reading beside it.
+    fn into_job(self, owner: &str, now: i64) -> (NewJob, Bytes, PhotoInfo) {
+        let sha = sha256_hex(&self.image);
+        let mut request = serde_json::json!([
+            sha,
+            self.location,
+            self.focal_px,
+            self.client_ref,
+            self.callback_url
+        ]);
+        // Appended only when given, so that a job submitted before hints
+        // existed keeps its hash (an idempotent replay across an upgrade).
+        if let (Some(h), Some(a)) = (self.hint, request.as_array_mut()) {
+            a.push(serde_json::json!([h.latitude_deg, h.longitude_deg, h.radius_m]));
+        }
+        let request_hash = sha256_hex(request.to_string().as_bytes());
+
+        let new = NewJob {
+            id: new_job_id(now),
+            owner: owner.to_string(),
+            location: self.location,
+            focal_px: self.focal_px,
+            hint: self.hint,
+            client_ref: self.client_ref,
+            callback_url: self.callback_url,
+            photo_sha256: sha.clone(),
+            media_type: self.info.format.media_type().into(),
+            width: self.info.width as i64,
+            height: self.info.height as i64,
+            idempotency_key: self.idempotency_key,
+            request_hash: Some(request_hash),
+            created_at: now,
+        };
+        (new, self.image, self.info)
+    }
+}
+
+/// Admitted only when some live node of the cluster holds the location loaded (this
+/// one, or another by its heartbeat): a job no node can run is refused now rather
+/// than left queued, or failed by a node that lacks it.
+async fn admit_location(state: &AppState, location: Option<&str>) -> Result<(), Problem> {
+    match location {
+        Some(loc) => {
+            if !cluster::admits(state, Some(loc)).await? {
+                if cluster::is_known(state, loc).await? {
+                    return Err(Problem::unavailable(
+                        "location-unavailable",
+                        format!(
+                            "no live node holds the location {loc:?} loaded now (it is loading, or every node serving it is down)"
+                        ),
+                    )
+                    .retry_after(state.settings.jobs.retry_after_seconds));
+                }
+                return Err(Problem::unprocessable(
+                    "unknown-location",
+                    format!("no location named {loc:?} is loaded"),
+                ));
+            }
+        }
+        None => {
+            if !cluster::admits(state, None).await? {
+                return Err(Problem::unavailable(
+                    "no-location-loaded",
+                    "no live node holds any location loaded now",
+                )
+                .retry_after(state.settings.jobs.retry_after_seconds));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Submit a photo to localize.
 #[utoipa::path(
     post, path = "/v1/localizations", tag = "localizations",
@@ -254,194 +477,15 @@ pub async fn submit(
             "this server has no localization pipeline (it serves locations only)",
         ));
     }
-    let headers = req.headers().clone();
-    let idempotency_key = match headers.get("idempotency-key") {
-        None => None,
-        Some(v) => {
-            let k = v.to_str().map(str::trim).unwrap_or_default();
-            if k.is_empty() || k.len() > 200 {
-                return Err(Problem::bad_request(
-                    "invalid-idempotency-key",
-                    "Idempotency-Key must be 1 to 200 visible ASCII characters",
-                ));
-            }
-            Some(k.to_string())
-        }
-    };
-    let limit = state.settings.server.max_body_bytes;
-    let mt = media_type(&headers);
-    let mut fields = match mt.as_str() {
-        "multipart/form-data" => read_multipart(&state, req).await?,
-        t if crate::io::image::PHOTO_MEDIA_TYPES.contains(&t) => {
-            let body = super::read_limited(req.into_body(), limit).await?;
-            Fields {
-                image: Some(body),
-                declared_type: Some(mt.clone()),
-                ..Fields::default()
-            }
-        }
-        "" => {
-            return Err(Problem::new(
-                StatusCode::UNSUPPORTED_MEDIA_TYPE,
-                "unsupported-media-type",
-                "Unsupported media type",
-                "no Content-Type: send multipart/form-data or the photo (image/jpeg, image/png, image/webp, image/heic, image/heif, image/avif)",
-            ));
-        }
-        other => {
-            return Err(Problem::new(
-                StatusCode::UNSUPPORTED_MEDIA_TYPE,
-                "unsupported-media-type",
-                "Unsupported media type",
-                format!(
-                    "Content-Type {other} is not multipart/form-data nor a photo type we read (image/jpeg, image/png, image/webp, image/heic, image/heif, image/avif)"
-                ),
-            ));
-        }
-    };
-    // The job's fields come from the query (a raw photo body has no other place for them)
-    // and, with multipart, from the form as well: a field given in both must agree.
-    let focal = match query.focal_px {
-        Some(f) => Some(parse_focal(&f.to_string())?),
-        None => None,
-    };
-    merge_field("location", &mut fields.location, query.location.clone())?;
-    merge_field("focal_px", &mut fields.focal_px, focal)?;
-    merge_field("hint_latitude", &mut fields.hint_latitude, query.hint_latitude)?;
-    merge_field("hint_longitude", &mut fields.hint_longitude, query.hint_longitude)?;
-    merge_field("hint_radius_m", &mut fields.hint_radius_m, query.hint_radius_m)?;
-    merge_field("client_ref", &mut fields.client_ref, query.client_ref.clone())?;
-    merge_field(
-        "callback_url",
-        &mut fields.callback_url,
-        query.callback_url.clone(),
-    )?;
-
-    let Some(image) = fields.image.take() else {
-        return Err(Problem::bad_request(
-            "missing-field",
-            "the form has no field \"image\"",
-        ));
-    };
-    let info = probe(&image).map_err(|e| match e {
-        PhotoError::Empty => Problem::bad_request("empty-image", "the image is empty"),
-        PhotoError::NotAnImage => Problem::unprocessable(
-            "invalid-image",
-            "the upload is not a JPEG, PNG, WebP or HEIF image",
-        ),
-        e @ PhotoError::Damaged(..) => Problem::unprocessable("invalid-image", e.to_string()),
-    })?;
-    // A declared photo type must agree with the bytes; a generic one
-    // (application/octet-stream, a multipart part without a type) says nothing.
-    if let Some(declared) = fields.declared_type.as_deref().map(|t| {
-        t.split(';')
-            .next()
-            .unwrap_or_default()
-            .trim()
-            .to_ascii_lowercase()
-    }) && declared.starts_with("image/")
-        && !info.format.matches_media_type(&declared)
-    {
-        return Err(Problem::new(
-            StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            "media-type-mismatch",
-            "Unsupported media type",
-            format!(
-                "declared {declared} but the content is {}",
-                info.format.media_type()
-            ),
-        ));
-    }
-    // The decoder's own reading of the header: its size limits, and what decoding will
-    // hold (the per-worker budget), before the job is admitted.
-    admit_photo(&image, &state.settings.photo_options())?;
-    if fields.location.as_deref() == Some("") {
-        fields.location = None;
-    }
-    // Admitted only when some live node of the cluster holds the location loaded (this
-    // one, or another by its heartbeat): a job no node can run is refused now rather
-    // than left queued, or failed by a node that lacks it.
-    match &fields.location {
-        Some(loc) => {
-            if !cluster::admits(&state, Some(loc.as_str())).await? {
-                if cluster::is_known(&state, loc).await? {
-                    return Err(Problem::unavailable(
-                        "location-unavailable",
-                        format!(
-                            "no live node holds the location {loc:?} loaded now (it is loading, or every node serving it is down)"
-                        ),
-                    )
-                    .retry_after(state.settings.jobs.retry_after_seconds));
-                }
-                return Err(Problem::unprocessable(
-                    "unknown-location",
-                    format!("no location named {loc:?} is loaded"),
-                ));
-            }
-        }
-        None => {
-            if !cluster::admits(&state, None).await? {
-                return Err(Problem::unavailable(
-                    "no-location-loaded",
-                    "no live node holds any location loaded now",
-                )
-                .retry_after(state.settings.jobs.retry_after_seconds));
-            }
-        }
-    }
-    if let Some(r) = &fields.client_ref
-        && r.len() > 200
-    {
-        return Err(Problem::bad_request(
-            "invalid-field",
-            "client_ref is longer than 200 bytes",
-        ));
-    }
-    if let Some(url) = &fields.callback_url {
-        check_callback_url(url, &state.settings.webhooks).map_err(|why| {
-            Problem::unprocessable("callback-not-allowed", format!("callback_url refused: {why}"))
-        })?;
-    }
-
-    let hint = parse_hint(fields.hint_latitude, fields.hint_longitude, fields.hint_radius_m)?;
-    let sha = sha256_hex(&image);
-    let mut request = serde_json::json!([
-        sha,
-        fields.location,
-        fields.focal_px,
-        fields.client_ref,
-        fields.callback_url
-    ]);
-    // Appended only when given, so that a job submitted before hints
-    // existed keeps its hash (an idempotent replay across an upgrade).
-    if let (Some(h), Some(a)) = (hint, request.as_array_mut()) {
-        a.push(serde_json::json!([h.latitude_deg, h.longitude_deg, h.radius_m]));
-    }
-    let request_hash = sha256_hex(request.to_string().as_bytes());
-
-    // Replays are answered before the queue bound: they add nothing.
-    let now = now_ms();
-    let new = NewJob {
-        id: new_job_id(now),
-        owner: caller.name.clone(),
-        location: fields.location,
-        focal_px: fields.focal_px,
-        hint,
-        client_ref: fields.client_ref,
-        callback_url: fields.callback_url,
-        photo_sha256: sha.clone(),
-        media_type: info.format.media_type().into(),
-        width: info.width as i64,
-        height: info.height as i64,
-        idempotency_key,
-        request_hash: Some(request_hash),
-        created_at: now,
-    };
+    let form = SubmitForm::read(&state, &query, req).await?;
+    admit_location(&state, form.location.as_deref()).await?;
+    let (new, image, info) = form.into_job(&caller.name, now_ms());
     let bounds = QueueBounds {
         max_queued: state.settings.jobs.max_queued as i64,
         max_queued_per_owner: state.settings.jobs.max_queued_per_client as i64,
     };
     let retry = state.settings.jobs.retry_after_seconds;
+    // Replays are answered before the queue bound: they add nothing.
     // A fast refusal that stores no photo when the queue is plainly full. It is only a
     // shortcut: the bound itself is enforced by `admit_job`, atomically with the insert.
     if new.idempotency_key.is_none() || !replay_exists(&state, &new).await? {
