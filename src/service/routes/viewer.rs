@@ -57,9 +57,10 @@ async fn prepared(
 /// reloaded, so the browser asks again each time (the answer is cached here).
 /// A location's scene for the 3D view: support cameras, frame, mesh sizes.
 #[utoipa::path(get, path = "/v1/locations/{name}/scene", tag = "locations",
-    params(("name" = String, Path, description = "Location name")),
+    params(("name" = String, Path, description = "Location name"), ("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
     responses(
-        (status = 200, body = SceneDoc),
+        (status = 200, body = SceneDoc, headers(("ETag" = String, description = "Strong validator of the content"))),
+        (status = 304, description = "Not modified: the If-None-Match names this ETag"),
         (status = 404, body = ProblemDoc, content_type = "application/problem+json"),
         (status = 422, description = "The location's folder cannot be read", body = ProblemDoc, content_type = "application/problem+json"),
     ),
@@ -83,9 +84,10 @@ pub async fn scene(
 /// The location's mesh decimated for a browser: binary little-endian PLY, f32
 /// vertices about the scene's `origin`, u32 triangles.
 #[utoipa::path(get, path = "/v1/locations/{name}/mesh.ply", tag = "locations",
-    params(("name" = String, Path, description = "Location name")),
+    params(("name" = String, Path, description = "Location name"), ("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
     responses(
-        (status = 200, description = "Binary PLY", content_type = "application/octet-stream"),
+        (status = 200, description = "Binary PLY (gzip-encoded when Accept-Encoding takes it)", content_type = "application/octet-stream", headers(("ETag" = String, description = "Strong validator of this encoding of the content"))),
+        (status = 304, description = "Not modified: the If-None-Match names this ETag"),
         (status = 404, body = ProblemDoc, content_type = "application/problem+json"),
         (status = 422, description = "The location's folder cannot be read", body = ProblemDoc, content_type = "application/problem+json"),
     ),
@@ -127,9 +129,10 @@ pub async fn mesh_ply(
 
 /// A JPEG of the location's first support photo, at most 320 px a side.
 #[utoipa::path(get, path = "/v1/locations/{name}/thumbnail.jpg", tag = "locations",
-    params(("name" = String, Path, description = "Location name")),
+    params(("name" = String, Path, description = "Location name"), ("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
     responses(
-        (status = 200, description = "JPEG", content_type = "image/jpeg"),
+        (status = 200, description = "JPEG", content_type = "image/jpeg", headers(("ETag" = String, description = "Strong validator of the content"))),
+        (status = 304, description = "Not modified: the If-None-Match names this ETag"),
         (status = 404, description = "No such location, or no photo to show", body = ProblemDoc, content_type = "application/problem+json"),
     ),
     security(("api_key" = [])))]

@@ -49,7 +49,11 @@ pub fn routes() -> Router<AppState> {
 
 /// The web page (HTML; its script and style are under `/assets/`).
 #[utoipa::path(get, path = "/", tag = "web",
-    responses((status = 200, description = "The web page", content_type = "text/html")))]
+    params(("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
+    responses(
+        (status = 200, description = "The web page", content_type = "text/html", headers(("ETag" = String, description = "Strong validator of the content"))),
+        (status = 304, description = "Not modified: the If-None-Match names this ETag"),
+    ))]
 pub async fn index(headers: HeaderMap) -> Response {
     static ETAG: LazyLock<String> = LazyLock::new(|| etag_of(INDEX_HTML.as_bytes()));
     conditional::respond(
