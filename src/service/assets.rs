@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::SystemTime;
 
+use axum::body::Bytes;
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -106,10 +107,11 @@ pub struct SupportCamera {
 #[derive(Debug)]
 pub struct Prepared {
     pub scene: SceneDoc,
-    /// Binary little-endian PLY, f32 vertices about `scene.origin`.
-    pub mesh_ply: Vec<u8>,
+    /// Binary little-endian PLY, f32 vertices about `scene.origin`. `Bytes`, so that a
+    /// download shares these bytes rather than copying megabytes.
+    pub mesh_ply: Bytes,
     /// JPEG of the first support photo, when it decodes.
-    pub thumbnail: Option<Vec<u8>>,
+    pub thumbnail: Option<Bytes>,
     /// The ETags of the scene's JSON, the mesh and the thumbnail
     /// ([`conditional::etag_of`]), computed once here rather than at each request.
     pub scene_etag: String,
@@ -117,7 +119,7 @@ pub struct Prepared {
     pub thumbnail_etag: Option<String>,
     /// `mesh_ply` gzip-compressed, once: compressing the 3.5 MB of a 150k-triangle
     /// mesh takes 0.2–0.4 s of a core, too much to spend on every download.
-    pub mesh_ply_gzip: Vec<u8>,
+    pub mesh_ply_gzip: Bytes,
     pub mesh_gzip_etag: String,
 }
 
@@ -267,13 +269,13 @@ pub fn prepare(dir: &Path, options: &AssetOptions) -> Result<Prepared, IoError> 
     let mesh_ply_gzip = gzip(&mesh_ply);
     Ok(Prepared {
         mesh_gzip_etag: conditional::etag_of(&mesh_ply_gzip),
-        mesh_ply_gzip,
+        mesh_ply_gzip: mesh_ply_gzip.into(),
         scene_etag: conditional::etag_of(&scene_json),
         mesh_etag: conditional::etag_of(&mesh_ply),
         thumbnail_etag: thumbnail.as_deref().map(conditional::etag_of),
         scene,
-        mesh_ply,
-        thumbnail,
+        mesh_ply: mesh_ply.into(),
+        thumbnail: thumbnail.map(Bytes::from),
     })
 }
 

@@ -350,7 +350,7 @@ async fn spool(body: Body, dir: &FsPath, limit: u64) -> Result<Spool, Problem> {
                 let Ok(data) = frame.into_data() else { continue };
                 seen += data.len() as u64;
                 if seen > limit {
-                    super::drain(body).await;
+                    // What is left is read by the request context (`ReclaimableBody`).
                     break Err(Problem::body_too_large(limit as usize));
                 }
                 if tx.send(data).await.is_err() {

@@ -310,7 +310,7 @@ const DRAIN_MAX: usize = 64 << 20;
 
 /// Read and discard what is left of a refused body (bounded in size and time), so that
 /// a client still sending reads the answer instead of a reset connection.
-pub async fn drain(mut body: axum::body::Body) {
+async fn drain(mut body: axum::body::Body) {
     use http_body_util::BodyExt;
     let mut seen = 0usize;
     let _ = tokio::time::timeout(Duration::from_secs(5), async {
@@ -335,7 +335,7 @@ pub async fn read_limited(mut body: axum::body::Body, limit: usize) -> Result<ax
             frame.map_err(|e| Problem::bad_request("invalid-body", format!("reading the body: {e}")))?;
         if let Ok(data) = frame.into_data() {
             if buf.len() + data.len() > limit {
-                drain(body).await;
+                // What is left is read by the request context (`ReclaimableBody`).
                 return Err(Problem::body_too_large(limit));
             }
             buf.extend_from_slice(&data);

@@ -331,6 +331,13 @@ async fn a_request_refused_early_leaves_its_connection_usable() {
     assert_eq!(status, 200, "{head}");
 }
 
+/// The origin an answer grants (`Access-Control-Allow-Origin`), if any.
+fn granted(r: &reqwest::Response) -> Option<&str> {
+    r.headers()
+        .get("access-control-allow-origin")
+        .map(|v| v.to_str().unwrap())
+}
+
 /// The middleware's own answers (413 on the declared length, anonymous mode's 403)
 /// carry CORS headers like the handlers' do: a page on an allowed origin can read why.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -349,12 +356,7 @@ async fn refusals_before_the_handler_carry_cors_headers() {
         .send()
         .await
         .unwrap();
-    assert_eq!(
-        r.headers()
-            .get("access-control-allow-origin")
-            .map(|v| v.to_str().unwrap()),
-        Some(origin)
-    );
+    assert_eq!(granted(&r), Some(origin));
     assert_problem(r, 413, "body-too-large").await;
     let r = srv
         .client
@@ -364,12 +366,7 @@ async fn refusals_before_the_handler_carry_cors_headers() {
         .send()
         .await
         .unwrap();
-    assert_eq!(
-        r.headers()
-            .get("access-control-allow-origin")
-            .map(|v| v.to_str().unwrap()),
-        Some(origin)
-    );
+    assert_eq!(granted(&r), Some(origin));
     assert_problem(r, 403, "forbidden").await;
     // Another origin gets no grant, on a refusal as on an answer.
     let r = srv
@@ -381,5 +378,5 @@ async fn refusals_before_the_handler_carry_cors_headers() {
         .send()
         .await
         .unwrap();
-    assert!(r.headers().get("access-control-allow-origin").is_none());
+    assert_eq!(granted(&r), None);
 }
