@@ -79,6 +79,11 @@ pub const CATALOG: &[(&str, Kind, &str)] = &[
          /metrics is asked, every node reports the same.",
     ),
     (
+        "gail_worker_jobs",
+        Kind::Gauge,
+        "Jobs this node's workers are running now (holding their claims); at most jobs.workers.",
+    ),
+    (
         "gail_locations_loaded",
         Kind::Gauge,
         "Locations loaded on this node.",

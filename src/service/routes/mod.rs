@@ -433,6 +433,8 @@ pub async fn metrics_text(State(state): State<AppState>, headers: HeaderMap) -> 
         metrics::gauge!("gail_queue_depth").set(queued as f64);
     }
     metrics::gauge!("gail_locations_loaded").set(state.localizer.locations().len() as f64);
+    let held = state.leased_jobs.lock().unwrap_or_else(|e| e.into_inner()).len();
+    metrics::gauge!("gail_worker_jobs").set(held as f64);
     let mut text = state.metrics.render();
     if !text.is_empty() && !text.ends_with('\n') {
         text.push('\n');

@@ -222,29 +222,60 @@ async fn post_queries(c: &reqwest::Client, nodes: &[&Serve], site: &Path, rounds
     ids
 }
 
-/// Wait (up to `secs`) until `srv` lists at least `n` running jobs (on one database,
-/// the cluster's): their ids.
-async fn wait_running(c: &reqwest::Client, srv: &Serve, n: usize, secs: u64) -> Vec<String> {
+/// How many jobs `srv`'s own workers are running now: its `gail_worker_jobs` gauge.
+async fn worker_jobs(c: &reqwest::Client, srv: &Serve) -> usize {
+    let text = c
+        .get(srv.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("gail_worker_jobs "))
+        .unwrap_or_else(|| panic!("no gail_worker_jobs in /metrics:\n{text}"));
+    line["gail_worker_jobs ".len()..].trim().parse::<f64>().unwrap() as usize
+}
+
+/// Wait (up to `secs`) until `srv`'s own workers run `n` jobs at once. Watching the
+/// node's own gauge, not the cluster's running list: on a loaded machine the cluster
+/// may never show every worker busy at one instant, and what a kill test needs is
+/// that the node about to be killed holds its claims. Should the queue run dry first,
+/// another round of the site's queries goes to `nodes` (their ids join `ids`).
+async fn wait_busy(
+    c: &reqwest::Client,
+    srv: &Serve,
+    n: usize,
+    secs: u64,
+    refill: (&[&Serve], &Path),
+    ids: &mut Vec<String>,
+) {
     let deadline = Instant::now() + Duration::from_secs(secs);
+    let mut rounds = 0;
     loop {
-        let v: Value = c
-            .get(srv.url("/v1/localizations?state=running"))
+        let busy = worker_jobs(c, srv).await;
+        if busy >= n {
+            return;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the node's workers never ran {n} jobs at once ({busy} now, {rounds} rounds added)"
+        );
+        let queued: Value = c
+            .get(srv.url("/v1/localizations?state=queued&limit=1"))
             .send()
             .await
             .unwrap()
             .json()
             .await
             .unwrap();
-        let running: Vec<String> = v["items"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|j| j["id"].as_str().unwrap().to_string())
-            .collect();
-        if running.len() >= n {
-            return running;
+        if queued["items"].as_array().is_some_and(Vec::is_empty) && rounds < 8 {
+            let (nodes, site) = refill;
+            ids.extend(post_queries(c, nodes, site, 1).await);
+            rounds += 1;
         }
-        assert!(Instant::now() < deadline, "not {n} jobs running at once");
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
 }
@@ -261,12 +292,12 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
     assert_eq!(ready["pipeline"], true, "this build cannot localize: {ready}");
 
     // Every query photo, twice over (so some are still queued at the crash).
-    let ids = post_queries(&c, &[&first], &site, 2).await;
+    let mut ids = post_queries(&c, &[&first], &site, 2).await;
 
-    // Kill it while workers are inside the pipeline: at once when a job is
-    // seen running (a look at every job first took long enough, on a fast
-    // machine, for the one seen running to finish before the kill).
-    let running_at_crash = wait_running(&c, &first, 1, 120).await;
+    // Kill it while workers are inside the pipeline: at once when one is seen
+    // busy (a look at every job first took long enough, on a fast machine,
+    // for the one seen running to finish before the kill).
+    wait_busy(&c, &first, 1, 120, (&[&first], &site), &mut ids).await;
     first.kill();
 
     // Restart on the same data: the jobs left running are queued again, and all end.
@@ -287,7 +318,7 @@ async fn sigkill_while_jobs_run_then_restart_completes_every_job() {
     // the look and the kill, and a worker taken the next.
     assert!(
         rerun >= 1,
-        "no job ran again (running just before the kill: {running_at_crash:?})"
+        "no job ran again, though a worker was busy just before the kill"
     );
     second.stop();
 }
@@ -349,9 +380,9 @@ async fn two_gail_serve_nodes_share_a_location_through_postgres_and_survive_a_si
             .is_file()
     );
 
-    let ids = post_queries(&c, &[&a, &b], &site, 2).await;
-    // One worker a node: with two jobs running, one of them is A's.
-    wait_running(&c, &b, 2, 120).await;
+    let mut ids = post_queries(&c, &[&a, &b], &site, 2).await;
+    // A (one worker) is killed holding a claim.
+    wait_busy(&c, &a, 1, 120, (&[&a, &b], &site), &mut ids).await;
     a.kill();
     let rerun = wait_done(&c, &b, &ids).await;
     assert!(rerun >= 1, "the job A was running ran again on B");
@@ -389,9 +420,9 @@ async fn three_gail_serve_nodes_finish_every_job_when_one_is_sigkilled_holding_c
         .unwrap();
     assert_eq!(listed["nodes"].as_array().map(Vec::len), Some(3), "{listed}");
 
-    let ids = post_queries(&c, &[&a, &b, &cc], &site, 3).await;
-    // Four workers in all (A 1, B 2, C 1): with four jobs running, two are B's.
-    wait_running(&c, &a, 4, 180).await;
+    let mut ids = post_queries(&c, &[&a, &b, &cc], &site, 3).await;
+    // B (two workers) is killed holding two claims.
+    wait_busy(&c, &b, 2, 180, (&[&a, &b, &cc], &site), &mut ids).await;
     b.kill();
     let rerun_a = wait_done(&c, &a, &ids).await;
     // Both of B's claims, as a rule; one at least (one of them may have ended in the
