@@ -16,43 +16,34 @@
 //! 4. **Validation**: γ→σ by the camera centres, two range maps of the mesh
 //!    from C_X and the mapped B_X compared ([`crate::engine::validate`]).
 //!
+//! Each stage is one function of `stages` (private): it takes the run, what the
+//! stages before it found and the trace, and returns what it found or a refusal
+//! in its own words, which [`localize`] turns into the rejected result.
+//!
 //! Everything that depends only on the support set is in the
 //! [`SupportSet`](crate::engine::support::SupportSet) of each [`Site`],
 //! computed when the location was indexed. Deterministic for a given seed.
 
 pub mod eval;
 pub mod sites;
+mod stages;
 
-use std::collections::HashMap;
-
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
-
-use crate::engine::calibrate::joint::{JointError, refine_with_support_rays};
-use crate::engine::calibrate::{
-    Calibration, CalibrationOptions, Correspondences, PointStats, SupportView, ViewMatches, calibrate,
-    correspondences_from_matches,
-};
+use crate::engine::calibrate::CalibrationOptions;
+use crate::engine::calibrate::PointStats;
+use crate::engine::calibrate::joint::JointError;
 use crate::engine::cmp::not_at_most;
 use crate::engine::deadline::{Deadline, Stopwatch};
-use crate::engine::features::{Features, GrayImage, Match, MatchOptions, SiftOptions, extract_sift};
-use crate::engine::geometry::geo::geopose;
+use crate::engine::features::{GrayImage, MatchOptions, SiftOptions};
 use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::optim::bundle::BundleReport;
 use crate::engine::result::{
-    CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson, Quality,
-    RejectionCode, Stage, Status, Timings, Units, ValidationResult,
+    CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson, Stage,
+    Timings,
 };
-use crate::engine::retrieval::{MatchRerankOptions, PhotoId, RejectionReason, SelectionOptions};
-use crate::engine::sfm::{
-    Reconstruction, SfmOptions, SfmView, VerifiedPair, VerifyOptions, ViewPair, reconstruct_around,
-    verify_pair,
-};
-use crate::engine::validate::{
-    PoseAgreement, RadialBias, RadialBiasOptions, ValidateOptions, Validation, ValidationError, radial_bias,
-    validate,
-};
+use crate::engine::retrieval::{MatchRerankOptions, PhotoId, SelectionOptions};
+use crate::engine::sfm::{SfmOptions, VerifyOptions};
+use crate::engine::validate::{PoseAgreement, RadialBias, RadialBiasOptions, ValidateOptions};
+use stages::{Run, Stop};
 
 pub use sites::{AddPhotoError, NewSupportPhoto, Site, Sites, SupportRef};
 
@@ -657,12 +648,8 @@ impl<'a> Clock<'a> {
     }
 }
 
-/// A seed per purpose, so adding one random draw does not shift the others.
-fn rng_for(seed: u64, purpose: u64) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(seed ^ purpose.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-}
-
-/// Localize one photo on the loaded sites.
+/// Localize one photo on the loaded sites: the four stages ([`stages`]) in turn;
+/// the first that refuses the photo words the rejection.
 pub fn localize(
     query: &QueryPhoto,
     sites: &Sites,
@@ -671,781 +658,62 @@ pub fn localize(
     seed: u64,
     env: &Env,
 ) -> Result<Localization, Interrupted> {
+    let run = Run {
+        query,
+        options,
+        seed,
+        env,
+    };
     let mut clock = Clock::new(env.stopwatch);
     let mut trace = Trace::default();
-    let check = |stage: Stage| {
-        if env.deadline.expired() {
-            Err(Interrupted { stage })
-        } else {
-            Ok(())
-        }
+    let outcome = run_stages(&run, sites, scope, &mut clock, &mut trace);
+    let mut result = match outcome {
+        Ok(result) => result,
+        Err(Stop::Interrupted(i)) => return Err(i),
+        Err(Stop::Refused(r)) => r.into_result(trace.site.map(|i| &*sites.sites[i])),
     };
-    let reject =
-        |clock: Clock, trace: Trace, location: Option<String>, code: RejectionCode, reason: String| {
-            let mut result = LocalizationResult::rejected(location, code, reason);
-            result.timings_ms = clock.finish();
-            // The chosen site's frame, once there is one.
-            if let Some(site) = trace.site.map(|i| &sites.sites[i]) {
-                (result.units, result.frame) = (Some(site.units()), Some(site.frame()));
-            }
-            Localization { result, trace }
-        };
-
-    // 1. Retrieval.
-    (env.progress)(Stage::Retrieval);
-    let t = clock.now();
-    // A hint narrows the search to the geo-referenced sites near it, before
-    // any feature is extracted.
-    let hint = query.effective_hint();
-    let mut far_sites: Vec<usize> = Vec::new();
-    if let Some(h) = &hint {
-        let near: Vec<bool> = sites
-            .sites
-            .iter()
-            .map(|s| match s.distance_to_hint_m(h) {
-                Some(d) => d <= h.radius_m,
-                // A location without a geo reference cannot be placed: a
-                // caller's hint leaves it out, a photo's own GPS does not
-                // (most phone photos carry one, most locations are in SfM
-                // units).
-                None => h.from_gps,
-            })
-            .collect();
-        far_sites = (0..near.len()).filter(|&i| !near[i]).collect();
-        if !near.iter().any(|&n| n) {
-            clock.record(Stage::Retrieval, t);
-            let reason = format!(
-                "no geo-referenced location lies within {:.0} m of the {} ({:.6}°, {:.6}°)",
-                h.radius_m,
-                if h.from_gps {
-                    "photo's GPS position"
-                } else {
-                    "position hint"
-                },
-                h.latitude_deg,
-                h.longitude_deg
-            );
-            return Ok(reject(
-                clock,
-                trace,
-                None,
-                RejectionCode::NoLocationNearHint,
-                reason,
-            ));
-        }
-    }
-    let features = extract_sift(query.image, &options.sift);
-    trace.query_features = features.len();
-    if features.len() < options.min_query_features {
-        clock.record(Stage::Retrieval, t);
-        let reason = format!(
-            "the photo has {} SIFT features; at least {} are needed (blank, blurred or tiny?)",
-            features.len(),
-            options.min_query_features
-        );
-        return Ok(reject(clock, trace, None, RejectionCode::TooFewFeatures, reason));
-    }
-    check(Stage::Retrieval)?;
-    let mut exclude = scope.exclude.clone();
-    if let Some(site) = scope.site {
-        exclude.extend(sites.photos_outside(site));
-    }
-    if !far_sites.is_empty() {
-        exclude.extend(sites.photos_of_sites(|s| far_sites.contains(&s)));
-    }
-    let Some(index) = &sites.index else {
-        clock.record(Stage::Retrieval, t);
-        let reason = "no location is loaded".to_string();
-        return Ok(reject(
-            clock,
-            trace,
-            None,
-            RejectionCode::NoLocationLoaded,
-            reason,
-        ));
-    };
-    let support_descriptors = |id: PhotoId| -> Option<&[crate::engine::features::Descriptor]> {
-        let r = sites.support_of(id)?;
-        Some(&sites.sites[r.site].support.photos[r.photo].features.descriptors)
-    };
-    // Re-ranked by exact matching of the strongest features; the selected
-    // photos' full matches come back with the selection.
-    let selection = index.select_matched(
-        &features.descriptors,
-        &exclude,
-        &options.selection,
-        &options.rerank,
-        &support_descriptors,
-    );
-    let mut matches_by_photo: HashMap<PhotoId, Vec<Match>> = selection.matches.iter().cloned().collect();
-    clock.record(Stage::Retrieval, t);
-    let selected = match &selection.decision {
-        Ok(selected) => selected,
-        Err(reason) => {
-            let location = selection
-                .votes
-                .first()
-                .and_then(|(l, _)| index.location_name(*l))
-                .map(str::to_owned);
-            let code = match reason {
-                RejectionReason::EmptyIndex => RejectionCode::EmptyIndex,
-                RejectionReason::NoSimilarPhoto => RejectionCode::NoSimilarPhoto,
-                RejectionReason::TooFewSimilar { .. } => RejectionCode::TooFewSimilar,
-            };
-            return Ok(reject(clock, trace, location, code, reason.to_string()));
-        }
-    };
-    let site_index = match sites.find(&selected.location_name) {
-        Some(s) => s,
-        None => {
-            let reason = format!("location {:?} is indexed but not loaded", selected.location_name);
-            return Ok(reject(
-                clock,
-                trace,
-                None,
-                RejectionCode::LocationNotLoaded,
-                reason,
-            ));
-        }
-    };
-    let site = &sites.sites[site_index];
-    trace.site = Some(site_index);
-    let location = Some(site.name.clone());
-    let mut chosen: Vec<(usize, Vec<Match>)> = Vec::new();
-    for candidate in &selected.photos {
-        let Some(r) = sites.support_of(candidate.photo) else {
-            continue;
-        };
-        if r.site != site_index {
-            continue;
-        }
-        let matches = matches_by_photo.remove(&candidate.photo).unwrap_or_else(|| {
-            let support = &site.support.photos[r.photo];
-            match_descriptors_serial(&features, &support.features, &options.matching)
-        });
-        trace.selected.push((r, matches.len()));
-        chosen.push((r.photo, matches));
-    }
-    check(Stage::Reconstruction)?;
-
-    // 2. Reconstruction.
-    (env.progress)(Stage::Reconstruction);
-    let t = clock.now();
-    let (width, height) = (query.image.width() as u32, query.image.height() as u32);
-    let mut views = Vec::with_capacity(chosen.len() + 1);
-    views.push(SfmView {
-        keypoints: &features.keypoints,
-        width,
-        height,
-        intrinsics: query.intrinsics,
-        focal_prior: query.focal_prior,
-    });
-    for (j, _) in &chosen {
-        let photo = &site.support.photos[*j];
-        views.push(SfmView {
-            keypoints: &photo.features.keypoints,
-            width: photo.camera.intrinsics.width,
-            height: photo.camera.intrinsics.height,
-            intrinsics: Some(photo.camera.intrinsics),
-            focal_prior: None,
-        });
-    }
-    // Query–support pairs: verified now (fundamental or essential matrix).
-    let query_pairs: Vec<Option<VerifiedPair>> = chosen
-        .par_iter()
-        .enumerate()
-        .map(|(i, (_, matches))| {
-            let pair = ViewPair {
-                a: 0,
-                b: i + 1,
-                matches: matches.iter().map(|m| (m.query, m.train)).collect(),
-            };
-            let mut rng = rng_for(seed, 1000 + i as u64);
-            verify_pair(
-                &views[0],
-                &views[i + 1],
-                &pair,
-                &options.verify,
-                &mut rng,
-                env.deadline,
-            )
-        })
-        .collect();
-    // Support–support pairs: verified when the location was indexed.
-    let mut pairs: Vec<VerifiedPair> = query_pairs.iter().flatten().cloned().collect();
-    for (ia, (ja, _)) in chosen.iter().enumerate() {
-        for (ib, (jb, _)) in chosen.iter().enumerate().skip(ia + 1) {
-            if let Some(p) = site.verified_pair(*ja as u32, *jb as u32, ia + 1, ib + 1) {
-                pairs.push(p);
-            }
-        }
-    }
-    trace.query_pairs_verified = query_pairs.iter().flatten().count();
-    trace.query_pair_inliers = query_pairs.iter().flatten().map(|p| p.inliers.len()).sum();
-    trace.support_pairs = pairs.len() - trace.query_pairs_verified;
-    check(Stage::Reconstruction)?;
-    let mut rng = rng_for(seed, 2);
-    let reconstruction = reconstruct_around(&views, &pairs, 0, &options.sfm, &mut rng, env.deadline);
-    clock.record(Stage::Reconstruction, t);
-    check(Stage::Reconstruction)?;
-    let reconstruction: Reconstruction = match reconstruction {
-        Ok(r) => r,
-        Err(e) => {
-            let reason = format!("local structure from motion failed: {e}");
-            return Ok(reject(
-                clock,
-                trace,
-                location,
-                RejectionCode::ReconstructionFailed,
-                reason,
-            ));
-        }
-    };
-    trace.registered_views = reconstruction.cameras.iter().flatten().count();
-    trace.reconstruction_rms_px = Some(reconstruction.reprojection_rms_px);
-    trace.reconstruction_radial_gain = reconstruction.radial_rms_gain.first().copied().flatten();
-    trace.reconstruction_principal_point = reconstruction.principal_point_tests.first().copied().flatten();
-    let Some(query_in_gamma) = reconstruction.cameras[0] else {
-        let reason = format!(
-            "the photo could not be registered in the local reconstruction of {} support photos ({} registered)",
-            chosen.len(),
-            trace.registered_views
-        );
-        return Ok(reject(
-            clock,
-            trace,
-            location,
-            RejectionCode::QueryNotRegistered,
-            reason,
-        ));
-    };
-    trace.query_in_gamma = Some(query_in_gamma);
-    let support_cameras: Vec<(Camera, Camera)> = chosen
-        .iter()
-        .enumerate()
-        .filter_map(|(i, (j, _))| reconstruction.cameras[i + 1].map(|b| (b, site.support.photos[*j].camera)))
-        .collect();
-    if support_cameras.len() < options.min_registered_support {
-        let reason = format!(
-            "only {} support photo(s) registered with the photo in the local reconstruction; {} needed",
-            support_cameras.len(),
-            options.min_registered_support
-        );
-        return Ok(reject(
-            clock,
-            trace,
-            location,
-            RejectionCode::TooFewRegisteredSupport,
-            reason,
-        ));
-    }
-
-    // 3. Calibration: the verified query–support matches (the 2D–2D matches A)
-    // lifted onto the mesh through the support cameras, or triangulated from
-    // the selected support cameras where the verified support–support matches
-    // track a feature through several of them (only selected photos: a
-    // left-out photo never lends its camera).
-    (env.progress)(Stage::Calibration);
-    let t = clock.now();
-    let support_views: Vec<SupportView> = chosen
-        .iter()
-        .map(|(j, _)| {
-            let photo = &site.support.photos[*j];
-            SupportView {
-                camera: &photo.camera,
-                keypoints: &photo.features.keypoints,
-                points_in_world: &photo.points_in_world,
-            }
-        })
-        .collect();
-    let query_matches: Vec<&[(u32, u32)]> = query_pairs
-        .iter()
-        .map(|p| p.as_ref().map_or(&[][..], |p| &p.inliers[..]))
-        .collect();
-    // The support pairs of the reconstruction, views 1.. being `chosen` 0..
-    let support_matches: Vec<ViewMatches> = pairs
-        .iter()
-        .filter(|p| p.a > 0 && p.b > 0)
-        .map(|p| ViewMatches {
-            a: p.a - 1,
-            b: p.b - 1,
-            matches: &p.inliers,
-        })
-        .collect();
-    let (corr, point_stats) = correspondences_from_matches(
-        &features.keypoints,
-        &support_views,
-        &query_matches,
-        &support_matches,
-        &options.calibration.points,
-    );
-    trace.points = Some(point_stats);
-    trace.correspondences = corr.len();
-    let mut rng = rng_for(seed, 3);
-    let calibration = calibrate(
-        &corr,
-        &site.caster,
-        width,
-        height,
-        query.intrinsics.as_ref(),
-        query.focal_prior,
-        &options.calibration,
-        &mut rng,
-        env.deadline,
-    );
-    clock.record(Stage::Calibration, t);
-    check(Stage::Calibration)?;
-    let calibration: Calibration = match calibration {
-        Ok(c) => c,
-        Err(e) => {
-            let reason = format!("no camera from {} 2D–3D correspondences: {e}", corr.len());
-            return Ok(reject(clock, trace, location, RejectionCode::NoCamera, reason));
-        }
-    };
-    // The focal-length check and the refinement below count as calibration.
-    let t = clock.now();
-    // A pinhole calibration of a photo whose reconstruction found a lens
-    // clearly: the mesh's correspondences may sit at the photo's centre,
-    // where a lens barely shows, while the reconstruction's features cover
-    // it all. The calibration takes that lens where it explains its own
-    // correspondences better; the model check below judges it on them.
-    let mut lens_borrowed = false;
-    let calibration = match options.borrow_reconstruction_lens {
-        Some(borrow)
-            if query.intrinsics.is_none()
-                && trace
-                    .reconstruction_radial_gain
-                    .is_some_and(|g| g >= borrow.min_reconstruction_gain) =>
-        {
-            match crate::engine::calibrate::with_borrowed_lens(
-                &calibration,
-                &corr,
-                query_in_gamma.intrinsics.distortion,
-                &options.calibration,
-            ) {
-                Some((borrowed, gain))
-                    if (borrowed.camera.intrinsics.fx / query_in_gamma.intrinsics.fx - 1.0).abs()
-                        <= borrow.max_focal_gap =>
-                {
-                    lens_borrowed = true;
-                    trace.borrowed_lens_gain = Some(gain);
-                    borrowed
-                }
-                _ => calibration,
-            }
-        }
-        _ => calibration,
-    };
-    let free_focal = calibration.camera.intrinsics.fx;
-    let principal_point_shift = calibration.principal_point_shift;
-    let focal_std = crate::engine::optim::abs_pose::focal_std(
-        &calibration.camera,
-        &corr.pixels,
-        &corr.points,
-        Some(&calibration.inliers),
-    )
-    .map(|s| s / free_focal);
-    trace.free_focal_std = focal_std;
-    let calibration = match (query.intrinsics, options.calibration.reconstruction_focal_gap) {
-        (None, Some(gap))
-            if focal_std.is_none_or(|s| s >= options.calibration.reconstruction_focal_min_std) =>
-        {
-            with_reconstruction_focal(
-                calibration,
-                &query_in_gamma,
-                gap,
-                &corr,
-                &site.caster,
-                (width, height),
-                &options.calibration,
-                seed,
-                env.deadline,
-            )
-        }
-        _ => calibration,
-    };
-    let mut focal_borrowed = calibration.camera.intrinsics.fx != free_focal;
-    // The calibrated camera and its inliers' points refined against the
-    // fixed support cameras, where those agree with their own matches
-    // (`calibrate::joint`). The focal length moves with it only when it is
-    // the calibration's own: a borrowed one was checked as it is.
-    let mut calibration = calibration;
-    if let Some(joint) = &options.calibration.joint {
-        let support: Vec<&Camera> = support_views.iter().map(|v| v.camera).collect();
-        let refined = refine_with_support_rays(
-            &calibration.camera,
-            &corr,
-            &calibration.inliers,
-            &support,
-            query.intrinsics.is_none() && !focal_borrowed,
-            // k1 moves with it where the calibration found a lens.
-            query.intrinsics.is_none() && !calibration.camera.intrinsics.distortion.is_zero(),
-            joint,
-            env.deadline,
-        );
-        if let Ok(r) = &refined {
-            calibration.camera = r.camera;
-        }
-        trace.joint = Some(refined.map(|r| r.report));
-    }
-    clock.record(Stage::Calibration, t);
-    check(Stage::Calibration)?;
-    trace.calibrated = Some(calibration.camera);
-    trace.calibration = Some(CalibrationSummary {
-        inliers: calibration.inliers.len(),
-        iterations: calibration.iterations,
-        reprojection_rms_px: calibration.reprojection_rms_px,
-        replaced_focal: focal_borrowed.then_some(free_focal),
-        radial_rms_gain: calibration.radial_rms_gain,
-        principal_point_shift,
-        free_principal_point: calibration.free_principal_point,
-        tangential_rms_gain: calibration.tangential_rms_gain,
-        radial_robust_gain: calibration.radial_robust_gain,
-        lens_sensitivity: calibration.lens_sensitivity,
-    });
-
-    // 4. Validation.
-    (env.progress)(Stage::Validation);
-    let t = clock.now();
-    let bias_of = |c: &Calibration| {
-        options.model_fit.as_ref().map(|o| {
-            let b = radial_bias(&c.camera, &corr.pixels, &corr.points, &c.inliers, o);
-            (b.fits(o), b)
-        })
-    };
-    let mut bias = bias_of(&calibration);
-    // Only where the support cameras agree with their own matches (the
-    // refinement on them ran): on fountain, whose support poses reproject
-    // to 2 px, the refit's lens chased their errors (`gail eval` at
-    // `distort:-0.12` and `-0.2`: one more camera accepted each, both
-    // wrong); on sceaux at `distort:-0.05` it took 7 refused photos to
-    // right cameras.
-    let supports_agree = matches!(trace.joint, Some(Ok(_)));
-    if matches!(bias, Some((false, _)))
-        && options.lens_refit_on_model_failure
-        && (supports_agree || options.lens_refit_without_joint)
-        && query.intrinsics.is_none()
-        && let Some(refit) = crate::engine::calibrate::with_lens_refit(
-            &calibration,
-            &corr,
-            width,
-            height,
-            &options.calibration,
-        )
-    {
-        let refit_bias = bias_of(&refit);
-        trace.lens_refit = Some(refit_bias.as_ref().is_some_and(|(fits, _)| *fits));
-        if let Some((true, _)) = &refit_bias {
-            calibration = refit;
-            bias = refit_bias;
-            focal_borrowed = false;
-            lens_borrowed = false;
-            trace.calibrated = Some(calibration.camera);
-        }
-    }
-    trace.radial_bias = bias.as_ref().map(|(_, b)| b.clone());
-    trace.uncertainty = crate::engine::optim::pose_uncertainty(
-        &calibration.camera,
-        &corr.pixels,
-        &corr.points,
-        Some(&calibration.inliers),
-        query.intrinsics.is_none(),
-        query.intrinsics.is_none() && calibration.principal_point_free,
-    );
-    if let Some((false, b)) = &bias {
-        clock.record(Stage::Validation, t);
-        let o = options.model_fit.as_ref().expect("checked");
-        let structure = match (b.share() <= o.max_bias_share, b.significant_ring(o)) {
-            (true, Some((ring, z))) => format!(
-                "{:+.2} px mean along the radius in ring {} of {} over {} inliers, {:.0} % of their {:.2} px RMS and {:.1} standard errors, at most {:.1} beyond {:.0} %",
-                b.rings[ring].0,
-                ring + 1,
-                b.rings.len(),
-                b.rings[ring].1,
-                100.0 * b.rings[ring].0.abs() / b.rms_px,
-                b.rms_px,
-                z,
-                o.significance.map_or(f64::INFINITY, |s| s.max_bias_z),
-                o.significance.map_or(0.0, |s| 100.0 * s.significant_share),
-            ),
-            _ => format!(
-                "{:+.2} px mean along the radius in ring {} of {}, {:.0} % of their {:.2} px RMS, at most {:.0} %",
-                b.rings[b.worst_ring].0,
-                b.worst_ring + 1,
-                b.rings.len(),
-                100.0 * b.share(),
-                b.rms_px,
-                100.0 * o.max_bias_share
-            ),
-        };
-        let reason = format!(
-            "the calibrated camera's model does not explain its {} inliers: their residuals keep a radial structure ({structure}); a lens distortion the model lacks?",
-            calibration.inliers.len(),
-        );
-        return Ok(reject(
-            clock,
-            trace,
-            location,
-            RejectionCode::LensModelMisfit,
-            reason,
-        ));
-    }
-    let mut rng = rng_for(seed, 4);
-    let validation = validate(
-        &support_cameras,
-        &query_in_gamma,
-        &calibration.camera,
-        &site.caster,
-        &options.validation,
-        &mut rng,
-    );
-    clock.record(Stage::Validation, t);
-    let validation: Validation = match validation {
-        Ok(v) => v,
-        // The validation words its own refusal of the camera model.
-        Err(e @ ValidationError::PrincipalPointDisagreement { .. }) => {
-            let code = RejectionCode::PrincipalPointDisagreement;
-            return Ok(reject(clock, trace, location, code, e.to_string()));
-        }
-        Err(e) => {
-            let reason = format!("the reconstruction cannot be aligned with the support cameras: {e}");
-            return Ok(reject(clock, trace, location, RejectionCode::NoAlignment, reason));
-        }
-    };
-    trace.validation = Some(ValidationSummary {
-        centre_inliers: validation.centre_inliers,
-        centre_rms: validation.centre_rms,
-        position_gap: validation.position_gap,
-        mapped_query: validation.mapped_query,
-    });
-    let metrics = validation.metrics;
-    let camera = calibration.camera.scaled(1.0 / query.scale);
-    let focal_source = if query.intrinsics.is_some() {
-        FocalSource::Known
-    } else if focal_borrowed {
-        FocalSource::Reconstruction
-    } else {
-        FocalSource::Calibration
-    };
-    let known = query.intrinsics.is_some();
-    let from_calibration = |free: bool| match (known, free) {
-        (true, _) => ParameterSource::Known,
-        (false, true) => ParameterSource::Calibration,
-        (false, false) => ParameterSource::Prior,
-    };
-    let sources = ModelSources {
-        principal_point: from_calibration(calibration.principal_point_free),
-        distortion: if lens_borrowed {
-            ParameterSource::Reconstruction
-        } else {
-            from_calibration(!calibration.camera.intrinsics.distortion.is_zero())
-        },
-    };
-    let camera_result = camera_result(&camera, Some(focal_source), Some(sources));
-    let validation_result = ValidationResult {
-        e_xor: metrics.e_xor,
-        e_ssd: metrics.e_ssd,
-        passed: metrics.passed,
-    };
-    let timings = clock.finish();
-    let quality = trace.uncertainty.map(|u| {
-        let a = &options.accuracy;
-        let scale = if query.intrinsics.is_some() {
-            site.accuracy_known_intrinsics
-        } else {
-            site.accuracy
-        };
-        let position_accuracy = scale.position
-            * (a.position_factor * u.position)
-                .hypot(a.support_share * validation.centre_rms)
-                .hypot(a.gap_share * validation.position_gap);
-        Quality {
-            position_accuracy,
-            // Metres where the frame is metric or geo-referenced (its scale known).
-            position_accuracy_m: match (&site.geo, site.units()) {
-                (Some(g), _) => Some(position_accuracy * g.metres_per_unit),
-                (None, Units::M) => Some(position_accuracy),
-                (None, Units::Sfm) => None,
-            },
-            rotation_accuracy_deg: scale.rotation * a.rotation_factor * u.rotation_deg,
-            focal_accuracy_pct: u.focal_rel.map(|f| 100.0 * a.focal_factor * f),
-            inliers: calibration.inliers.len(),
-            correspondences: corr.len(),
-            inlier_rms_px: calibration.reprojection_rms_px / query.scale,
-            max_e_xor: options.validation.thresholds.max_e_xor,
-            max_e_ssd: options.validation.thresholds.max_e_ssd,
-        }
-    });
-    // A camera farther from the hint than its radius and the camera's own
-    // accuracy contradicts the caller (or the photo's GPS).
-    let hint_distance_m = match (&hint, &site.geo) {
-        (Some(h), Some(geo)) => {
-            let centre = geo.ecef_of(&camera.position());
-            let enu = crate::engine::geometry::geo::enu_from_ecef_point(&h.geodetic(), &centre);
-            Some((h, enu.x.hypot(enu.y)))
-        }
-        _ => None,
-    };
-    if metrics.passed
-        && let Some((h, d)) = hint_distance_m
-    {
-        let accuracy_m = quality
-            .as_ref()
-            .and_then(|q| q.position_accuracy_m)
-            .unwrap_or(0.0);
-        if d > h.radius_m + accuracy_m {
-            let reason = format!(
-                "the verified camera stands {d:.0} m from the {} ({:.0} m radius, its own accuracy {accuracy_m:.1} m)",
-                if h.from_gps {
-                    "photo's GPS position"
-                } else {
-                    "position hint"
-                },
-                h.radius_m
-            );
-            let mut result = LocalizationResult::rejected(location, RejectionCode::FarFromHint, reason);
-            result.timings_ms = timings;
-            (result.units, result.frame) = (Some(site.units()), Some(site.frame()));
-            result.validation = Some(validation_result);
-            return Ok(Localization { result, trace });
-        }
-    }
-    let result = if metrics.passed {
-        LocalizationResult {
-            quality,
-            status: Status::Accepted,
-            location,
-            stage: None,
-            reason: None,
-            code: None,
-            units: Some(site.units()),
-            frame: Some(site.frame()),
-            geopose: site.geo.as_ref().map(|g| geopose(&camera, g)),
-            camera: Some(camera_result),
-            validation: Some(validation_result),
-            timings_ms: timings,
-        }
-    } else {
-        let thresholds = &options.validation.thresholds;
-        let mut why = Vec::new();
-        let maps_disagree = !(metrics.e_xor <= thresholds.max_e_xor && metrics.e_ssd <= thresholds.max_e_ssd);
-        if metrics.e_xor > thresholds.max_e_xor {
-            why.push(format!("E_XOR {:.3} > {}", metrics.e_xor, thresholds.max_e_xor));
-        }
-        if metrics.e_ssd > thresholds.max_e_ssd {
-            why.push(format!("E_SSD {:.4} > {}", metrics.e_ssd, thresholds.max_e_ssd));
-        }
-        if let Some(a) = &options.validation.agreement {
-            let ratio = validation.position_gap / validation.scene_depth;
-            if validation.rotation_gap_deg > a.max_rotation_deg || not_at_most(ratio, a.max_position_ratio) {
-                why.push(format!(
-                    "the two cameras differ by {:.1}° (at most {}) and {:.1} % of the scene depth (at most {} %)",
-                    validation.rotation_gap_deg,
-                    a.max_rotation_deg,
-                    100.0 * ratio,
-                    100.0 * a.max_position_ratio
-                ));
-            }
-        }
-        let only_the_cameras = !maps_disagree && !why.is_empty();
-        if why.is_empty() {
-            why.push("the two range maps share no foreground pixel".into());
-        }
-        LocalizationResult {
-            status: Status::Rejected,
-            location,
-            stage: Some(Stage::Validation),
-            code: Some(if only_the_cameras {
-                RejectionCode::CamerasDisagree
-            } else {
-                RejectionCode::RangeMapsDisagree
-            }),
-            units: Some(site.units()),
-            frame: Some(site.frame()),
-            reason: Some(format!(
-                "the calibrated camera and the reconstruction's camera disagree on the mesh: {}",
-                why.join(", ")
-            )),
-            camera: None,
-            validation: Some(validation_result),
-            quality: None,
-            timings_ms: timings,
-            geopose: None,
-        }
-    };
+    result.timings_ms = clock.finish();
     Ok(Localization { result, trace })
 }
 
-/// The calibration again with the reconstruction's focal length as known,
-/// when it is within `gap` of the calibration's own and explains nearly as
-/// many correspondences; the first calibration otherwise.
-#[allow(clippy::too_many_arguments)]
-fn with_reconstruction_focal(
-    calibration: Calibration,
-    query_in_gamma: &Camera,
-    gap: f64,
-    corr: &Correspondences,
-    caster: &crate::engine::mesh::RayCaster,
-    (width, height): (u32, u32),
-    options: &CalibrationOptions,
-    seed: u64,
-    deadline: &dyn Deadline,
-) -> Calibration {
-    let f_sfm = query_in_gamma.intrinsics.fx;
-    let f_cal = calibration.camera.intrinsics.fx;
-    if !(f_sfm.is_finite() && f_sfm > 0.0 && (f_sfm / f_cal - 1.0).abs() <= gap) {
-        return calibration;
-    }
-    // The reconstruction's focal with the calibration's own principal
-    // point and lens. Not the reconstruction's principal point: borrowed
-    // with the focal, it left the validation nothing independent to check
-    // the intrinsics with, and `gail eval` then accepted two wrong cameras
-    // on the synthetic site (its principal point 4.5 % and 10.9 % off a
-    // true centre), although it fixed most of fountain at crop:0.7.
-    let own = &calibration.camera.intrinsics;
-    let k = Intrinsics {
-        distortion: own.distortion,
-        cx: own.cx,
-        cy: own.cy,
-        ..Intrinsics::centred(width, height, f_sfm)
-    };
-    let mut rng = rng_for(seed, 5);
-    // The mesh's correspondences must support the borrowed focal nearly as
-    // well as their own: a focal they contradict is the reconstruction's error.
-    match calibrate(
-        corr,
-        caster,
-        width,
-        height,
-        Some(&k),
-        None,
-        options,
-        &mut rng,
-        deadline,
-    ) {
-        Ok(mut known) if 10 * known.inliers.len() >= 9 * calibration.inliers.len() => {
-            // Its principal point and lens are the calibration's, as the
-            // tests that chose them.
-            known.principal_point_free = calibration.principal_point_free;
-            known.radial_rms_gain = calibration.radial_rms_gain;
-            known.tangential_rms_gain = calibration.tangential_rms_gain;
-            known.radial_robust_gain = calibration.radial_robust_gain;
-            known.lens_sensitivity = calibration.lens_sensitivity;
-            known.free_principal_point = calibration.free_principal_point;
-            known
-        }
-        _ => calibration,
-    }
+/// The stages in turn, each timed whether it passes or refuses.
+fn run_stages(
+    run: &Run,
+    sites: &Sites,
+    scope: &Scope,
+    clock: &mut Clock,
+    trace: &mut Trace,
+) -> Result<LocalizationResult, Stop> {
+    let retrieved = timed(run, clock, Stage::Retrieval, || {
+        stages::retrieve(run, sites, scope, trace)
+    })?;
+    let site = &sites.sites[retrieved.site];
+    let reconstructed = timed(run, clock, Stage::Reconstruction, || {
+        stages::reconstruct(run, site, &retrieved, trace)
+    })?;
+    let mut calibrated = timed(run, clock, Stage::Calibration, || {
+        stages::calibrate_photo(run, site, &retrieved, &reconstructed, trace)
+    })?;
+    let validation = timed(run, clock, Stage::Validation, || {
+        stages::validate_photo(run, site, &reconstructed, &mut calibrated, trace)
+    })?;
+    Ok(stages::answer(
+        run,
+        site,
+        &retrieved,
+        &calibrated,
+        &validation,
+        trace,
+    )?)
 }
 
-/// Full matching of a selected photo the retrieval did not hand matches back
-/// for (serial: callers are already parallel or rare).
-fn match_descriptors_serial(query: &Features, support: &Features, options: &MatchOptions) -> Vec<Match> {
-    let options = MatchOptions {
-        parallel: false,
-        ..*options
-    };
-    crate::engine::features::match_descriptors(&query.descriptors, &support.descriptors, &options)
+/// `stage` begun (the progress callback told), run, and its time recorded.
+fn timed<T>(run: &Run, clock: &mut Clock, stage: Stage, f: impl FnOnce() -> T) -> T {
+    (run.env.progress)(stage);
+    let since = clock.now();
+    let out = f();
+    clock.record(stage, since);
+    out
 }
 
 /// Where the principal point and the lens of a result came from.

@@ -181,6 +181,68 @@ pub struct Validation {
     pub mapped_map: DepthMap,
 }
 
+/// Why the two camera estimates fail the validation, in words
+/// ([`Validation::disagreement`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Disagreement {
+    /// The range maps disagree: E_XOR or E_SSD over its threshold, or no
+    /// foreground pixel shared (the cameras' direct disagreement, if any, is
+    /// among the reasons).
+    RangeMaps(Vec<String>),
+    /// The range maps agree, but the two cameras differ by more than
+    /// [`ValidateOptions::agreement`] allows.
+    Cameras(Vec<String>),
+}
+
+impl std::fmt::Display for Disagreement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (Disagreement::RangeMaps(reasons) | Disagreement::Cameras(reasons)) = self;
+        write!(
+            f,
+            "the calibrated camera and the reconstruction's camera disagree on the mesh: {}",
+            reasons.join(", ")
+        )
+    }
+}
+
+impl Validation {
+    /// Why the verdict is a refusal, each failed check with its figure and
+    /// threshold (`None`: `metrics.passed`). `options` are those it was run with.
+    pub fn disagreement(&self, options: &ValidateOptions) -> Option<Disagreement> {
+        if self.metrics.passed {
+            return None;
+        }
+        let (m, t) = (&self.metrics, &options.thresholds);
+        let mut why = Vec::new();
+        let maps_disagree = !(m.e_xor <= t.max_e_xor && m.e_ssd <= t.max_e_ssd);
+        if m.e_xor > t.max_e_xor {
+            why.push(format!("E_XOR {:.3} > {}", m.e_xor, t.max_e_xor));
+        }
+        if m.e_ssd > t.max_e_ssd {
+            why.push(format!("E_SSD {:.4} > {}", m.e_ssd, t.max_e_ssd));
+        }
+        if let Some(a) = &options.agreement {
+            let ratio = self.position_gap / self.scene_depth;
+            if self.rotation_gap_deg > a.max_rotation_deg || not_at_most(ratio, a.max_position_ratio) {
+                why.push(format!(
+                    "the two cameras differ by {:.1}° (at most {}) and {:.1} % of the scene depth (at most {} %)",
+                    self.rotation_gap_deg,
+                    a.max_rotation_deg,
+                    100.0 * ratio,
+                    100.0 * a.max_position_ratio
+                ));
+            }
+        }
+        if !maps_disagree && !why.is_empty() {
+            return Some(Disagreement::Cameras(why));
+        }
+        if why.is_empty() {
+            why.push("the two range maps share no foreground pixel".into());
+        }
+        Some(Disagreement::RangeMaps(why))
+    }
+}
+
 /// Why validation could not be carried out (a failed check is a
 /// [`Validation`] with `metrics.passed == false`, not an error).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

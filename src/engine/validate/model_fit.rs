@@ -105,6 +105,37 @@ impl RadialBias {
         self.share() <= options.max_bias_share && self.significant_ring(options).is_none()
     }
 
+    /// The structure that fails [`Self::fits`], in words: the significant ring where
+    /// one is, else the worst ring against `max_bias_share`.
+    pub fn misfit(&self, options: &RadialBiasOptions) -> String {
+        match (
+            self.share() <= options.max_bias_share,
+            self.significant_ring(options),
+        ) {
+            (true, Some((ring, z))) => format!(
+                "{:+.2} px mean along the radius in ring {} of {} over {} inliers, {:.0} % of their {:.2} px RMS and {:.1} standard errors, at most {:.1} beyond {:.0} %",
+                self.rings[ring].0,
+                ring + 1,
+                self.rings.len(),
+                self.rings[ring].1,
+                100.0 * self.rings[ring].0.abs() / self.rms_px,
+                self.rms_px,
+                z,
+                options.significance.map_or(f64::INFINITY, |s| s.max_bias_z),
+                options.significance.map_or(0.0, |s| 100.0 * s.significant_share),
+            ),
+            _ => format!(
+                "{:+.2} px mean along the radius in ring {} of {}, {:.0} % of their {:.2} px RMS, at most {:.0} %",
+                self.rings[self.worst_ring].0,
+                self.worst_ring + 1,
+                self.rings.len(),
+                100.0 * self.share(),
+                self.rms_px,
+                100.0 * options.max_bias_share
+            ),
+        }
+    }
+
     /// The first judged ring (enough inliers) whose mean is at least
     /// `significant_share` of the RMS and `max_bias_z` standard errors, with
     /// its z (`|mean|·√count / RMS`).
