@@ -5,9 +5,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::engine::result::LocalizationResult;
 
+use super::clock::rfc3339;
 use super::db::{JobRecord, JobState};
 use super::localizer::LocationInfo;
-use super::state::rfc3339;
 
 /// A localization job.
 #[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]

@@ -17,24 +17,24 @@
 //! - **Registry.** Each node writes its heartbeat (`nodes`) and what it holds, with
 //!   the version (`node_locations`), every `cluster.heartbeat_ms` and after each change.
 //!   A submission is admitted only when a live node holds its location ([`admits`]);
-//!   a worker claims only jobs for the locations it holds ([`Cluster::held`]).
+//!   a worker claims only jobs for the locations it holds ([`held`]).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::{Read, Write};
 use std::path::{Component, Path, PathBuf};
-use std::sync::Mutex;
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
-use tokio::sync::{Notify, watch};
 use tokio::task::JoinHandle;
 
+use super::clock::now_ms;
 use super::db::{CHUNK_BYTES, CatalogEntry};
 use super::error::ServiceError;
 use super::localizer::{LocalizeError, LocationInfo};
+use super::node::lock;
 use super::photo::hex;
-use super::state::{AppState, now_ms};
+use super::state::AppState;
 
 /// The file naming the manifest a cached folder was built from (left out of manifests).
 const LOCAL_MANIFEST: &str = ".gail-manifest.json";
@@ -117,104 +117,39 @@ fn safe_relative(path: &str) -> Option<PathBuf> {
     (!path.is_empty() && p.components().all(|c| matches!(c, Component::Normal(_)))).then(|| p.to_path_buf())
 }
 
-/// What this node holds and is doing, beside the localizer.
-pub struct Cluster {
-    pub node_id: String,
-    started_at: i64,
-    /// The catalog version each location loaded here was loaded at; "" for one this
-    /// node alone has (a configured folder on SQLite, a test localizer's own).
-    versions: Mutex<BTreeMap<String, String>>,
-    /// The catalog's versions as last read.
-    catalog: Mutex<BTreeMap<String, String>>,
-    /// Locations being loaded in the background now.
-    loading: Mutex<BTreeSet<String>>,
-    /// Locations that failed to load, and why.
-    failed: Mutex<BTreeMap<String, String>>,
-    /// Wakes the sync task: a change made here, or a notification.
-    pub changed: Notify,
-    /// True once the first sync (configured folders, then the catalog) is over.
-    initial: watch::Sender<bool>,
-    addr: Mutex<String>,
+/// Load a location folder through the localizer (off the async runtime) and remember it.
+/// It runs to the end in its own task: a cancelled request (the client gone) must not
+/// leave a location served but not remembered.
+pub async fn load(state: &AppState, dir: PathBuf) -> Result<LocationInfo, LocalizeError> {
+    let st = state.clone();
+    tokio::spawn(async move {
+        let loc = st.localizer.clone();
+        let d = dir.clone();
+        let info = tokio::task::spawn_blocking(move || loc.load_location(&d))
+            .await
+            .map_err(|e| LocalizeError::Internal(format!("loading panicked: {e}")))??;
+        st.location_dirs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(info.name.clone(), dir);
+        Ok(info)
+    })
+    .await
+    .map_err(|e| LocalizeError::Internal(format!("loading failed: {e}")))?
 }
 
-impl Cluster {
-    pub fn new(node_id: String) -> Self {
-        Self {
-            node_id,
-            started_at: now_ms(),
-            versions: Mutex::new(BTreeMap::new()),
-            catalog: Mutex::new(BTreeMap::new()),
-            loading: Mutex::new(BTreeSet::new()),
-            failed: Mutex::new(BTreeMap::new()),
-            changed: Notify::new(),
-            initial: watch::channel(false).0,
-            addr: Mutex::new(String::new()),
-        }
-    }
-
-    pub fn set_addr(&self, addr: String) {
-        *lock(&self.addr) = addr;
-    }
-
-    /// The locations this node can run jobs for: loaded, in `locations.serve`, and at the
-    /// catalog's version (a location being replaced by a newer version is not, so a job
-    /// never runs on an old version once the new one is published).
-    pub fn held(&self, state: &AppState) -> Vec<String> {
-        let versions = lock(&self.versions);
-        let catalog = lock(&self.catalog);
-        state
-            .localizer
-            .locations()
-            .into_iter()
-            .filter(|l| l.ready && state.settings.serves(&l.name))
-            .filter(|l| match catalog.get(&l.name) {
-                None => true,
-                Some(v) => versions.get(&l.name) == Some(v),
-            })
-            .map(|l| l.name)
-            .collect()
-    }
-
-    pub fn loading(&self) -> Vec<String> {
-        lock(&self.loading).iter().cloned().collect()
-    }
-
-    pub fn failed(&self) -> BTreeMap<String, String> {
-        lock(&self.failed).clone()
-    }
-
-    pub fn initial_load_done(&self) -> bool {
-        *self.initial.borrow()
-    }
-
-    /// Wait until the first sync is over (tests; a `gail serve` answers /readyz meanwhile).
-    pub async fn wait_initial_load(&self) {
-        let mut rx = self.initial.subscribe();
-        let _ = rx.wait_for(|done| *done).await;
-    }
-
-    /// The version of `name` loaded here, if any.
-    pub fn version_of(&self, name: &str) -> Option<String> {
-        lock(&self.versions).get(name).cloned()
-    }
-
-    fn set_version(&self, name: &str, version: &str) {
-        lock(&self.versions).insert(name.to_string(), version.to_string());
-    }
-
-    fn forget(&self, name: &str) {
-        lock(&self.versions).remove(name);
-        lock(&self.catalog).remove(name);
-    }
-}
-
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Whether the location files live in the database (PostgreSQL: a cluster).
-pub fn blobs_in_db(state: &AppState) -> bool {
-    !state.db.is_sqlite()
+/// The locations this node can run jobs for: loaded, in `locations.serve`, and at the
+/// catalog's version (a location being replaced by a newer version is not, so a job
+/// never runs on an old version once the new one is published).
+pub fn held(state: &AppState) -> Vec<String> {
+    state
+        .localizer
+        .locations()
+        .into_iter()
+        .filter(|l| l.ready && state.settings.serves(&l.name))
+        .filter(|l| state.cluster.is_current(&l.name))
+        .map(|l| l.name)
+        .collect()
 }
 
 fn alive_since(state: &AppState) -> i64 {
@@ -224,7 +159,7 @@ fn alive_since(state: &AppState) -> i64 {
 /// Whether a submission for `location` (any location when `None`) can be admitted: this
 /// node holds it, or a live node says it does.
 pub async fn admits(state: &AppState, location: Option<&str>) -> Result<bool, sqlx::Error> {
-    let held = state.cluster.held(state);
+    let held = held(state);
     let here = match location {
         Some(name) => held.iter().any(|h| h == name),
         None => !held.is_empty(),
@@ -254,7 +189,7 @@ pub async fn report(state: &AppState) -> Result<(), sqlx::Error> {
         .db
         .heartbeat(&c.node_id, &addr, c.started_at, now_ms())
         .await?;
-    let held = c.held(state);
+    let held = held(state);
     let infos: BTreeMap<String, LocationInfo> = state
         .localizer
         .locations()
@@ -283,7 +218,7 @@ pub async fn publish(state: &AppState, info: &LocationInfo, dir: &Path) -> Resul
     let manifest = tokio::task::spawn_blocking(move || build_manifest(&d))
         .await
         .map_err(|e| ServiceError::Corrupt(format!("hashing a location panicked: {e}")))??;
-    let in_db = blobs_in_db(state);
+    let in_db = state.blobs_in_db();
     if in_db {
         for f in &manifest.files {
             if !state.db.blob_exists(&f.sha256).await? {
@@ -469,7 +404,7 @@ async fn download_file(state: &AppState, f: &ManifestFile, dst: &Path) -> Result
 /// for /readyz, workers woken and the registry written once it is in.
 async fn load_here(state: &AppState, label: &str, dir: PathBuf) -> Result<LocationInfo, LocalizeError> {
     lock(&state.cluster.loading).insert(label.to_string());
-    let r = super::routes::locations::load(state, dir).await;
+    let r = load(state, dir).await;
     lock(&state.cluster.loading).remove(label);
     match &r {
         Ok(info) => {
@@ -500,7 +435,7 @@ async fn load_configured(state: &AppState) {
         match load_here(state, &label, dir.clone()).await {
             Ok(info) => {
                 tracing::info!(location = %info.name, dir = %dir.display(), "location loaded");
-                if blobs_in_db(state) {
+                if state.blobs_in_db() {
                     if let Err(e) = publish(state, &info, &dir).await {
                         tracing::warn!(location = %info.name, error = %e, "publishing a configured location failed");
                     }
@@ -563,7 +498,7 @@ pub async fn sync_once(state: &AppState) -> Result<(), ServiceError> {
         if loaded && e.version.is_some() && state.cluster.version_of(&e.name) == e.version {
             continue;
         }
-        let dir = match (&e.manifest, blobs_in_db(state)) {
+        let dir = match (&e.manifest, state.blobs_in_db()) {
             (Some(m), true) => match materialize(state, &e.name, m).await {
                 Ok(d) => d,
                 Err(err) => {
@@ -659,7 +594,7 @@ pub fn spawn(state: &AppState) -> Vec<JoinHandle<()>> {
             }
         }));
     }
-    if blobs_in_db(state) {
+    if state.blobs_in_db() {
         let st = state.clone();
         tasks.push(tokio::spawn(async move {
             loop {

@@ -18,6 +18,7 @@
 pub mod api;
 pub mod assets;
 pub mod auth;
+pub mod clock;
 pub mod cluster;
 pub mod conditional;
 pub mod config;
@@ -27,6 +28,7 @@ pub mod exposition;
 pub mod http;
 pub mod jobs;
 pub mod localizer;
+pub mod node;
 pub mod photo;
 pub mod pipeline_localizer;
 pub mod problem;

@@ -288,6 +288,31 @@ impl From<super::error::ServiceError> for Problem {
     }
 }
 
+/// A localizer's refusal as the API words it.
+impl From<super::localizer::LocalizeError> for Problem {
+    fn from(e: super::localizer::LocalizeError) -> Self {
+        use super::localizer::LocalizeError;
+        match e {
+            LocalizeError::Unavailable(m) => Problem::new(
+                StatusCode::NOT_IMPLEMENTED,
+                "not-implemented",
+                "Not implemented",
+                m,
+            ),
+            LocalizeError::UnknownLocation(l) => {
+                Problem::unprocessable("unknown-location", format!("no location {l:?}"))
+            }
+            LocalizeError::Location(e) => Problem::unprocessable("invalid-location", e.to_string()),
+            LocalizeError::BadPhoto(m) => Problem::unprocessable("invalid-image", m),
+            e @ LocalizeError::AlreadyInSupport { .. } => {
+                Problem::conflict("already-promoted", e.to_string())
+            }
+            LocalizeError::Conflict(m) => Problem::conflict("conflict", m),
+            e => Problem::internal(e),
+        }
+    }
+}
+
 impl From<sqlx::Error> for Problem {
     fn from(e: sqlx::Error) -> Self {
         Problem::for_database(&e).unwrap_or_else(|| Problem::internal(e))

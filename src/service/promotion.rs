@@ -18,11 +18,12 @@ use std::time::{Duration, Instant};
 use crate::engine::cmp::not_at_most;
 use crate::engine::result::{FocalSource, LocalizationResult};
 
+use super::clock::now_ms;
 use super::config::JobSettings;
 use super::db::JobRecord;
 use super::localizer::LocationInfo;
 use super::problem::Problem;
-use super::state::{AppState, now_ms};
+use super::state::AppState;
 
 /// How long a promotion waits for another node's promotion of the same location, and
 /// for this node's copy to reach the catalog's version.
@@ -186,9 +187,7 @@ async fn promote_locked(
     let r = result.clone();
     let info = tokio::task::spawn_blocking(move || -> Result<_, Problem> {
         let _slot = slot;
-        st.localizer
-            .promote(&photo, &r)
-            .map_err(super::routes::localizations::localize_problem)
+        st.localizer.promote(&photo, &r).map_err(Problem::from)
     })
     .await
     .map_err(Problem::internal)??;
@@ -203,7 +202,7 @@ async fn promote_locked(
         .get(&info.name)
         .cloned();
     if let Some(dir) = dir {
-        super::routes::locations::publish_or_problem(state, &info, &dir).await?;
+        super::cluster::publish(state, &info, &dir).await?;
     }
     Ok(info)
 }

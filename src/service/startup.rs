@@ -13,11 +13,11 @@ use tokio::net::TcpListener;
 use tokio::sync::Notify;
 
 use super::auth::Auth;
-use super::cluster::Cluster;
 use super::config::Settings;
 use super::db::Db;
 use super::error::ServiceError;
 use super::localizer::Localizer;
+use super::node::Cluster;
 use super::photo::PhotoStore;
 use super::state::{AppState, Inner, prometheus};
 use super::{cluster, jobs, routes, webhook};

@@ -4,18 +4,18 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
-use std::time::{SystemTime, UNIX_EPOCH};
 
 use axum::extract::FromRef;
 use metrics_exporter_prometheus::{PrometheusBuilder, PrometheusHandle};
 use tokio::sync::Notify;
 
 use super::auth::Auth;
-use super::cluster::Cluster;
+use super::clock::now_ms;
 use super::config::Settings;
 use super::db::Db;
 use super::error::ServiceError;
 use super::localizer::Localizer;
+use super::node::Cluster;
 use super::photo::PhotoStore;
 
 #[derive(Clone)]
@@ -74,6 +74,12 @@ impl AppState {
         Self(Arc::new(inner))
     }
 
+    /// Whether the location files and photos live in the database (PostgreSQL: a
+    /// cluster with no shared disk).
+    pub fn blobs_in_db(&self) -> bool {
+        !self.db.is_sqlite()
+    }
+
     pub fn is_stopping(&self) -> bool {
         self.stopping.load(Ordering::SeqCst)
     }
@@ -86,7 +92,7 @@ impl AppState {
         let sha = tokio::task::spawn_blocking(move || photos.put(&b))
             .await
             .map_err(|e| ServiceError::Corrupt(format!("storing a photo panicked: {e}")))??;
-        if super::cluster::blobs_in_db(self) {
+        if self.blobs_in_db() {
             self.db.put_blob(&sha, &bytes, now_ms()).await?;
         }
         Ok(sha)
@@ -102,7 +108,7 @@ impl AppState {
             .map_err(|e| ServiceError::Corrupt(format!("reading a photo panicked: {e}")))?;
         match local {
             Ok(b) => Ok(b),
-            Err(e) if super::cluster::blobs_in_db(self) => match self.db.get_blob(sha).await? {
+            Err(e) if self.blobs_in_db() => match self.db.get_blob(sha).await? {
                 Some(b) => {
                     let photos = self.photos.clone();
                     let copy = b.clone();
@@ -122,18 +128,11 @@ impl AppState {
         tokio::task::spawn_blocking(move || photos.remove(&s))
             .await
             .map_err(|e| ServiceError::Corrupt(format!("removing a photo panicked: {e}")))??;
-        if super::cluster::blobs_in_db(self) {
+        if self.blobs_in_db() {
             self.db.delete_blob(sha).await?;
         }
         Ok(())
     }
-}
-
-/// Unix time in milliseconds.
-pub fn now_ms() -> i64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| d.as_millis() as i64)
 }
 
 /// A new job id: 12 hex digits of milliseconds then 20 random ones, so ids
@@ -147,30 +146,6 @@ pub fn is_job_id(s: &str) -> bool {
     s.len() == 32
         && s.bytes()
             .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
-}
-
-/// RFC 3339 UTC, millisecond precision, from Unix milliseconds.
-pub fn rfc3339(ms: i64) -> String {
-    let secs = ms.div_euclid(1000);
-    let millis = ms.rem_euclid(1000);
-    let days = secs.div_euclid(86_400);
-    let sod = secs.rem_euclid(86_400);
-    // Civil from days (H. Hinnant).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{millis:03}Z",
-        sod / 3600,
-        (sod / 60) % 60,
-        sod % 60
-    )
 }
 
 /// The process-wide Prometheus recorder (installed once; every server instance
@@ -205,8 +180,5 @@ mod tests {
         let b = new_job_id(1_700_000_000_001);
         assert!(is_job_id(&a) && a < b);
         assert!(!is_job_id("xyz") && !is_job_id(&a.to_uppercase()));
-        assert_eq!(rfc3339(0), "1970-01-01T00:00:00.000Z");
-        assert_eq!(rfc3339(951_782_400_123), "2000-02-29T00:00:00.123Z");
-        assert_eq!(rfc3339(1_765_741_234_567), "2025-12-14T19:40:34.567Z");
     }
 }

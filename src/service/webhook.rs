@@ -19,9 +19,10 @@ use sha2::Sha256;
 use tokio::task::JoinHandle;
 
 use super::api::JobDoc;
+use super::clock::now_ms;
 use super::config::WebhookSettings;
 use super::photo::hex;
-use super::state::{AppState, now_ms};
+use super::state::AppState;
 
 /// Why a callback URL is refused.
 pub fn check_callback_url(url: &str, settings: &WebhookSettings) -> Result<(), String> {

@@ -17,9 +17,10 @@ use tokio::task::JoinHandle;
 use crate::engine::deadline::Deadline;
 use crate::engine::result::Stage;
 
+use super::clock::now_ms;
 use super::db::{Finish, JobRecord, JobState};
 use super::localizer::{LocalizeError, LocalizeRequest};
-use super::state::{AppState, now_ms};
+use super::state::AppState;
 
 /// The pipeline's deadline for one job: its time limit, or the server's interrupt.
 struct JobDeadline {
@@ -48,7 +49,7 @@ async fn worker_loop(state: AppState, index: usize) {
     let lease = state.settings.jobs.lease_seconds as i64 * 1000;
     while !state.is_stopping() {
         // Only jobs this node can run: for the locations it holds loaded (see `Db::claim`).
-        let held = state.cluster.held(&state);
+        let held = super::cluster::held(&state);
         if held.is_empty() {
             tokio::select! {
                 _ = state.work_queued.notified() => {}
@@ -406,7 +407,7 @@ pub async fn cleanup(state: &AppState) {
             .unwrap_or_default();
             let n = removed.len();
             // The cluster's copy of each photo removed here goes with it.
-            if crate::service::cluster::blobs_in_db(state) {
+            if state.blobs_in_db() {
                 for sha in &removed {
                     if let Err(e) = state.db.delete_blob(sha).await {
                         tracing::warn!(error = %e, "removing an old photo's blob failed");
@@ -457,7 +458,7 @@ async fn sweep_unreferenced_photos(state: &AppState, before_ms: i64) {
     }
     // In a cluster, blobs too: photos stored by any node, and files of location versions
     // the catalog no longer names.
-    if super::cluster::blobs_in_db(state) {
+    if state.blobs_in_db() {
         match state.db.unreferenced_blobs(cutoff_ms).await {
             Ok(shas) => {
                 for sha in shas {

@@ -15,12 +15,12 @@ use serde::Deserialize;
 use crate::engine::result::LocalizationResult;
 use crate::service::api::{JobDoc, JobPage, LocationList};
 use crate::service::auth::Caller;
+use crate::service::clock::now_ms;
 use crate::service::cluster;
 use crate::service::db::{HintRecord, Inserted, JobFilter, JobRecord, JobState, NewJob, QueueBounds};
-use crate::service::localizer::LocalizeError;
 use crate::service::photo::{PhotoError, PhotoInfo, probe, sha256_hex};
 use crate::service::problem::{Problem, ProblemDoc};
-use crate::service::state::{AppState, is_job_id, new_job_id, now_ms};
+use crate::service::state::{AppState, is_job_id, new_job_id};
 use crate::service::webhook::check_callback_url;
 
 /// Query parameters of a submission. With a raw image body the job's fields
@@ -776,25 +776,6 @@ async fn accepted_job(
     Ok((j, result))
 }
 
-pub(crate) fn localize_problem(e: LocalizeError) -> Problem {
-    match e {
-        LocalizeError::Unavailable(m) => Problem::new(
-            StatusCode::NOT_IMPLEMENTED,
-            "not-implemented",
-            "Not implemented",
-            m,
-        ),
-        LocalizeError::UnknownLocation(l) => {
-            Problem::unprocessable("unknown-location", format!("no location {l:?}"))
-        }
-        LocalizeError::Location(e) => Problem::unprocessable("invalid-location", e.to_string()),
-        LocalizeError::BadPhoto(m) => Problem::unprocessable("invalid-image", m),
-        e @ LocalizeError::AlreadyInSupport { .. } => Problem::conflict("already-promoted", e.to_string()),
-        LocalizeError::Conflict(m) => Problem::conflict("conflict", m),
-        e => Problem::internal(e),
-    }
-}
-
 /// The photo superimposed on the mesh rendered from the found camera.
 #[utoipa::path(
     get, path = "/v1/localizations/{id}/overlay.png", tag = "localizations",
@@ -821,7 +802,7 @@ pub async fn overlay(
     let st = state.clone();
     let png = tokio::task::spawn_blocking(move || -> Result<Vec<u8>, Problem> {
         let _slot = slot;
-        st.localizer.overlay(&photo, &result).map_err(localize_problem)
+        st.localizer.overlay(&photo, &result).map_err(Problem::from)
     })
     .await
     .map_err(Problem::internal)??;

@@ -19,11 +19,12 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use crate::service::api::{ClusterLocation, LocationHolder, LocationList, RegisterLocation};
 use crate::service::auth::Caller;
+use crate::service::clock::now_ms;
 use crate::service::cluster;
 use crate::service::db::{CatalogEntry, Holding};
 use crate::service::localizer::{LocalizeError, LocationInfo};
 use crate::service::problem::{Problem, ProblemDoc};
-use crate::service::state::{AppState, now_ms};
+use crate::service::state::AppState;
 
 /// Resolve `rel` under `root`: relative, no `..`, and (symlinks resolved) still inside.
 pub fn resolve_under(root: &FsPath, rel: &str) -> Result<PathBuf, Problem> {
@@ -73,27 +74,6 @@ fn location_problem(e: LocalizeError) -> Problem {
         ),
         e => Problem::internal(e),
     }
-}
-
-/// Load a location folder through the localizer (off the async runtime) and remember it.
-/// It runs to the end in its own task: a cancelled request (the client gone) must not
-/// leave a location served but not remembered.
-pub async fn load(state: &AppState, dir: PathBuf) -> Result<LocationInfo, LocalizeError> {
-    let st = state.clone();
-    tokio::spawn(async move {
-        let loc = st.localizer.clone();
-        let d = dir.clone();
-        let info = tokio::task::spawn_blocking(move || loc.load_location(&d))
-            .await
-            .map_err(|e| LocalizeError::Internal(format!("loading panicked: {e}")))??;
-        st.location_dirs
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .insert(info.name.clone(), dir);
-        Ok(info)
-    })
-    .await
-    .map_err(|e| LocalizeError::Internal(format!("loading failed: {e}")))?
 }
 
 /// Publish a location's folder to the catalog (see `cluster::publish`), as a problem
@@ -268,7 +248,9 @@ pub async fn register(
     let _one_at_a_time = state.location_admin.lock().await;
     let root = state.settings.locations_root();
     let dir = resolve_under(&root, &body.path)?;
-    let info = load(&state, dir.clone()).await.map_err(location_problem)?;
+    let info = cluster::load(&state, dir.clone())
+        .await
+        .map_err(location_problem)?;
     publish_or_problem(&state, &info, &dir).await?;
     tracing::info!(location = %info.name, dir = %dir.display(), "location registered");
     Ok((StatusCode::CREATED, Json(info)).into_response())
@@ -409,7 +391,7 @@ async fn install_upload(state: &AppState, replace: bool, archive: Spool) -> Resu
         .map_err(archive_problem)?;
     let dir = installed.path().to_path_buf();
     let replaced = installed.replaced();
-    match load(state, dir.clone()).await {
+    match cluster::load(state, dir.clone()).await {
         Ok(info) => {
             tokio::task::spawn_blocking(move || installed.keep())
                 .await
@@ -427,7 +409,7 @@ async fn install_upload(state: &AppState, replace: bool, archive: Spool) -> Resu
                 .map_err(archive_problem)?;
             if replaced {
                 // The old folder is back; make sure the loaded location is the old one too.
-                if let Err(again) = load(state, dir.clone()).await {
+                if let Err(again) = cluster::load(state, dir.clone()).await {
                     tracing::warn!(location = %name, error = %again, "reloading the replaced location failed");
                 }
             }
@@ -455,7 +437,9 @@ pub async fn reload(
         .cloned()
         .ok_or_else(|| Problem::not_found(format!("no location {name:?}")))?;
     let _one_at_a_time = state.location_admin.lock().await;
-    let info = load(&state, dir.clone()).await.map_err(location_problem)?;
+    let info = cluster::load(&state, dir.clone())
+        .await
+        .map_err(location_problem)?;
     // What changed in the folder is a new version for the whole cluster.
     publish_or_problem(&state, &info, &dir).await?;
     Ok(Json(info))

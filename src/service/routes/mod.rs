@@ -373,7 +373,7 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         state.db.ping().await?;
         state
             .db
-            .probe_write(&state.instance_id, super::state::now_ms())
+            .probe_write(&state.instance_id, super::clock::now_ms())
             .await
     })
     .await
