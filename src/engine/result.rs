@@ -5,13 +5,13 @@
 //! is a result (`status: rejected` with the `stage` where it happened and a
 //! `reason`), never an error.
 //!
-//! The `utoipa::ToSchema` derives only describe the JSON shape (for the
-//! service's OpenAPI document); they add no behaviour.
+//! The service's OpenAPI document describes these types through mirrors
+//! (`service::result_schema`), held to this JSON by its tests.
 
 use serde::{Deserialize, Serialize};
 
 /// Accepted (the camera was verified) or rejected (with a stage and reason).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
     Accepted,
@@ -29,7 +29,7 @@ impl Status {
 
 /// A stage of the pipeline, in order. Used both for progress reports and to
 /// say where a photo was rejected.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
     Retrieval,
@@ -64,7 +64,7 @@ impl Stage {
 /// in JSON, beside the words of `reason`). Each code belongs to one stage
 /// ([`RejectionCode::stage`]); new codes may be added, existing ones keep
 /// their meaning.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RejectionCode {
     /// Retrieval: too few SIFT features in the photo (blank, blurred, tiny).
@@ -175,7 +175,7 @@ impl RejectionCode {
 }
 
 /// The unit of the location's frame, as its `location.json` says.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Units {
     /// Metres.
@@ -198,7 +198,7 @@ impl Units {
 /// The frame the camera is given in: always the location's mesh frame;
 /// `geo-referenced` when that frame has a known place on the Earth (the
 /// result then carries a `geopose` too), `local` otherwise.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Frame {
     Local,
@@ -206,7 +206,7 @@ pub enum Frame {
 }
 
 /// `cam_from_world`: x_in_cam = R·x_in_world + t, R as a unit quaternion `[w, x, y, z]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PoseJson {
     pub rotation_wxyz: [f64; 4],
     pub translation: [f64; 3],
@@ -214,7 +214,7 @@ pub struct PoseJson {
 
 /// The camera found for the query photo, in the location's (mesh's) frame.
 /// Pixel (0, 0) is the top-left corner; the camera looks down +z.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CameraResult {
     pub width: u32,
     pub height: u32,
@@ -241,7 +241,7 @@ pub struct CameraResult {
 /// `d = 1 + k1 r² + k2 r⁴`, to `x_d = x·d + 2 p1 x y + p2 (r² + 2x²)`,
 /// `y_d = y·d + p1 (r² + 2y²) + 2 p2 x y`, then `u = fx·x_d + cx`,
 /// `v = fy·y_d + cy` (pixel (0, 0) the top-left corner).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IntrinsicsResult {
     pub fx: f64,
     pub fy: f64,
@@ -261,7 +261,7 @@ pub struct IntrinsicsResult {
 }
 
 /// Where a part of the camera model comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ParameterSource {
     /// The caller's intrinsics, used as given.
@@ -278,7 +278,7 @@ pub enum ParameterSource {
 }
 
 /// Where a result's focal length comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FocalSource {
     /// The caller's intrinsics (`fx`, `fy`, `cx`, `cy`), used as given.
@@ -296,7 +296,7 @@ pub enum FocalSource {
 
 /// The geometric check of the paper (range maps from the calibrated and the
 /// SfM camera compared): accept iff `e_xor` and `e_ssd` are below their thresholds.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValidationResult {
     pub e_xor: f64,
     pub e_ssd: f64,
@@ -304,7 +304,7 @@ pub struct ValidationResult {
 }
 
 /// Wall time spent in each stage, milliseconds (0 for a stage not reached).
-#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Timings {
     #[serde(default)]
     pub retrieval: u64,
@@ -330,7 +330,7 @@ impl Timings {
 }
 
 /// WGS84 position of a GeoPose.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GeoPosition {
     pub lat: f64,
     pub lon: f64,
@@ -340,7 +340,7 @@ pub struct GeoPosition {
 
 /// Orientation of a GeoPose as a unit quaternion (x, y, z, w) from the local
 /// east-north-up frame.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GeoQuaternion {
     pub x: f64,
     pub y: f64,
@@ -349,7 +349,7 @@ pub struct GeoQuaternion {
 }
 
 /// OGC GeoPose 1.0 (Basic-Quaternion), present when the location is geo-referenced.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GeoPose {
     pub position: GeoPosition,
     pub quaternion: GeoQuaternion,
@@ -359,7 +359,7 @@ pub struct GeoPose {
 /// calibration's covariance from its inliers scaled by factors measured
 /// with `gail eval` so that about 68 % of accepted cameras lie within them
 /// (`PipelineOptions::accuracy`; the README says how).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Quality {
     /// Radius around `camera.position` holding the true centre with about
     /// 68 % confidence, in the location's units.
@@ -383,7 +383,7 @@ pub struct Quality {
 }
 
 /// The answer for one photo (README.md, "The result JSON").
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LocalizationResult {
     pub status: Status,
     /// The location the photo was localized on (or voted for before a rejection).

@@ -40,6 +40,7 @@ pub struct JobDoc {
     /// How many times a worker started the job (more than one after a crash).
     pub attempts: u32,
     /// The localization result (README.md, "The result JSON") once `state` is `done`.
+    #[schema(value_type = Option<super::result_schema::LocalizationResult>)]
     pub result: Option<LocalizationResult>,
     /// Why the job failed (`state` = `failed`).
     pub error: Option<String>,

@@ -98,6 +98,7 @@ pub struct SupportCamera {
     pub fy: f64,
     pub cx: f64,
     pub cy: f64,
+    #[schema(value_type = crate::service::result_schema::PoseJson)]
     pub cam_from_world: PoseJson,
     /// Camera centre, world frame.
     pub position: [f64; 3],

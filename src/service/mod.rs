@@ -33,6 +33,7 @@ pub mod photo;
 pub mod pipeline_localizer;
 pub mod problem;
 pub mod promotion;
+pub mod result_schema;
 pub mod routes;
 pub mod startup;
 pub mod state;

@@ -42,13 +42,7 @@ const RULES: &[Rule] = &[
 ];
 
 /// Known exceptions, each with its reason: (file, forbidden name).
-const EXCEPTIONS: &[(&str, &str, &str)] = &[(
-    "src/engine/result.rs",
-    "utoipa",
-    "the result types derive utoipa::ToSchema for the service's OpenAPI document \
-     (shape only, no behaviour); schema-free mirrors in the service are issue 22's \
-     remaining work",
-)];
+const EXCEPTIONS: &[(&str, &str, &str)] = &[];
 
 fn is_ident_char(c: char) -> bool {
     c.is_alphanumeric() || c == '_'
