@@ -59,7 +59,12 @@ impl Localizer for Fixed {
     fn remove_location(&self, _: &str) -> Result<(), LocalizeError> {
         Err(LocalizeError::Unavailable("bench".into()))
     }
-    fn promote(&self, _: &[u8], _: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
+    fn promote(
+        &self,
+        _: Option<&std::path::Path>,
+        _: &[u8],
+        _: &LocalizationResult,
+    ) -> Result<LocationInfo, LocalizeError> {
         Err(LocalizeError::Unavailable("bench".into()))
     }
 }

@@ -107,7 +107,15 @@ pub trait Localizer: Send + Sync + 'static {
 
     /// Add an accepted photo (the encoded upload) to its location's support
     /// set with the camera `result` found (the paper's self-training): stored
-    /// in the location folder and used by the next localizations. A photo
-    /// that is there already is [`LocalizeError::AlreadyInSupport`].
-    fn promote(&self, photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError>;
+    /// in the location's folder `dir` and used by the next localizations. A photo
+    /// that is there already is [`LocalizeError::AlreadyInSupport`]. The service
+    /// keeps the one registry of folders (`AppState::location_dirs`) and names
+    /// the folder here (`None`: it knows none, a location a stand-in localizer
+    /// holds of its own); the localizer keeps none.
+    fn promote(
+        &self,
+        dir: Option<&Path>,
+        photo: &[u8],
+        result: &LocalizationResult,
+    ) -> Result<LocationInfo, LocalizeError>;
 }

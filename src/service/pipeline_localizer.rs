@@ -13,8 +13,7 @@
 //! they began with. Changes run one at a time (`admin`), so a prepared photo
 //! meets the site it was prepared against and no change is lost to another.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::{Arc, Mutex, RwLock};
 
 use sha2::{Digest, Sha256};
@@ -36,8 +35,6 @@ use super::localizer::{LocalizeError, LocalizeRequest, Localizer, LocationInfo};
 pub struct PipelineLocalizer {
     /// The served snapshot; the lock is held only to copy or swap the `Arc`.
     sites: RwLock<Arc<Sites>>,
-    /// Where each loaded location lives on disk.
-    dirs: Mutex<BTreeMap<String, PathBuf>>,
     /// Held by whatever changes the locations (load, remove, promote): one at a time.
     admin: Mutex<()>,
     options: PipelineOptions,
@@ -49,7 +46,6 @@ impl PipelineLocalizer {
     pub fn new(options: PipelineOptions) -> Self {
         Self {
             sites: RwLock::new(Arc::new(Sites::empty())),
-            dirs: Mutex::new(BTreeMap::new()),
             admin: Mutex::new(()),
             options,
             photo_options: PhotoOptions::default(),
@@ -81,14 +77,6 @@ impl PipelineLocalizer {
 
     fn one_change_at_a_time(&self) -> std::sync::MutexGuard<'_, ()> {
         self.admin.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    fn dir_of(&self, name: &str) -> Option<PathBuf> {
-        self.dirs
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .get(name)
-            .cloned()
     }
 }
 
@@ -210,10 +198,6 @@ impl Localizer for PipelineLocalizer {
         let index = sites
             .find(&name)
             .ok_or_else(|| LocalizeError::Internal("lost a site".into()))?;
-        self.dirs
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .insert(name, dir.to_path_buf());
         Ok(info(&sites, index))
     }
 
@@ -226,11 +210,15 @@ impl Localizer for PipelineLocalizer {
                 Err(LocalizeError::UnknownLocation(name.into()))
             }
         })?;
-        self.dirs.lock().unwrap_or_else(|e| e.into_inner()).remove(name);
         Ok(())
     }
 
-    fn promote(&self, photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
+    fn promote(
+        &self,
+        dir: Option<&Path>,
+        photo: &[u8],
+        result: &LocalizationResult,
+    ) -> Result<LocationInfo, LocalizeError> {
         let camera = match (&result.camera, result.is_accepted()) {
             (Some(c), true) => camera_from_result(c),
             _ => {
@@ -255,11 +243,11 @@ impl Localizer for PipelineLocalizer {
         let name = promoted_name(photo, extension);
 
         let _one = self.one_change_at_a_time();
-        let dir = self
-            .dir_of(&location)
-            .ok_or_else(|| LocalizeError::UnknownLocation(location.clone()))?;
+        let Some(dir) = dir.filter(|_| self.read().find(&location).is_some()) else {
+            return Err(LocalizeError::UnknownLocation(location));
+        };
         // location.json as it is on disk now: the photo is appended to it.
-        let mut meta = read_location_file(&dir)?;
+        let mut meta = read_location_file(dir)?;
         let prepared = {
             let sites = self.read();
             let site = sites
@@ -298,12 +286,12 @@ impl Localizer for PipelineLocalizer {
         };
         // On disk first (photo file, location.json), so a failure leaves the
         // served support set as it was.
-        append_validated_photo(&dir, &mut meta, &name, photo, &camera)?;
+        append_validated_photo(dir, &mut meta, &name, photo, &camera)?;
         let (added, sites) = match self.change(|sites| sites.add_photo(prepared)) {
             Ok(done) => done,
             Err(e) => {
                 meta.photos.pop();
-                if let Err(undo) = write_location_file(&dir, &meta) {
+                if let Err(undo) = write_location_file(dir, &meta) {
                     tracing::error!(dir = %dir.display(), error = %undo, "could not take a promoted photo back out of location.json");
                 }
                 let _ = std::fs::remove_file(dir.join(&name));
@@ -318,7 +306,7 @@ impl Localizer for PipelineLocalizer {
         // written they are merely stale (location.json changed) and the next
         // load rebuilds them.
         let s = &sites.sites[site];
-        if let Err(e) = write_caches(&dir, &meta, &s.support, &s.index, index_options) {
+        if let Err(e) = write_caches(dir, &meta, &s.support, &s.index, index_options) {
             tracing::warn!(location = %location, error = %e, "promoted photo added, but the location's caches could not be rewritten");
         }
         Ok(info(&sites, site))
@@ -329,6 +317,7 @@ impl Localizer for PipelineLocalizer {
 mod tests {
     use super::*;
     use crate::engine::result::{CameraResult, PoseJson, Status, Timings};
+    use std::path::Path as FsPath;
 
     fn png(w: u32, h: u32) -> Vec<u8> {
         let img = image::RgbImage::from_fn(w, h, |x, y| image::Rgb([x as u8, y as u8, 9]));
@@ -391,19 +380,31 @@ mod tests {
             "E_XOR too high",
         );
         assert!(matches!(
-            localizer.promote(&photo, &rejected),
+            localizer.promote(Some(FsPath::new("/nonexistent")), &photo, &rejected),
             Err(LocalizeError::Conflict(_))
         ));
         assert!(matches!(
-            localizer.promote(&photo, &accepted("plaza", 80, 60)),
+            localizer.promote(
+                Some(FsPath::new("/nonexistent")),
+                &photo,
+                &accepted("plaza", 80, 60)
+            ),
             Err(LocalizeError::BadPhoto(_))
         ));
         assert!(matches!(
-            localizer.promote(&photo, &accepted("plaza", 40, 30)),
+            localizer.promote(
+                Some(FsPath::new("/nonexistent")),
+                &photo,
+                &accepted("plaza", 40, 30)
+            ),
             Err(LocalizeError::UnknownLocation(_))
         ));
         assert!(matches!(
-            localizer.promote(b"not a photo", &accepted("plaza", 40, 30)),
+            localizer.promote(
+                Some(FsPath::new("/nonexistent")),
+                b"not a photo",
+                &accepted("plaza", 40, 30)
+            ),
             Err(LocalizeError::BadPhoto(_))
         ));
     }

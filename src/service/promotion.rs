@@ -179,15 +179,28 @@ async fn promote_locked(
         ));
     }
     let photo = state.load_photo(&job.photo_sha256).await?;
+    // The service's registry of folders: the localizer writes the photo into this one.
+    let folder_of = |name: &str| {
+        state
+            .location_dirs
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(name)
+            .cloned()
+    };
+    let dir = folder_of(result.location.as_deref().unwrap_or_default());
     let slot = Arc::clone(&state.decode_slot)
         .acquire_owned()
         .await
         .map_err(Problem::internal)?;
     let st = state.clone();
     let r = result.clone();
+    let folder = dir.clone();
     let info = tokio::task::spawn_blocking(move || -> Result<_, Problem> {
         let _slot = slot;
-        st.localizer.promote(&photo, &r).map_err(Problem::from)
+        st.localizer
+            .promote(folder.as_deref(), &photo, &r)
+            .map_err(Problem::from)
     })
     .await
     .map_err(Problem::internal)??;
@@ -195,12 +208,6 @@ async fn promote_locked(
     tracing::info!(job = %job.id, location = %info.name, photos = info.photos, "photo promoted to the support set");
     // The location's folder changed: a new version for the catalog, which every other
     // node holding it loads and swaps in.
-    let dir = state
-        .location_dirs
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .get(&info.name)
-        .cloned();
     if let Some(dir) = dir {
         super::cluster::publish(state, &info, &dir).await?;
     }

@@ -41,7 +41,8 @@ pub struct Inner {
     pub stopping: AtomicBool,
     /// Set when the shutdown grace period is over: running jobs' deadlines expire.
     pub interrupt: Arc<AtomicBool>,
-    /// Folder of each loaded location, for reloads.
+    /// Folder of each loaded location: the one name → folder registry (reloads, the
+    /// viewer's assets, promotions, publishing; the localizer keeps none).
     pub location_dirs: Mutex<BTreeMap<String, PathBuf>>,
     /// Held while a location is registered: one at a time, so two uploads of one name
     /// cannot stage into the same folder.

@@ -247,10 +247,15 @@ impl Localizer for Fake {
         Ok(())
     }
 
-    fn promote(&self, photo: &[u8], result: &LocalizationResult) -> Result<LocationInfo, LocalizeError> {
+    fn promote(
+        &self,
+        dir: Option<&Path>,
+        photo: &[u8],
+        result: &LocalizationResult,
+    ) -> Result<LocationInfo, LocalizeError> {
         let name = result.location.clone().unwrap_or_default();
         self.promoted.lock().unwrap().push(name.clone());
-        if let Some((dir, _)) = self.loads.lock().unwrap().get(&name) {
+        if let Some(dir) = dir {
             let n = (1..)
                 .find(|n| !dir.join(format!("promoted-{n}.txt")).exists())
                 .unwrap();
