@@ -46,13 +46,20 @@ pub fn accepts_gzip(headers: &HeaderMap) -> bool {
 }
 
 /// `body` with its `etag` and `headers`, or 304 with the ETag alone when the client
-/// already holds it.
+/// already holds it. `Cache-Control` is `no-cache` (revalidated on each use) unless
+/// `headers` set it.
 pub fn respond<B: IntoResponse>(
     request: &HeaderMap,
     etag: &str,
     headers: &[(HeaderName, &'static str)],
     body: B,
 ) -> Response {
+    // Revalidated on each use unless the caller says otherwise: most names do not
+    // change with the content (a content-hashed one is immutable, `routes::web`).
+    let cache_control = headers
+        .iter()
+        .find(|(name, _)| name == header::CACHE_CONTROL)
+        .map_or("no-cache", |(_, v)| *v);
     let mut res = if none_match_hits(request, etag) {
         StatusCode::NOT_MODIFIED.into_response()
     } else {
@@ -66,9 +73,8 @@ pub fn respond<B: IntoResponse>(
     if let Ok(v) = HeaderValue::from_str(etag) {
         res.headers_mut().insert(header::ETAG, v);
     }
-    // Revalidated on each use: the names do not change with the content.
     res.headers_mut()
-        .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-cache"));
+        .insert(header::CACHE_CONTROL, HeaderValue::from_static(cache_control));
     res
 }
 

@@ -448,7 +448,7 @@ async fn admit_location(state: &AppState, location: Option<&str>) -> Result<(), 
 
 /// Submit a photo to localize.
 #[utoipa::path(
-    post, path = "/v1/localizations", tag = "localizations",
+    post, operation_id = "localizations_submit", path = "/v1/localizations", tag = "localizations",
     params(SubmitQuery, ("Idempotency-Key" = Option<String>, Header, description = "Makes retries safe: the same key returns the same job")),
     request_body(description = "multipart/form-data with field `image` (and optional `location`, `focal_px`, `hint_latitude`, `hint_longitude`, `hint_radius_m` (the three together), `client_ref`, `callback_url`), or a raw photo body: image/jpeg, image/png, image/webp, image/heic, image/heif or image/avif (the type is taken from the bytes; a declared type that disagrees is refused with 415)", content(("multipart/form-data"), ("image/jpeg"), ("image/png"), ("image/webp"), ("image/heic"), ("image/heif"), ("image/avif"))),
     responses(
@@ -602,7 +602,7 @@ async fn visible_job(state: &AppState, caller: &Caller, id: &str) -> Result<JobR
 
 /// A job: its state, progress stage and, once done, the result.
 #[utoipa::path(
-    get, path = "/v1/localizations/{id}", tag = "localizations",
+    get, operation_id = "localizations_get", path = "/v1/localizations/{id}", tag = "localizations",
     params(("id" = String, Path, description = "Job id")),
     responses(
         (status = 200, body = JobDoc),
@@ -638,7 +638,7 @@ pub struct ListQuery {
 
 /// Jobs, newest first; clients see their own, admins every job.
 #[utoipa::path(
-    get, path = "/v1/localizations", tag = "localizations",
+    get, operation_id = "localizations_list", path = "/v1/localizations", tag = "localizations",
     params(ListQuery),
     responses(
         (status = 200, body = JobPage),
@@ -716,7 +716,7 @@ pub async fn list_jobs(
 
 /// Cancel a queued job.
 #[utoipa::path(
-    delete, path = "/v1/localizations/{id}", tag = "localizations",
+    delete, operation_id = "localizations_cancel", path = "/v1/localizations/{id}", tag = "localizations",
     params(("id" = String, Path, description = "Job id")),
     responses(
         (status = 200, description = "Cancelled", body = JobDoc),
@@ -778,7 +778,7 @@ async fn accepted_job(
 
 /// The photo superimposed on the mesh rendered from the found camera.
 #[utoipa::path(
-    get, path = "/v1/localizations/{id}/overlay.png", tag = "localizations",
+    get, operation_id = "localizations_overlay", path = "/v1/localizations/{id}/overlay.png", tag = "localizations",
     params(("id" = String, Path, description = "Job id")),
     responses(
         (status = 200, description = "PNG", content_type = "image/png"),
@@ -821,7 +821,7 @@ pub async fn overlay(
 /// `location.json`, and used by the next localizations (the paper's
 /// self-training).
 #[utoipa::path(
-    post, path = "/v1/localizations/{id}/promote", tag = "admin",
+    post, operation_id = "localizations_promote", path = "/v1/localizations/{id}/promote", tag = "admin",
     params(("id" = String, Path, description = "Job id")),
     responses(
         (status = 200, description = "Promoted; the location now", body = LocationList),

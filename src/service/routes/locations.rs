@@ -149,7 +149,7 @@ pub async fn cluster_view(state: &AppState, only: Option<&str>) -> Result<Vec<Cl
 }
 
 /// The cluster's locations, with the nodes holding each.
-#[utoipa::path(get, path = "/v1/locations", tag = "locations",
+#[utoipa::path(get, operation_id = "locations_list", path = "/v1/locations", tag = "locations",
     responses((status = 200, body = LocationList)), security(("api_key" = [])))]
 pub async fn list(State(state): State<AppState>, _caller: Caller) -> Result<Json<LocationList>, Problem> {
     Ok(Json(LocationList {
@@ -158,7 +158,7 @@ pub async fn list(State(state): State<AppState>, _caller: Caller) -> Result<Json
 }
 
 /// One location.
-#[utoipa::path(get, path = "/v1/locations/{name}", tag = "locations",
+#[utoipa::path(get, operation_id = "locations_get", path = "/v1/locations/{name}", tag = "locations",
     params(("name" = String, Path, description = "Location name")),
     responses((status = 200, body = ClusterLocation), (status = 404, body = ProblemDoc, content_type = "application/problem+json")),
     security(("api_key" = [])))]
@@ -213,7 +213,7 @@ pub fn is_archive_upload(headers: &HeaderMap) -> bool {
 /// (location.json, mesh, images; at the top or in one top folder), unpacked into
 /// `ROOT/NAME` after every entry is checked (only plain relative paths, regular files
 /// and folders; size limits) and the result is checked to be a location.
-#[utoipa::path(post, path = "/v1/locations", tag = "admin", params(RegisterQuery),
+#[utoipa::path(post, operation_id = "locations_register", path = "/v1/locations", tag = "admin", params(RegisterQuery),
     request_body(description = "A folder under the locations root (JSON), or a location folder as a tar archive, plain or gzip-compressed",
         content(
             (RegisterLocation = "application/json"),
@@ -419,7 +419,7 @@ async fn install_upload(state: &AppState, replace: bool, archive: Spool) -> Resu
 }
 
 /// Reload a location from its folder (admin).
-#[utoipa::path(post, path = "/v1/locations/{name}/reload", tag = "admin",
+#[utoipa::path(post, operation_id = "locations_reload", path = "/v1/locations/{name}/reload", tag = "admin",
     params(("name" = String, Path, description = "Location name")),
     responses((status = 200, body = LocationInfo), (status = 404, body = ProblemDoc, content_type = "application/problem+json")),
     security(("api_key" = [])))]
@@ -447,7 +447,7 @@ pub async fn reload(
 
 /// Remove a location from the cluster (admin): out of the catalog, unloaded here, and
 /// unloaded by every other node when notified. Its files stay on disk.
-#[utoipa::path(delete, path = "/v1/locations/{name}", tag = "admin",
+#[utoipa::path(delete, operation_id = "locations_remove", path = "/v1/locations/{name}", tag = "admin",
     params(("name" = String, Path, description = "Location name")),
     responses((status = 204), (status = 404, body = ProblemDoc, content_type = "application/problem+json")),
     security(("api_key" = [])))]

@@ -358,14 +358,14 @@ async fn method_not_allowed(req: Request) -> Problem {
 }
 
 /// Liveness: the process answers.
-#[utoipa::path(get, path = "/healthz", tag = "operations", responses((status = 200, body = Health)))]
+#[utoipa::path(get, operation_id = "operations_healthz", path = "/healthz", tag = "operations", responses((status = 200, body = Health)))]
 pub async fn healthz() -> Json<Health> {
     Json(Health { status: "ok".into() })
 }
 
 /// Readiness: database reachable and writable, photo store writable, the locations
 /// there were at start loaded (`loading` names what is still loading), pipeline present.
-#[utoipa::path(get, path = "/readyz", tag = "operations",
+#[utoipa::path(get, operation_id = "operations_readyz", path = "/readyz", tag = "operations",
     responses((status = 200, body = Readiness), (status = 503, description = "Not ready", body = Readiness)))]
 pub async fn readyz(State(state): State<AppState>) -> Response {
     let probe = Duration::from_secs(3);
@@ -414,7 +414,7 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
 
 /// Prometheus metrics (text exposition format): the recorder's, each with its HELP text
 /// (`exposition::CATALOG`), then the process metrics (`exposition::process_metrics`).
-#[utoipa::path(get, path = "/metrics", tag = "operations",
+#[utoipa::path(get, operation_id = "operations_metrics", path = "/metrics", tag = "operations",
     responses(
         (status = 200, description = "Prometheus text format", content_type = "text/plain"),
         (status = 401, description = "With server.metrics_require_admin: no valid key", body = ProblemDoc, content_type = "application/problem+json"),

@@ -56,7 +56,7 @@ async fn prepared(
 /// The revalidation the page relies on: the assets change when a location is
 /// reloaded, so the browser asks again each time (the answer is cached here).
 /// A location's scene for the 3D view: support cameras, frame, mesh sizes.
-#[utoipa::path(get, path = "/v1/locations/{name}/scene", tag = "locations",
+#[utoipa::path(get, operation_id = "locations_scene", path = "/v1/locations/{name}/scene", tag = "locations",
     params(("name" = String, Path, description = "Location name"), ("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
     responses(
         (status = 200, body = SceneDoc, headers(("ETag" = String, description = "Strong validator of the content"))),
@@ -83,7 +83,7 @@ pub async fn scene(
 
 /// The location's mesh decimated for a browser: binary little-endian PLY, f32
 /// vertices about the scene's `origin`, u32 triangles.
-#[utoipa::path(get, path = "/v1/locations/{name}/mesh.ply", tag = "locations",
+#[utoipa::path(get, operation_id = "locations_mesh", path = "/v1/locations/{name}/mesh.ply", tag = "locations",
     params(("name" = String, Path, description = "Location name"), ("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
     responses(
         (status = 200, description = "Binary PLY (gzip-encoded when Accept-Encoding takes it)", content_type = "application/octet-stream", headers(("ETag" = String, description = "Strong validator of this encoding of the content"))),
@@ -128,7 +128,7 @@ pub async fn mesh_ply(
 }
 
 /// A JPEG of the location's first support photo, at most 320 px a side.
-#[utoipa::path(get, path = "/v1/locations/{name}/thumbnail.jpg", tag = "locations",
+#[utoipa::path(get, operation_id = "locations_thumbnail", path = "/v1/locations/{name}/thumbnail.jpg", tag = "locations",
     params(("name" = String, Path, description = "Location name"), ("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
     responses(
         (status = 200, description = "JPEG", content_type = "image/jpeg", headers(("ETag" = String, description = "Strong validator of the content"))),

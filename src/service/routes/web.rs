@@ -35,6 +35,49 @@ const ASSETS: &[(&str, &str, &[u8])] = &[
     ),
 ];
 
+/// A year: what a content-hashed name may be cached for, unrevalidated.
+const IMMUTABLE: &str = "public, max-age=31536000, immutable";
+
+/// The bundle as served: each asset also under a name that holds its content's hash
+/// (`app.0123456789ab.js`), which never changes meaning, so a browser keeps it without
+/// revalidating; the page links those names. The plain names stay served (revalidated)
+/// for whoever linked them.
+struct Bundle {
+    /// The page, its asset links rewritten to the hashed names, and its ETag.
+    index_html: String,
+    index_etag: String,
+    /// Per [`ASSETS`] entry: its hashed name and its ETag.
+    assets: Vec<(String, String)>,
+}
+
+static BUNDLE: LazyLock<Bundle> = LazyLock::new(|| {
+    let mut index_html = INDEX_HTML.to_string();
+    let assets = ASSETS
+        .iter()
+        .map(|(name, _, bytes)| {
+            let etag = etag_of(bytes);
+            let hashed = hashed_name(name, &etag);
+            index_html = index_html.replace(&format!("/assets/{name}\""), &format!("/assets/{hashed}\""));
+            (hashed, etag)
+        })
+        .collect();
+    let index_etag = etag_of(index_html.as_bytes());
+    Bundle {
+        index_html,
+        index_etag,
+        assets,
+    }
+});
+
+/// `app.js` with the first 12 hex digits of its ETag: `app.0123456789ab.js`.
+fn hashed_name(name: &str, etag: &str) -> String {
+    let hash = &etag.trim_matches('"')[..12];
+    match name.rsplit_once('.') {
+        Some((stem, ext)) => format!("{stem}.{hash}.{ext}"),
+        None => format!("{name}.{hash}"),
+    }
+}
+
 /// Everything the page uses is served from here: say so to the browser, so
 /// that nothing can load from a CDN by accident (blob: for the user's own photo).
 const CSP: &str = "default-src 'self'; img-src 'self' blob: data:; style-src 'self'; \
@@ -48,40 +91,47 @@ pub fn routes() -> Router<AppState> {
 }
 
 /// The web page (HTML; its script and style are under `/assets/`).
-#[utoipa::path(get, path = "/", tag = "web",
+#[utoipa::path(get, operation_id = "web_page", path = "/", tag = "web",
     params(("If-None-Match" = Option<String>, Header, description = "ETags the client holds: 304 when one is the content's")),
     responses(
         (status = 200, description = "The web page", content_type = "text/html", headers(("ETag" = String, description = "Strong validator of the content"))),
         (status = 304, description = "Not modified: the If-None-Match names this ETag"),
     ))]
 pub async fn index(headers: HeaderMap) -> Response {
-    static ETAG: LazyLock<String> = LazyLock::new(|| etag_of(INDEX_HTML.as_bytes()));
+    let bundle = &*BUNDLE;
     conditional::respond(
         &headers,
-        &ETAG,
+        &bundle.index_etag,
         &[
             (header::CONTENT_TYPE, "text/html; charset=utf-8"),
             (header::CONTENT_SECURITY_POLICY, CSP),
             (header::X_CONTENT_TYPE_OPTIONS, "nosniff"),
         ],
-        INDEX_HTML,
+        bundle.index_html.clone(),
     )
 }
 
 async fn asset(headers: HeaderMap, PathParam(file): PathParam<String>) -> Result<Response, Problem> {
-    static ETAGS: LazyLock<Vec<String>> =
-        LazyLock::new(|| ASSETS.iter().map(|(_, _, bytes)| etag_of(bytes)).collect());
-    let i = ASSETS
+    let bundle = &*BUNDLE;
+    let (i, immutable) = ASSETS
         .iter()
-        .position(|(name, _, _)| *name == file)
+        .zip(&bundle.assets)
+        .enumerate()
+        .find_map(|(i, ((name, _, _), (hashed, _)))| {
+            (*hashed == file)
+                .then_some((i, true))
+                .or_else(|| (*name == file).then_some((i, false)))
+        })
         .ok_or_else(|| Problem::not_found(format!("no asset {file:?}")))?;
     let (_, ty, bytes) = ASSETS[i];
+    let cache_control = if immutable { IMMUTABLE } else { "no-cache" };
     Ok(conditional::respond(
         &headers,
-        &ETAGS[i],
+        &bundle.assets[i].1,
         &[
             (header::CONTENT_TYPE, ty),
             (header::X_CONTENT_TYPE_OPTIONS, "nosniff"),
+            (header::CACHE_CONTROL, cache_control),
         ],
         bytes,
     ))
@@ -146,13 +196,23 @@ mod tests {
 
     #[test]
     fn the_page_links_only_embedded_assets() {
-        for (name, _, bytes) in ASSETS {
+        for ((name, _, bytes), (hashed, _)) in ASSETS.iter().zip(&BUNDLE.assets) {
             assert!(bytes.len() > 100, "{name} is empty");
             assert!(
-                INDEX_HTML.contains(&format!("/assets/{name}")),
+                INDEX_HTML.contains(&format!("/assets/{name}\"")),
                 "{name} not linked"
             );
+            // The page as served links the hashed name only.
+            assert!(
+                BUNDLE.index_html.contains(&format!("/assets/{hashed}\""))
+                    && !BUNDLE.index_html.contains(&format!("/assets/{name}\"")),
+                "{name} → {hashed}"
+            );
         }
+        assert_eq!(
+            hashed_name("app.js", "\"0123456789abcdef\""),
+            "app.0123456789ab.js"
+        );
         // No script or style from elsewhere.
         for bad in ["http://", "https://", "//cdn"] {
             assert!(!INDEX_HTML.contains(&format!("src=\"{bad}")), "{bad}");

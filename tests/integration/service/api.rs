@@ -657,6 +657,27 @@ async fn openapi_document_covers_every_route() {
             assert!(op["responses"].get("403").is_some(), "{method} {path}");
         }
     }
+    // Each operation has its own operationId, prefixed with what it acts on (a
+    // generated client's method names).
+    let mut ids = std::collections::BTreeSet::new();
+    for (path, item) in paths {
+        for (method, op) in item.as_object().unwrap() {
+            let id = op["operationId"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{method} {path}: no operationId"));
+            let resource = path.trim_start_matches("/v1/").trim_start_matches('/');
+            let prefix = match resource.split('/').next().unwrap_or_default() {
+                "" => "web",
+                "healthz" | "readyz" | "metrics" => "operations",
+                r => r,
+            };
+            assert!(
+                id.starts_with(&format!("{prefix}_")),
+                "{method} {path}: operationId {id} is not prefixed {prefix}_"
+            );
+            assert!(ids.insert(id.to_string()), "operationId {id} twice");
+        }
+    }
     // What the handlers check, the document says.
     let list = &paths["/v1/localizations"]["get"];
     let param = |op: &Value, name: &str| {

@@ -37,7 +37,48 @@ async fn page_assets_and_location_data() {
             .contains("default-src 'self'")
     );
     let html = r.text().await.unwrap();
-    assert!(html.contains("/assets/app.js") && html.contains("accept=\"image/*,.heic,.heif,.avif,.webp\""));
+    assert!(html.contains("accept=\"image/*,.heic,.heif,.avif,.webp\""));
+    // The page links its bundle by content-hashed names, cached for good; the plain
+    // names still answer, the same bytes, revalidated.
+    for (stem, ext) in [("app", "js"), ("app", "css")] {
+        let linked = html
+            .match_indices(&format!("/assets/{stem}."))
+            .map(|(at, _)| &html[at..at + html[at..].find('"').unwrap()])
+            .find(|link| link.ends_with(&format!(".{ext}")))
+            .unwrap_or_else(|| panic!("{stem}.{ext} not linked: {html}"));
+        let hash = linked
+            .strip_prefix(&format!("/assets/{stem}."))
+            .and_then(|r| r.strip_suffix(&format!(".{ext}")))
+            .unwrap_or_else(|| panic!("{linked}"));
+        assert!(
+            hash.len() == 12 && hash.bytes().all(|b| b.is_ascii_hexdigit()),
+            "{linked}"
+        );
+        let hashed = srv.client.get(srv.url(linked)).send().await.unwrap();
+        assert_eq!(hashed.status(), 200, "{linked}");
+        assert_eq!(
+            hashed.headers()["cache-control"],
+            "public, max-age=31536000, immutable",
+            "{linked}"
+        );
+        let plain = srv
+            .client
+            .get(srv.url(&format!("/assets/{stem}.{ext}")))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(plain.headers()["cache-control"], "no-cache");
+        assert_eq!(hashed.headers()["etag"], plain.headers()["etag"]);
+        assert_eq!(hashed.bytes().await.unwrap(), plain.bytes().await.unwrap());
+        // Another hash is no asset.
+        let wrong = srv
+            .client
+            .get(srv.url(&format!("/assets/{stem}.000000000000.{ext}")))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(wrong.status(), 404, "{stem}.000000000000.{ext}");
+    }
     for (file, ty) in [("app.js", "text/javascript"), ("app.css", "text/css")] {
         let r = srv
             .client
