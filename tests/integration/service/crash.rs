@@ -212,10 +212,16 @@ pub(super) async fn post_photo(c: &reqwest::Client, srv: &Serve, photo: &[u8], q
 /// Each query photo, `rounds` times over, sent to `nodes` in turn (`client_ref=qI`):
 /// the jobs' ids.
 async fn post_queries(c: &reqwest::Client, nodes: &[&Serve], site: &Path, rounds: usize) -> Vec<String> {
+    let n = rounds * query_photos(site).len();
+    post_jobs(c, nodes, site, n).await
+}
+
+/// `n` jobs, the query photos in turn, sent to `nodes` in turn (`client_ref=qI`): their ids.
+async fn post_jobs(c: &reqwest::Client, nodes: &[&Serve], site: &Path, n: usize) -> Vec<String> {
     let queries = query_photos(site);
     assert!(!queries.is_empty());
     let mut ids = Vec::new();
-    for (i, q) in (0..rounds).flat_map(|_| &queries).enumerate() {
+    for (i, q) in queries.iter().cycle().take(n).enumerate() {
         let photo = std::fs::read(q).unwrap();
         ids.push(post_photo(c, nodes[i % nodes.len()], &photo, &format!("&client_ref=q{i}")).await);
     }
@@ -420,7 +426,8 @@ async fn three_gail_serve_nodes_finish_every_job_when_one_is_sigkilled_holding_c
         .unwrap();
     assert_eq!(listed["nodes"].as_array().map(Vec::len), Some(3), "{listed}");
 
-    let mut ids = post_queries(&c, &[&a, &b, &cc], &site, 3).await;
+    // Issue 18's 15 jobs across the nodes.
+    let mut ids = post_jobs(&c, &[&a, &b, &cc], &site, 15).await;
     // B (two workers) is killed holding two claims.
     wait_busy(&c, &b, 2, 180, (&[&a, &b, &cc], &site), &mut ids).await;
     b.kill();
