@@ -184,6 +184,8 @@ pub async fn is_known(state: &AppState, name: &str) -> Result<bool, sqlx::Error>
 /// Write this node's heartbeat and what it holds.
 pub async fn report(state: &AppState) -> Result<(), sqlx::Error> {
     let c = &state.cluster;
+    // One write of this node's rows at a time (`Cluster::reporting`).
+    let _one = c.reporting.lock().await;
     let addr = lock(&c.addr).clone();
     state
         .db

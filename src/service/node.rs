@@ -27,6 +27,10 @@ pub struct Cluster {
     /// True once the first sync (configured folders, then the catalog) is over.
     pub(super) initial: watch::Sender<bool>,
     pub(super) addr: Mutex<String>,
+    /// Held while this node writes what it holds (`cluster::report`: the heartbeat and
+    /// the sync both do): two writes at once, each deleting the node's rows and inserting
+    /// its own, collided on the table's key under PostgreSQL's read-committed isolation.
+    pub(super) reporting: tokio::sync::Mutex<()>,
 }
 
 impl Cluster {
@@ -41,6 +45,7 @@ impl Cluster {
             changed: Notify::new(),
             initial: watch::channel(false).0,
             addr: Mutex::new(String::new()),
+            reporting: tokio::sync::Mutex::new(()),
         }
     }
 

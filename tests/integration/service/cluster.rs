@@ -303,6 +303,46 @@ crate::both_backends! {
     one_node_refuses_unserved_locations => one_node_refuses_what_it_does_not_serve;
 }
 
+/// A node's heartbeat task and its sync both write what it holds (`cluster::report`);
+/// at once, on PostgreSQL, one transaction's delete missed the rows the other had just
+/// inserted, and its inserts then broke `node_locations`' key ("duplicate key value",
+/// seen on a 4M-triangle location whose publishing took minutes). Many at once: none fails.
+async fn concurrent_reports_do_not_collide(backend: Backend) {
+    let srv = TestServer::start(Opts::new(backend)).await;
+    let state = srv.state.clone();
+    let failures = srv
+        .on_server(async move {
+            let reports: Vec<_> = (0..24)
+                .map(|_| {
+                    let st = state.clone();
+                    tokio::spawn(async move { gail::service::cluster::report(&st).await })
+                })
+                .collect();
+            let mut failures = Vec::new();
+            for r in reports {
+                if let Err(e) = r.await.expect("a report ends") {
+                    failures.push(e.to_string());
+                }
+            }
+            failures
+        })
+        .await;
+    assert!(
+        failures.is_empty(),
+        "{} of 24 failed: {:?}",
+        failures.len(),
+        failures.first()
+    );
+    // And what it holds is listed once each.
+    let (_, holders) = holders(&srv, "square").await.expect("square is held");
+    assert_eq!(holders.len(), 1, "{holders:?}");
+    srv.stop().await;
+}
+
+crate::both_backends! {
+    concurrent_reports_of_a_node_do_not_collide => concurrent_reports_do_not_collide;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_location_whose_only_node_died_is_refused_at_submission() {
     if skip_without_postgres() {

@@ -4,6 +4,7 @@
 //! `GAIL_TEST_POSTGRES_URL` is set), and small images.
 
 use std::collections::HashMap;
+use std::future::Future;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -525,6 +526,8 @@ pub struct TestServer {
     pub client: reqwest::Client,
     pub fake: Arc<Fake>,
     pub shared: Shared,
+    /// The server's state, for what a test runs on the server's own runtime ([`Self::on_server`]).
+    pub state: gail::service::state::AppState,
     rt: Option<tokio::runtime::Runtime>,
     stop: Option<tokio::sync::oneshot::Sender<()>>,
     done: Option<tokio::sync::oneshot::Receiver<()>>,
@@ -597,10 +600,17 @@ impl TestServer {
                 .unwrap(),
             fake,
             shared,
+            state,
             rt: Some(rt),
             stop: Some(stop_tx),
             done: Some(done_rx),
         }
+    }
+
+    /// Run `f` on the server's runtime (where its database pool lives) and wait for it.
+    pub async fn on_server<T: Send + 'static>(&self, f: impl Future<Output = T> + Send + 'static) -> T {
+        let rt = self.rt.as_ref().expect("the server runs");
+        rt.spawn(f).await.expect("the task ends")
     }
 
     pub fn url(&self, path: &str) -> String {
