@@ -495,78 +495,8 @@ impl Trace {
                     }
                 ))
                 .unwrap_or_default(),
-            match (&self.query_in_gamma, &self.calibrated, self.calibration.as_ref()) {
-                (Some(b), Some(c), Some(summary)) => {
-                    // Principal points as offsets from the image centre, in
-                    // per cent of the longer side.
-                    let offset = |k: &crate::engine::geometry::Intrinsics| {
-                        let size = k.width.max(k.height).max(1) as f64 / 100.0;
-                        format!(
-                            "({:+.1}, {:+.1}) %",
-                            (k.cx - k.width as f64 / 2.0) / size,
-                            (k.cy - k.height as f64 / 2.0) / size
-                        )
-                    };
-                    let test = self.reconstruction_principal_point.map_or(String::new(), |t| {
-                        format!(
-                            " (freed {:.2} % ± {:.2} %, {})",
-                            100.0 * t.offset,
-                            100.0 * t.std.unwrap_or(f64::NAN),
-                            if t.kept { "kept" } else { "centred" }
-                        )
-                    });
-                    let free = summary.free_principal_point.map_or(String::new(), |[x, y]| {
-                        let size = c.intrinsics.width.max(c.intrinsics.height).max(1) as f64 / 100.0;
-                        format!(
-                            " (freed ({:+.1}, {:+.1}) %)",
-                            (x - c.intrinsics.width as f64 / 2.0) / size,
-                            (y - c.intrinsics.height as f64 / 2.0) / size
-                        )
-                    });
-                    format!(
-                        "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %); principal point: calibration {}{}, reconstruction {}{}, shift {:.2} %",
-                        summary.replaced_focal.unwrap_or(c.intrinsics.fx),
-                        b.intrinsics.fx,
-                        100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0),
-                        offset(&c.intrinsics),
-                        free,
-                        offset(&b.intrinsics),
-                        test,
-                        100.0 * summary.principal_point_shift.unwrap_or(f64::NAN)
-                    )
-                }
-                _ => String::new(),
-            },
-            {
-                let lens = |g: Option<f64>| g.map_or("–".to_string(), |g| format!("{:.0} %", 100.0 * g));
-                let cal = self.calibration.as_ref().and_then(|c| c.radial_rms_gain);
-                if cal.is_some() || self.reconstruction_radial_gain.is_some() {
-                    format!(
-                        "; lens gain: calibration {} (on all {}{}){}, reconstruction {}",
-                        lens(cal),
-                        lens(self.calibration.as_ref().and_then(|c| c.radial_robust_gain)),
-                        self.calibration.as_ref().and_then(|c| c.lens_sensitivity).map_or(
-                            String::new(),
-                            |s| format!(
-                                "; freed, centre {:.1} % and focal {:+.1} %",
-                                100.0 * s.centre_shift,
-                                100.0 * s.focal_change
-                            )
-                        ),
-                        self.calibration
-                            .as_ref()
-                            .and_then(|c| c.tangential_rms_gain)
-                            .map_or(String::new(), |g| format!(" (tangential {:.1} %)", 100.0 * g))
-                            + &self.borrowed_lens_gain.map_or(String::new(), |g| format!(
-                                " (the reconstruction's lens taken, gain {:.1} %)",
-                                100.0 * g
-                            )),
-                        lens(self.reconstruction_radial_gain)
-                    )
-                } else {
-                    String::new()
-                }
-            },
+            self.intrinsics_words(),
+            self.lens_words(),
             match &self.joint {
                 Some(Ok(r)) => format!(
                     "; refined on the support cameras, {:.2} → {:.2} px over {} points",
@@ -616,6 +546,83 @@ impl Trace {
                     100.0 * u.focal_rel.unwrap_or(f64::NAN)
                 ))
         )
+    }
+    /// The focal lengths and principal points of the two branches, in words.
+    fn intrinsics_words(&self) -> String {
+        match (&self.query_in_gamma, &self.calibrated, self.calibration.as_ref()) {
+            (Some(b), Some(c), Some(summary)) => {
+                // Principal points as offsets from the image centre, in
+                // per cent of the longer side.
+                let offset = |k: &crate::engine::geometry::Intrinsics| {
+                    let size = k.width.max(k.height).max(1) as f64 / 100.0;
+                    format!(
+                        "({:+.1}, {:+.1}) %",
+                        (k.cx - k.width as f64 / 2.0) / size,
+                        (k.cy - k.height as f64 / 2.0) / size
+                    )
+                };
+                let test = self.reconstruction_principal_point.map_or(String::new(), |t| {
+                    format!(
+                        " (freed {:.2} % ± {:.2} %, {})",
+                        100.0 * t.offset,
+                        100.0 * t.std.unwrap_or(f64::NAN),
+                        if t.kept { "kept" } else { "centred" }
+                    )
+                });
+                let free = summary.free_principal_point.map_or(String::new(), |[x, y]| {
+                    let size = c.intrinsics.width.max(c.intrinsics.height).max(1) as f64 / 100.0;
+                    format!(
+                        " (freed ({:+.1}, {:+.1}) %)",
+                        (x - c.intrinsics.width as f64 / 2.0) / size,
+                        (y - c.intrinsics.height as f64 / 2.0) / size
+                    )
+                });
+                format!(
+                    "; focal: calibration {:.1}, reconstruction {:.1} ({:+.1} %); principal point: calibration {}{}, reconstruction {}{}, shift {:.2} %",
+                    summary.replaced_focal.unwrap_or(c.intrinsics.fx),
+                    b.intrinsics.fx,
+                    100.0 * (summary.replaced_focal.unwrap_or(c.intrinsics.fx) / b.intrinsics.fx - 1.0),
+                    offset(&c.intrinsics),
+                    free,
+                    offset(&b.intrinsics),
+                    test,
+                    100.0 * summary.principal_point_shift.unwrap_or(f64::NAN)
+                )
+            }
+            _ => String::new(),
+        }
+    }
+
+    /// The lens tests of the two branches, in words.
+    fn lens_words(&self) -> String {
+        let lens = |g: Option<f64>| g.map_or("–".to_string(), |g| format!("{:.0} %", 100.0 * g));
+        let cal = self.calibration.as_ref().and_then(|c| c.radial_rms_gain);
+        if cal.is_some() || self.reconstruction_radial_gain.is_some() {
+            format!(
+                "; lens gain: calibration {} (on all {}{}){}, reconstruction {}",
+                lens(cal),
+                lens(self.calibration.as_ref().and_then(|c| c.radial_robust_gain)),
+                self.calibration.as_ref().and_then(|c| c.lens_sensitivity).map_or(
+                    String::new(),
+                    |s| format!(
+                        "; freed, centre {:.1} % and focal {:+.1} %",
+                        100.0 * s.centre_shift,
+                        100.0 * s.focal_change
+                    )
+                ),
+                self.calibration
+                    .as_ref()
+                    .and_then(|c| c.tangential_rms_gain)
+                    .map_or(String::new(), |g| format!(" (tangential {:.1} %)", 100.0 * g))
+                    + &self.borrowed_lens_gain.map_or(String::new(), |g| format!(
+                        " (the reconstruction's lens taken, gain {:.1} %)",
+                        100.0 * g
+                    )),
+                lens(self.reconstruction_radial_gain)
+            )
+        } else {
+            String::new()
+        }
     }
 }
 
