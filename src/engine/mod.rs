@@ -12,6 +12,7 @@ pub mod features;
 pub mod geometry;
 pub mod mesh;
 pub mod optim;
+pub mod options;
 pub mod pipeline;
 pub mod ransac;
 pub mod render;

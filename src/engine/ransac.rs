@@ -9,6 +9,7 @@
 use rand::Rng;
 
 use super::deadline::Deadline;
+use crate::engine::options::{self as opt, Checked};
 
 /// A model family fitted by RANSAC. Data are indexed `0..num_data()`.
 pub trait Estimator {
@@ -74,6 +75,23 @@ impl Default for RansacOptions {
             lo_iterations: 4,
             min_inliers: 0,
         }
+    }
+}
+
+impl RansacOptions {
+    /// Refuses a threshold that is not a positive number, a confidence
+    /// outside (0, 1], no iteration, or fewer iterations at most than at
+    /// least.
+    pub fn check(&self) -> Checked {
+        opt::positive("max_error", self.max_error)?;
+        opt::probability("confidence", self.confidence)?;
+        opt::count_at_least("max_iterations", self.max_iterations, 1)?;
+        opt::ordered_counts(
+            "min_iterations",
+            self.min_iterations,
+            "max_iterations",
+            self.max_iterations,
+        )
     }
 }
 

@@ -32,6 +32,7 @@ use crate::engine::features::{
 };
 use crate::engine::geometry::Camera;
 use crate::engine::mesh::RayCaster;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::retrieval::{
     InvertedFileOptions, LocationId, PhotoId, RetrievalError, RetrievalIndex, Vocabulary, VocabularyOptions,
 };
@@ -213,6 +214,15 @@ impl Default for SupportOptions {
             },
             seed: 1,
         }
+    }
+}
+
+impl SupportOptions {
+    /// Checks the SIFT, the matcher and the vocabulary.
+    pub fn check(&self) -> Checked {
+        opt::nested("sift", self.sift.check())?;
+        opt::nested("matching", self.matching.check())?;
+        opt::nested("vocabulary", self.vocabulary.check())
     }
 }
 

@@ -19,7 +19,9 @@ use crate::engine::optim::abs_pose::principal_point_std;
 use crate::engine::optim::{
     AbsolutePoseRefineOptions, LmOptions, PrincipalPointMode, RadialMode, RobustLoss, refine_absolute_pose,
 };
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::RansacError;
+use crate::engine::solvers::tsai::TSAI_MIN_POINTS;
 
 /// Which calibration [`calibrate`] runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -92,6 +94,26 @@ impl Default for PaperOptions {
     }
 }
 
+impl PaperOptions {
+    /// Refuses samples smaller than Tsai's linear solver needs, no
+    /// iteration or fewer at most than at least, a confidence or a miss
+    /// share outside (0, 1] (at 0 every candidate is out), and a threshold
+    /// that is not a positive number.
+    pub fn check(&self) -> Checked {
+        opt::count_at_least("sample_size", self.sample_size, TSAI_MIN_POINTS)?;
+        opt::count_at_least("max_iterations", self.max_iterations, 1)?;
+        opt::ordered_counts(
+            "min_iterations",
+            self.min_iterations,
+            "max_iterations",
+            self.max_iterations,
+        )?;
+        opt::probability("confidence", self.confidence)?;
+        opt::positive("threshold_px", self.threshold_px)?;
+        opt::probability("max_miss_ratio", self.max_miss_ratio)
+    }
+}
+
 /// How the improved method treats the principal point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PrincipalPointPolicy {
@@ -118,6 +140,26 @@ pub enum PrincipalPointPolicy {
     },
 }
 
+impl PrincipalPointPolicy {
+    /// Refuses a prior deviation that is not a positive number, a negative
+    /// deviation bound and a gain above 1.
+    pub fn check(&self) -> Checked {
+        match *self {
+            PrincipalPointPolicy::Centre => Ok(()),
+            PrincipalPointPolicy::Prior { sigma_ratio } => opt::positive("sigma_ratio", sigma_ratio),
+            PrincipalPointPolicy::Auto {
+                max_std_ratio,
+                sigma_ratio,
+                min_rms_gain,
+            } => {
+                opt::non_negative("max_std_ratio", max_std_ratio)?;
+                opt::positive("sigma_ratio", sigma_ratio)?;
+                opt::gain("min_rms_gain", min_rms_gain)
+            }
+        }
+    }
+}
+
 /// Options of the improved method (its RANSAC is `CalibrationOptions::pose`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImprovedOptions {
@@ -136,6 +178,14 @@ impl Default for ImprovedOptions {
             },
             loss: RobustLoss::Huber { scale: 4.0 },
         }
+    }
+}
+
+impl ImprovedOptions {
+    /// Checks the principal point policy and the loss.
+    pub fn check(&self) -> Checked {
+        opt::nested("principal_point", self.principal_point.check())?;
+        opt::nested("loss", self.loss.check())
     }
 }
 
@@ -248,6 +298,31 @@ impl Default for CalibrationOptions {
             focal_prior_factor: 1.5,
             joint: Some(super::joint::JointOptions::default()),
         }
+    }
+}
+
+impl CalibrationOptions {
+    /// Checks every part; refuses lens priors that are not positive
+    /// numbers, gains above 1, a focal gap that is not a positive number, a
+    /// negative deviation bound and a focal prior factor below 1.
+    pub fn check(&self) -> Checked {
+        opt::nested("radial", self.radial.check())?;
+        opt::gain("radial_min_gain", self.radial_min_gain)?;
+        opt::gain("tangential_min_gain", self.tangential_min_gain)?;
+        opt::gain("borrowed_lens_min_gain", self.borrowed_lens_min_gain)?;
+        opt::nested("pose", self.pose.check())?;
+        opt::nested("paper", self.paper.check())?;
+        opt::nested("improved", self.improved.check())?;
+        opt::nested("points", self.points.check())?;
+        if let Some(gap) = self.reconstruction_focal_gap {
+            opt::positive("reconstruction_focal_gap", gap)?;
+        }
+        opt::non_negative("reconstruction_focal_min_std", self.reconstruction_focal_min_std)?;
+        opt::at_least("focal_prior_factor", self.focal_prior_factor, 1.0)?;
+        if let Some(j) = &self.joint {
+            opt::nested("joint", j.check())?;
+        }
+        Ok(())
     }
 }
 

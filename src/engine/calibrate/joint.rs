@@ -33,6 +33,7 @@ use crate::engine::optim::bundle::{
     BundleCamera, BundleError, BundleObservation, BundleOptions, BundleReport, Gauge, RobustLoss,
     bundle_adjust,
 };
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`refine_with_support_rays`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,6 +60,16 @@ impl Default for JointOptions {
             max_rms_px: 1.0,
             max_shift_ratio: 0.05,
         }
+    }
+}
+
+impl JointOptions {
+    /// Refuses a loss scale, an RMS bound or a shift bound that is not a
+    /// positive number.
+    pub fn check(&self) -> Checked {
+        opt::positive("loss_scale_px", self.loss_scale_px)?;
+        opt::positive("max_rms_px", self.max_rms_px)?;
+        opt::positive("max_shift_ratio", self.max_shift_ratio)
     }
 }
 

@@ -27,6 +27,7 @@ use nalgebra::{Point2, Point3};
 use super::Correspondences;
 use crate::engine::features::Keypoint;
 use crate::engine::geometry::Camera;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::solvers::triangulation::{TriangulationOptions, TriangulationView, triangulate};
 
 /// Where a correspondence's 3D point comes from.
@@ -83,6 +84,16 @@ impl Default for PointOptions {
             min_angle_deg: 3.0,
             max_mesh_gap_ratio: 0.05,
         }
+    }
+}
+
+impl PointOptions {
+    /// Refuses a reprojection or mesh-gap bound that is not a positive
+    /// number and an angle outside [0°, 180°].
+    pub fn check(&self) -> Checked {
+        opt::positive("max_reprojection_px", self.max_reprojection_px)?;
+        opt::in_closed("min_angle_deg", self.min_angle_deg, 0.0, 180.0)?;
+        opt::positive("max_mesh_gap_ratio", self.max_mesh_gap_ratio)
     }
 }
 

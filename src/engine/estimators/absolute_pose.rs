@@ -23,8 +23,10 @@ use crate::engine::optim::{
     AbsolutePoseRefineOptions, LmOptions, LmSummary, PrincipalPointMode, RobustLoss, levenberg_marquardt,
     refine_absolute_pose,
 };
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::{Estimator, RansacError, RansacOptions, ransac};
 use crate::engine::solvers::p3p::p3p_matrices;
+use crate::engine::solvers::tsai::TSAI_MIN_POINTS;
 use crate::engine::solvers::{PoseError, PoseFocal, dlt, p4pf, quaternion_from_matrix, tsai_linear};
 
 /// A RANSAC hypothesis: pose as a rotation matrix (for fast residuals) and
@@ -156,6 +158,27 @@ impl Default for AbsolutePoseOptions {
             max_focal_ratio: 10.0,
             tsai_sample_size: 20,
         }
+    }
+}
+
+impl AbsolutePoseOptions {
+    /// Checks the RANSAC and the final refinement; refuses a focal range
+    /// that is not positive or whose maximum is below its minimum, and Tsai
+    /// samples smaller than its linear solver's 7 points.
+    pub fn check(&self) -> Checked {
+        opt::nested("ransac", self.ransac.check())?;
+        if let Some(r) = &self.final_refine {
+            opt::nested("final_refine", r.check())?;
+        }
+        opt::positive("min_focal_ratio", self.min_focal_ratio)?;
+        opt::positive("max_focal_ratio", self.max_focal_ratio)?;
+        opt::ordered(
+            "min_focal_ratio",
+            self.min_focal_ratio,
+            "max_focal_ratio",
+            self.max_focal_ratio,
+        )?;
+        opt::count_at_least("tsai_sample_size", self.tsai_sample_size, TSAI_MIN_POINTS)
     }
 }
 

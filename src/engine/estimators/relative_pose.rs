@@ -22,6 +22,7 @@ use crate::engine::optim::bundle::RobustLoss;
 use crate::engine::optim::relative_pose::{
     RelativePoseRefineOptions, RelativePoseRefineReport, refine_relative_pose,
 };
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::{Estimator, RansacError, RansacOptions, RansacReport, ransac};
 use crate::engine::solvers::eight_point::{
     fundamental_eight_point, fundamental_seven_point_into, sampson_error_sq,
@@ -178,6 +179,15 @@ impl Default for RelativePoseOptions {
                 ..Default::default()
             },
         }
+    }
+}
+
+impl RelativePoseOptions {
+    /// Checks the RANSAC and the refinement (whose zero loss scale is the
+    /// RANSAC threshold).
+    pub fn check(&self) -> Checked {
+        opt::nested("ransac", self.ransac.check())?;
+        opt::nested("refine_options", self.refine_options.check_loss(true))
     }
 }
 

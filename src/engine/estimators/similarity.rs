@@ -15,6 +15,7 @@ use rand::Rng;
 
 use crate::engine::deadline::Deadline;
 use crate::engine::geometry::Sim3;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::{Estimator, RansacError, RansacOptions, RansacReport, ransac};
 use crate::engine::solvers::similarity::{
     SimilarityError, scale_from_bounding_boxes, similarity_from_points, similarity_with_scale,
@@ -122,6 +123,31 @@ impl Default for SimilarityRansacOptions {
             },
             scale_prior: None,
         }
+    }
+}
+
+impl ScalePrior {
+    /// Refuses a scale that is not a positive number and a ratio below 1
+    /// (an empty range of scales).
+    pub fn check(&self) -> Checked {
+        match *self {
+            ScalePrior::Fixed(scale) => opt::positive("scale", scale),
+            ScalePrior::Bounded { scale, max_ratio } => {
+                opt::positive("scale", scale)?;
+                opt::at_least("max_ratio", max_ratio, 1.0)
+            }
+        }
+    }
+}
+
+impl SimilarityRansacOptions {
+    /// Checks the RANSAC and the scale prior.
+    pub fn check(&self) -> Checked {
+        opt::nested("ransac", self.ransac.check())?;
+        if let Some(p) = &self.scale_prior {
+            opt::nested("scale_prior", p.check())?;
+        }
+        Ok(())
     }
 }
 

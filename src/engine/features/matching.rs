@@ -23,6 +23,7 @@
 use nalgebra::Matrix3;
 
 use super::simd::{self, Level};
+use crate::engine::options::{self as opt, Checked};
 
 /// The kernel that finds the nearest two; all return the same result, bit for
 /// bit. A kernel the CPU lacks falls back to the best one below it
@@ -111,6 +112,14 @@ impl Default for MatchOptions {
     }
 }
 
+impl MatchOptions {
+    /// Refuses a ratio that is not a positive number (NaN would drop every
+    /// match; 1 or more disables the test and is allowed).
+    pub fn check(&self) -> Checked {
+        opt::positive("ratio", self.ratio.into())
+    }
+}
+
 /// A match: indices into the query and train sets, and the squared distance
 /// between the quantised descriptors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -184,6 +193,14 @@ impl Default for GuidedOptions {
             max_sampson_px: 2.0,
             mutual: false,
         }
+    }
+}
+
+impl GuidedOptions {
+    /// Refuses a ratio or a Sampson bound that is not a positive number.
+    pub fn check(&self) -> Checked {
+        opt::positive("ratio", self.ratio.into())?;
+        opt::positive("max_sampson_px", self.max_sampson_px)
     }
 }
 

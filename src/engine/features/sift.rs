@@ -15,6 +15,7 @@
 
 use super::GrayImage;
 use super::simd::{self, Level};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`extract_sift`]; the defaults are Lowe's and OpenCV's unless
 /// stated.
@@ -76,6 +77,20 @@ impl Default for SiftOptions {
             root_sift: false,
             parallel: false,
         }
+    }
+}
+
+impl SiftOptions {
+    /// Refuses a blur that is not a positive number (the Gaussian divides
+    /// by it), a negative input blur or contrast threshold, an edge ratio
+    /// that is not positive, and a peak ratio outside [0, 1] (above 1 no
+    /// orientation, so no keypoint, is ever kept).
+    pub fn check(&self) -> Checked {
+        opt::positive("sigma", self.sigma.into())?;
+        opt::non_negative("input_blur", self.input_blur.into())?;
+        opt::non_negative("contrast_threshold", self.contrast_threshold.into())?;
+        opt::positive("edge_threshold", self.edge_threshold.into())?;
+        opt::share("orientation_peak_ratio", self.orientation_peak_ratio.into())
     }
 }
 

@@ -13,6 +13,7 @@ use rayon::prelude::*;
 
 use super::RayCaster;
 use crate::engine::geometry::{Camera, Intrinsics, Ray};
+use crate::engine::options::{self as opt, Checked};
 
 /// What a depth map stores per pixel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -46,6 +47,15 @@ impl DepthMapOptions {
             max_range: f64::INFINITY,
             parallel: false,
         }
+    }
+}
+
+impl DepthMapOptions {
+    /// Refuses an empty map and a range bound that is not positive.
+    pub fn check(&self) -> Checked {
+        opt::count_at_least("width", self.width as usize, 1)?;
+        opt::count_at_least("height", self.height as usize, 1)?;
+        opt::positive_or_infinite("max_range", self.max_range)
     }
 }
 

@@ -13,6 +13,7 @@ use super::Mesh;
 use super::bvh::{BuildParams, Bvh8, RayF32};
 use crate::engine::features::simd::Level;
 use crate::engine::geometry::Ray;
+use crate::engine::options::Checked;
 
 /// How much effort goes into the BVH.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -31,6 +32,14 @@ pub enum BuildQuality {
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct RayCasterOptions {
     pub quality: BuildQuality,
+}
+
+impl RayCasterOptions {
+    /// Every [`BuildQuality`] builds: nothing to refuse (here for the
+    /// rule that every options struct has its check).
+    pub fn check(&self) -> Checked {
+        Ok(())
+    }
 }
 
 /// Where a ray met the mesh.

@@ -18,6 +18,7 @@ use super::lm::{LeastSquaresProblem, LmOptions, LmSummary, levenberg_marquardt};
 use super::loss::RobustLoss;
 use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Camera, Rigid3};
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::solvers::PoseError;
 
 /// How the principal point is treated.
@@ -70,6 +71,52 @@ impl Default for AbsolutePoseRefineOptions {
                 ..LmOptions::default()
             },
         }
+    }
+}
+
+impl PrincipalPointMode {
+    /// Refuses a prior deviation that is not a positive number (the prior
+    /// residual divides by it).
+    pub fn check(&self) -> Checked {
+        match *self {
+            PrincipalPointMode::Fixed => Ok(()),
+            PrincipalPointMode::Prior { sigma_px } => opt::positive("sigma_px", sigma_px),
+        }
+    }
+}
+
+impl RadialMode {
+    /// Refuses prior deviations that are not positive numbers (the prior
+    /// residuals divide by them).
+    pub fn check(&self) -> Checked {
+        match *self {
+            RadialMode::Fixed => Ok(()),
+            RadialMode::Prior {
+                sigma_k1,
+                sigma_k2,
+                sigma_tangential,
+            } => {
+                opt::positive("sigma_k1", sigma_k1)?;
+                if let Some(s) = sigma_k2 {
+                    opt::positive("sigma_k2", s)?;
+                }
+                if let Some(s) = sigma_tangential {
+                    opt::positive("sigma_tangential", s)?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl AbsolutePoseRefineOptions {
+    /// Checks the loss, the principal point's and the lens's priors and the
+    /// optimiser.
+    pub fn check(&self) -> Checked {
+        opt::nested("loss", self.loss.check())?;
+        opt::nested("principal_point", self.principal_point.check())?;
+        opt::nested("radial", self.radial.check())?;
+        opt::nested("lm", self.lm.check())
     }
 }
 

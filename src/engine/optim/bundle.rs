@@ -49,6 +49,7 @@ use nalgebra::{
 use crate::engine::cmp::not_above;
 use crate::engine::deadline::Deadline;
 use crate::engine::geometry::Camera;
+use crate::engine::options::{self as opt, Checked};
 
 /// Parameters per camera: rotation increment (3), translation (3), focal, k1,
 /// principal point (2).
@@ -165,6 +166,19 @@ impl Default for BundleOptions {
             cg_max_iterations: 500,
             cg_tolerance: 1e-9,
         }
+    }
+}
+
+impl BundleOptions {
+    /// Checks the loss; refuses negative or NaN tolerances and an initial
+    /// damping that is not a positive number.
+    pub fn check(&self) -> Checked {
+        opt::nested("loss", self.loss.check())?;
+        opt::non_negative("function_tolerance", self.function_tolerance)?;
+        opt::non_negative("gradient_tolerance", self.gradient_tolerance)?;
+        opt::non_negative("parameter_tolerance", self.parameter_tolerance)?;
+        opt::positive("initial_damping", self.initial_damping)?;
+        opt::non_negative("cg_tolerance", self.cg_tolerance)
     }
 }
 

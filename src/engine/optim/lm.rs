@@ -4,6 +4,7 @@
 //! keeps this driver independent of how residuals are stored and lets
 //! manifold parameters (rotations) define their own update.
 
+use crate::engine::options::{self as opt, Checked};
 use nalgebra::{DMatrix, DVector};
 
 /// A least-squares problem: `min Σ ρ(‖r_i(p)‖²)` over parameters `p`.
@@ -47,6 +48,17 @@ impl Default for LmOptions {
             gradient_tolerance: 1e-10,
             step_tolerance: 1e-12,
         }
+    }
+}
+
+impl LmOptions {
+    /// Refuses an initial damping that is not positive (it only grows by
+    /// multiplication) and tolerances that are negative or NaN.
+    pub fn check(&self) -> Checked {
+        opt::positive("initial_lambda", self.initial_lambda)?;
+        opt::non_negative("cost_tolerance", self.cost_tolerance)?;
+        opt::non_negative("gradient_tolerance", self.gradient_tolerance)?;
+        opt::non_negative("step_tolerance", self.step_tolerance)
     }
 }
 

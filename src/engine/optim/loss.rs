@@ -3,6 +3,7 @@
 //! weight in the normal equations is `ρ'(s)` (Triggs et al.'s first-order
 //! correction; exact for the trivial loss).
 
+use crate::engine::options::{self as opt, Checked};
 use serde::{Deserialize, Serialize};
 
 /// A robust loss. `scale` is in the residual's unit (pixels for
@@ -50,6 +51,26 @@ impl RobustLoss {
     #[inline]
     pub fn weight(&self, s: f64) -> f64 {
         self.evaluate(s).1
+    }
+}
+
+impl RobustLoss {
+    /// Refuses a Huber or Cauchy scale that is not a positive number (the
+    /// loss divides by it).
+    pub fn check(&self) -> Checked {
+        self.check_scale(false)
+    }
+
+    /// [`Self::check`], a zero scale allowed where the caller replaces it
+    /// (`RelativePoseOptions::refine_options`: zero is the RANSAC threshold).
+    pub(crate) fn check_scale(&self, zero_allowed: bool) -> Checked {
+        match *self {
+            RobustLoss::Trivial => Ok(()),
+            RobustLoss::Huber { scale } | RobustLoss::Cauchy { scale } if zero_allowed => {
+                opt::non_negative("scale", scale)
+            }
+            RobustLoss::Huber { scale } | RobustLoss::Cauchy { scale } => opt::positive("scale", scale),
+        }
     }
 }
 

@@ -13,6 +13,7 @@ use super::bundle::Termination;
 use super::loss::RobustLoss;
 use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Rigid3, essential_from_pose, skew};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`refine_relative_pose`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +37,24 @@ impl Default for RelativePoseRefineOptions {
             gradient_tolerance: 1e-12,
             parameter_tolerance: 1e-10,
         }
+    }
+}
+
+impl RelativePoseRefineOptions {
+    /// Refuses a loss scale or focal scale that is not a positive number and
+    /// tolerances that are negative or NaN.
+    pub fn check(&self) -> Checked {
+        self.check_loss(false)
+    }
+
+    /// [`Self::check`], a zero loss scale allowed where the caller replaces
+    /// it ([`crate::engine::estimators::relative_pose::RelativePoseOptions`]).
+    pub(crate) fn check_loss(&self, zero_scale_allowed: bool) -> Checked {
+        opt::nested("loss", self.loss.check_scale(zero_scale_allowed))?;
+        opt::positive("focal_scale", self.focal_scale)?;
+        opt::non_negative("function_tolerance", self.function_tolerance)?;
+        opt::non_negative("gradient_tolerance", self.gradient_tolerance)?;
+        opt::non_negative("parameter_tolerance", self.parameter_tolerance)
     }
 }
 

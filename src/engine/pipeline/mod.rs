@@ -36,6 +36,7 @@ use crate::engine::deadline::{Deadline, Stopwatch};
 use crate::engine::features::{GrayImage, MatchOptions, SiftOptions};
 use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::optim::bundle::BundleReport;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::result::{
     CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson, Stage,
     Timings,
@@ -150,6 +151,17 @@ impl Default for AccuracyOptions {
     }
 }
 
+impl AccuracyOptions {
+    /// Refuses negative or NaN factors.
+    pub fn check(&self) -> Checked {
+        opt::non_negative("position_factor", self.position_factor)?;
+        opt::non_negative("support_share", self.support_share)?;
+        opt::non_negative("gap_share", self.gap_share)?;
+        opt::non_negative("rotation_factor", self.rotation_factor)?;
+        opt::non_negative("focal_factor", self.focal_factor)
+    }
+}
+
 /// A location's own scale of the stated accuracies (`Site::accuracy`),
 /// measured by `gail eval --fit-accuracy` on its photos and stored in its
 /// `location.json`: [`AccuracyOptions`] fits every location at once, and
@@ -205,6 +217,15 @@ impl Default for BorrowLens {
     }
 }
 
+impl BorrowLens {
+    /// Refuses a gain above 1 (never reached: the lens would never be
+    /// borrowed) and a focal gap that is not a positive number.
+    pub fn check(&self) -> Checked {
+        opt::gain("min_reconstruction_gain", self.min_reconstruction_gain)?;
+        opt::positive("max_focal_gap", self.max_focal_gap)
+    }
+}
+
 impl Default for PipelineOptions {
     fn default() -> Self {
         Self {
@@ -252,6 +273,30 @@ impl Default for PipelineOptions {
             lens_refit_without_joint: false,
             accuracy: AccuracyOptions::default(),
         }
+    }
+}
+
+impl PipelineOptions {
+    /// Checks every stage's options: the first value its code cannot work
+    /// with, named by its path from here (`validation.thresholds.max_e_xor`).
+    /// The callers check at start (`gail serve`, `gail localize`, `gail
+    /// eval`).
+    pub fn check(&self) -> Checked {
+        opt::nested("sift", self.sift.check())?;
+        opt::nested("selection", self.selection.check())?;
+        opt::nested("matching", self.matching.check())?;
+        opt::nested("rerank", self.rerank.check())?;
+        opt::nested("verify", self.verify.check())?;
+        opt::nested("sfm", self.sfm.check())?;
+        opt::nested("calibration", self.calibration.check())?;
+        opt::nested("validation", self.validation.check())?;
+        if let Some(m) = &self.model_fit {
+            opt::nested("model_fit", m.check())?;
+        }
+        if let Some(b) = &self.borrow_reconstruction_lens {
+            opt::nested("borrow_reconstruction_lens", b.check())?;
+        }
+        opt::nested("accuracy", self.accuracy.check())
     }
 }
 
@@ -791,4 +836,273 @@ pub fn camera_from_result(c: &CameraResult) -> Camera {
         nalgebra::Vector3::new(t[0], t[1], t[2]),
     );
     Camera::new(k, pose)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::calibrate::PrincipalPointPolicy;
+    use crate::engine::estimators::similarity::ScalePrior;
+    use crate::engine::optim::{PrincipalPointMode, RadialMode, RobustLoss};
+
+    type Change = fn(&mut PipelineOptions);
+
+    /// Checks `change` of the defaults is refused, naming `field`.
+    fn refused(change: Change, field: &str) {
+        let mut o = PipelineOptions::default();
+        change(&mut o);
+        let e = o.check().expect_err(field);
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.to_string().starts_with(&format!("`{field}` must be")), "{e}");
+    }
+
+    #[test]
+    fn the_defaults_pass() {
+        PipelineOptions::default().check().unwrap();
+        // … and each part's own defaults, where the pipeline's differ.
+        SiftOptions::default().check().unwrap();
+        ValidateOptions::default().check().unwrap();
+        RadialBiasOptions::default().check().unwrap();
+        BorrowLens::default().check().unwrap();
+        AccuracyOptions::default().check().unwrap();
+        PoseAgreement {
+            max_rotation_deg: 5.0,
+            max_position_ratio: 0.05,
+        }
+        .check()
+        .unwrap();
+    }
+
+    /// One bad value of every struct the pipeline holds, named by its full
+    /// path; NaN wherever a number is checked.
+    #[test]
+    fn a_bad_value_is_refused_by_its_full_path() {
+        let cases: &[(Change, &str)] = &[
+            (|o| o.sift.sigma = 0.0, "sift.sigma"),
+            (
+                |o| o.sift.orientation_peak_ratio = f32::NAN,
+                "sift.orientation_peak_ratio",
+            ),
+            (|o| o.selection.k = 0, "selection.k"),
+            (|o| o.selection.min_photos = 16, "selection.k"),
+            (
+                |o| o.selection.min_bow_score = f32::NAN,
+                "selection.min_bow_score",
+            ),
+            (|o| o.matching.ratio = f32::NAN, "matching.ratio"),
+            (|o| o.rerank.matching.ratio = -0.8, "rerank.matching.ratio"),
+            (|o| o.verify.min_inlier_ratio = 1.5, "verify.min_inlier_ratio"),
+            (
+                |o| o.verify.fundamental.confidence = 0.0,
+                "verify.fundamental.confidence",
+            ),
+            (
+                |o| o.verify.essential.ransac.max_error = f64::NAN,
+                "verify.essential.ransac.max_error",
+            ),
+            (
+                |o| o.verify.essential.ransac.min_iterations = 5000,
+                "verify.essential.ransac.max_iterations",
+            ),
+            (
+                |o| o.verify.essential.refine_options.loss = RobustLoss::Cauchy { scale: -1.0 },
+                "verify.essential.refine_options.loss.scale",
+            ),
+            (
+                |o| o.sfm.init_relative_pose.refine_options.gradient_tolerance = f64::NAN,
+                "sfm.init_relative_pose.refine_options.gradient_tolerance",
+            ),
+            (
+                |o| o.sfm.triangulation.min_angle_deg = 200.0,
+                "sfm.triangulation.min_angle_deg",
+            ),
+            (
+                |o| o.sfm.registration.max_focal_ratio = 0.05,
+                "sfm.registration.max_focal_ratio",
+            ),
+            (
+                |o| o.sfm.registration.tsai_sample_size = 6,
+                "sfm.registration.tsai_sample_size",
+            ),
+            (
+                |o| {
+                    o.sfm
+                        .registration
+                        .final_refine
+                        .as_mut()
+                        .unwrap()
+                        .lm
+                        .initial_lambda = 0.0;
+                },
+                "sfm.registration.final_refine.lm.initial_lambda",
+            ),
+            (
+                |o| {
+                    o.sfm.registration.final_refine.as_mut().unwrap().principal_point =
+                        PrincipalPointMode::Prior { sigma_px: f64::NAN };
+                },
+                "sfm.registration.final_refine.principal_point.sigma_px",
+            ),
+            (
+                |o| o.sfm.focal_prior_range = (2.0, 0.5),
+                "sfm.focal_prior_range.1",
+            ),
+            (|o| o.sfm.query_radial_min_gain = 1.5, "sfm.query_radial_min_gain"),
+            (
+                |o| o.sfm.query_principal_point_sigma = Some(0.0),
+                "sfm.query_principal_point_sigma",
+            ),
+            (
+                |o| o.sfm.loss = RobustLoss::Huber { scale: 0.0 },
+                "sfm.loss.scale",
+            ),
+            (
+                |o| {
+                    o.calibration.radial = RadialMode::Prior {
+                        sigma_k1: 0.25,
+                        sigma_k2: Some(f64::NAN),
+                        sigma_tangential: None,
+                    };
+                },
+                "calibration.radial.sigma_k2",
+            ),
+            (
+                |o| o.calibration.radial_min_gain = f64::NAN,
+                "calibration.radial_min_gain",
+            ),
+            (
+                |o| o.calibration.pose.ransac.max_iterations = 0,
+                "calibration.pose.ransac.max_iterations",
+            ),
+            (
+                |o| o.calibration.paper.sample_size = 5,
+                "calibration.paper.sample_size",
+            ),
+            (
+                |o| o.calibration.paper.max_miss_ratio = 0.0,
+                "calibration.paper.max_miss_ratio",
+            ),
+            (
+                |o| {
+                    o.calibration.improved.principal_point =
+                        PrincipalPointPolicy::Prior { sigma_ratio: -1.0 };
+                },
+                "calibration.improved.principal_point.sigma_ratio",
+            ),
+            (
+                |o| o.calibration.improved.loss = RobustLoss::Cauchy { scale: f64::NAN },
+                "calibration.improved.loss.scale",
+            ),
+            (
+                |o| o.calibration.points.max_reprojection_px = 0.0,
+                "calibration.points.max_reprojection_px",
+            ),
+            (
+                |o| o.calibration.reconstruction_focal_gap = Some(f64::NAN),
+                "calibration.reconstruction_focal_gap",
+            ),
+            (
+                |o| o.calibration.focal_prior_factor = 0.5,
+                "calibration.focal_prior_factor",
+            ),
+            (
+                |o| o.calibration.joint.as_mut().unwrap().max_rms_px = -1.0,
+                "calibration.joint.max_rms_px",
+            ),
+            (
+                |o| o.validation.thresholds.max_e_xor = 1.5,
+                "validation.thresholds.max_e_xor",
+            ),
+            (
+                |o| o.validation.thresholds.max_e_ssd = f64::NAN,
+                "validation.thresholds.max_e_ssd",
+            ),
+            (|o| o.validation.map_width = 0, "validation.map_width"),
+            (
+                |o| o.validation.scale_tolerance = 0.5,
+                "validation.scale_tolerance",
+            ),
+            (
+                |o| o.validation.similarity.ransac.confidence = 1.5,
+                "validation.similarity.ransac.confidence",
+            ),
+            (
+                |o| {
+                    o.validation.similarity.scale_prior = Some(ScalePrior::Bounded {
+                        scale: 1.0,
+                        max_ratio: 0.5,
+                    });
+                },
+                "validation.similarity.scale_prior.max_ratio",
+            ),
+            (
+                |o| o.validation.agreement.as_mut().unwrap().max_rotation_deg = f64::NAN,
+                "validation.agreement.max_rotation_deg",
+            ),
+            (|o| o.validation.max_range = 0.0, "validation.max_range"),
+            (
+                |o| o.model_fit.as_mut().unwrap().max_bias_share = f64::NAN,
+                "model_fit.max_bias_share",
+            ),
+            (
+                |o| {
+                    o.model_fit
+                        .as_mut()
+                        .unwrap()
+                        .significance
+                        .as_mut()
+                        .unwrap()
+                        .max_bias_z = -5.0
+                },
+                "model_fit.significance.max_bias_z",
+            ),
+            (
+                |o| {
+                    o.borrow_reconstruction_lens
+                        .as_mut()
+                        .unwrap()
+                        .min_reconstruction_gain = 1.5
+                },
+                "borrow_reconstruction_lens.min_reconstruction_gain",
+            ),
+            (
+                |o| o.borrow_reconstruction_lens.as_mut().unwrap().max_focal_gap = f64::INFINITY,
+                "borrow_reconstruction_lens.max_focal_gap",
+            ),
+            (
+                |o| o.accuracy.rotation_factor = f64::NAN,
+                "accuracy.rotation_factor",
+            ),
+        ];
+        for &(change, field) in cases {
+            refused(change, field);
+        }
+    }
+
+    #[test]
+    fn the_error_reads_as_the_rule_and_the_value() {
+        let mut o = PipelineOptions::default();
+        o.validation.thresholds.max_e_xor = 1.5;
+        assert_eq!(
+            o.check().unwrap_err().to_string(),
+            "`validation.thresholds.max_e_xor` must be in (0, 1], is 1.5"
+        );
+        o.validation.thresholds.max_e_xor = 0.15;
+        o.selection.min_photos = 20;
+        assert_eq!(
+            o.check().unwrap_err().to_string(),
+            "`selection.k` must be at least `min_photos` (20), is 15"
+        );
+    }
+
+    #[test]
+    fn options_the_pipeline_leaves_out_are_not_checked() {
+        let mut o = PipelineOptions::default();
+        o.calibration.joint = None;
+        o.model_fit = None;
+        o.borrow_reconstruction_lens = None;
+        o.validation.agreement = None;
+        o.validation.max_principal_point_gap = None;
+        o.check().unwrap();
+    }
 }

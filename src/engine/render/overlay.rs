@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use crate::engine::geometry::{Camera, Ray};
 use crate::engine::mesh::RayCaster;
 use crate::engine::mesh::depth::intrinsics_for_size;
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`render_overlay`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,6 +63,18 @@ impl Default for OverlayOptions {
             max_samples: 200_000,
             parallel: true,
         }
+    }
+}
+
+impl OverlayOptions {
+    /// Refuses an opacity or ambient share outside [0, 1], a negative or
+    /// NaN depth edge, a crease angle outside [0°, 180°] and no sample.
+    pub fn check(&self) -> Checked {
+        opt::share("opacity", self.opacity)?;
+        opt::share("ambient", self.ambient)?;
+        opt::non_negative("depth_edge", self.depth_edge)?;
+        opt::in_closed("crease_deg", self.crease_deg, 0.0, 180.0)?;
+        opt::count_at_least("max_samples", self.max_samples, 1)
     }
 }
 

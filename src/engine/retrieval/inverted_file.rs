@@ -17,6 +17,7 @@
 //! older norms lag a little: a uniform-ish rescaling that barely moves ranks.
 
 use super::{RetrievalError, WordId};
+use crate::engine::options::{self as opt, Checked};
 
 /// Largest slot a posting can hold.
 pub const MAX_SLOTS: usize = 1 << 24;
@@ -45,6 +46,13 @@ impl Default for InvertedFileOptions {
         Self {
             renormalize_after: 0.1,
         }
+    }
+}
+
+impl InvertedFileOptions {
+    /// Refuses a negative or NaN fraction.
+    pub fn check(&self) -> Checked {
+        opt::non_negative("renormalize_after", self.renormalize_after)
     }
 }
 

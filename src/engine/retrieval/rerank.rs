@@ -16,6 +16,7 @@ use nalgebra::DMatrix;
 
 use super::Descriptor;
 use crate::engine::features::{Match, MatchOptions, match_descriptors};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of re-ranking by exact matching ([`match_rerank`]).
 #[derive(Clone, Debug, PartialEq)]
@@ -42,6 +43,13 @@ impl Default for MatchRerankOptions {
             support_features: 2_000,
             matching: MatchOptions::default(),
         }
+    }
+}
+
+impl MatchRerankOptions {
+    /// Checks the matcher's options.
+    pub fn check(&self) -> Checked {
+        opt::nested("matching", self.matching.check())
     }
 }
 
@@ -85,6 +93,14 @@ impl Default for RatioTestOptions {
             ratio: 0.8,
             block: 512,
         }
+    }
+}
+
+impl RatioTestOptions {
+    /// Refuses a ratio that is not a positive number and an empty block.
+    pub fn check(&self) -> Checked {
+        opt::positive("ratio", self.ratio.into())?;
+        opt::count_at_least("block", self.block, 1)
     }
 }
 

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use super::rerank::{MatchRerankOptions, match_rerank};
 use super::{Descriptor, LocationId, PhotoId, RetrievalIndex, WordId};
 use crate::engine::features::{Match, MatchOptions, match_descriptors};
+use crate::engine::options::{self as opt, Checked};
 
 /// A re-ranker that may hand back the matches it computed.
 type ScoreWithMatches<'a> = dyn Fn(PhotoId) -> (f64, Option<Vec<Match>>) + Sync + 'a;
@@ -49,6 +50,18 @@ impl Default for SelectionOptions {
             min_photos: 3,
             parallel_rerank: true,
         }
+    }
+}
+
+impl SelectionOptions {
+    /// Refuses no neighbour (`k` 0 rejects every photo), a tf-idf bound
+    /// outside the cosine's [0, 1], a NaN score threshold, and more photos
+    /// needed of the winning location than the `k` nearest can hold.
+    pub fn check(&self) -> Checked {
+        opt::count_at_least("k", self.k, 1)?;
+        opt::share("min_bow_score", self.min_bow_score.into())?;
+        opt::finite("min_score", self.min_score)?;
+        opt::ordered_counts("min_photos", self.min_photos, "k", self.k)
     }
 }
 

@@ -15,6 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::{Descriptor, RetrievalError, WordId};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`Vocabulary::train`].
 #[derive(Clone, Debug, PartialEq)]
@@ -47,6 +48,15 @@ impl Default for VocabularyOptions {
             min_split: 20,
             parallel: true,
         }
+    }
+}
+
+impl VocabularyOptions {
+    /// Refuses what [`Vocabulary::train`] refuses: a branching outside
+    /// 2..=255 (word ids keep a child in a byte) and a depth outside 1..=12.
+    pub fn check(&self) -> Checked {
+        opt::count_in("branching", self.branching, 2, 255)?;
+        opt::count_in("depth", self.depth, 1, 12)
     }
 }
 

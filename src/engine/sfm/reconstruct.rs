@@ -16,6 +16,7 @@ use crate::engine::geometry::{Camera, Intrinsics, Rigid3};
 use crate::engine::optim::abs_pose::principal_point_std;
 use crate::engine::optim::bundle::{BundleCamera, BundleObservation, BundleOptions, bundle_adjust};
 use crate::engine::optim::{AbsolutePoseRefineOptions, RobustLoss, refine_absolute_pose};
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::solvers::triangulation::{
     TriangulationOptions, TriangulationView, triangulate, triangulation_angle,
 };
@@ -199,6 +200,41 @@ impl Default for SfmOptions {
             final_ba_points_per_view: 600,
             grid_cells: 8,
         }
+    }
+}
+
+impl SfmOptions {
+    /// Checks the estimators it runs; refuses angles outside [0°, 180°],
+    /// shares outside [0, 1], gains above 1, priors and pixel bounds that
+    /// are not positive numbers, and a focal prior range that is not
+    /// positive or not ordered.
+    pub fn check(&self) -> Checked {
+        opt::in_closed("init_min_angle_deg", self.init_min_angle_deg, 0.0, 180.0)?;
+        opt::nested("init_relative_pose", self.init_relative_pose.check())?;
+        opt::nested("triangulation", self.triangulation.check())?;
+        opt::nested("registration", self.registration.check())?;
+        opt::share(
+            "min_registration_inlier_ratio",
+            self.min_registration_inlier_ratio,
+        )?;
+        opt::gain("query_radial_min_gain", self.query_radial_min_gain)?;
+        if let Some(s) = self.query_principal_point_sigma {
+            opt::positive("query_principal_point_sigma", s)?;
+        }
+        opt::non_negative(
+            "query_principal_point_min_offset",
+            self.query_principal_point_min_offset,
+        )?;
+        if let Some(z) = self.query_principal_point_min_z {
+            opt::non_negative("query_principal_point_min_z", z)?;
+        }
+        let (lo, hi) = self.focal_prior_range;
+        opt::positive("focal_prior_range.0", lo)?;
+        opt::positive("focal_prior_range.1", hi)?;
+        opt::ordered("focal_prior_range.0", lo, "focal_prior_range.1", hi)?;
+        opt::positive("max_reprojection_error_px", self.max_reprojection_error_px)?;
+        opt::nested("loss", self.loss.check())?;
+        opt::positive("global_ba_growth", self.global_ba_growth)
     }
 }
 

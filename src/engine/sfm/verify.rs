@@ -9,6 +9,7 @@ use crate::engine::estimators::relative_pose::{
     RelativePoseOptions, estimate_fundamental, estimate_relative_pose,
 };
 use crate::engine::geometry::Intrinsics;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::RansacOptions;
 
 /// Options of [`verify_pair`].
@@ -53,6 +54,15 @@ impl Default for VerifyOptions {
             },
             fundamental: ransac,
         }
+    }
+}
+
+impl VerifyOptions {
+    /// Refuses an inlier share outside [0, 1] and checks both estimators.
+    pub fn check(&self) -> Checked {
+        opt::share("min_inlier_ratio", self.min_inlier_ratio)?;
+        opt::nested("essential", self.essential.check())?;
+        opt::nested("fundamental", self.fundamental.check())
     }
 }
 

@@ -12,6 +12,7 @@ use nalgebra::{Matrix3, Matrix4, Point2, Point3, Vector2, Vector3};
 
 use crate::engine::cmp::{not_above, not_at_most};
 use crate::engine::geometry::{Camera, Rigid3};
+use crate::engine::options::{self as opt, Checked};
 
 /// Depths `(d1, d2)` with `d1·x1` (camera 1) and `d2·x2` (camera 2) the closest
 /// points of the two rays (midpoint method); `None` for parallel rays.
@@ -178,6 +179,16 @@ impl Default for TriangulationOptions {
             refine: true,
             max_refine_iterations: 10,
         }
+    }
+}
+
+impl TriangulationOptions {
+    /// Refuses an angle outside [0°, 180°], a reprojection bound that is
+    /// not a positive number and a depth bound that is NaN or infinite.
+    pub fn check(&self) -> Checked {
+        opt::in_closed("min_angle_deg", self.min_angle_deg, 0.0, 180.0)?;
+        opt::positive("max_reprojection_error_px", self.max_reprojection_error_px)?;
+        opt::finite("min_depth", self.min_depth)
     }
 }
 

@@ -24,10 +24,14 @@ use super::{PoseError, PoseFocal, check_input, point_cloud_shape};
 use crate::engine::cmp::not_above;
 use crate::engine::geometry::Rigid3;
 
+/// The fewest correspondences [`tsai_linear`] solves from (its linear
+/// system, the radial alignment constraint, has 7 unknowns).
+pub const TSAI_MIN_POINTS: usize = 7;
+
 /// Steps 1–2 on image points centred on the principal point (pixels):
 /// the pose and focal length in pixels.
 pub fn tsai_linear(centred: &[Vector2<f64>], points: &[Point3<f64>]) -> Result<PoseFocal, PoseError> {
-    check_input(centred, points, 7)?;
+    check_input(centred, points, TSAI_MIN_POINTS)?;
     if centred.iter().any(|p| !p.x.is_finite() || !p.y.is_finite()) {
         return Err(PoseError::NonFinite);
     }

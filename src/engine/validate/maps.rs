@@ -12,6 +12,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::engine::options::{self as opt, Checked};
+
 /// Thresholds of [`compare_range_maps`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValidationOptions {
@@ -25,6 +27,16 @@ impl Default for ValidationOptions {
             max_e_xor: 0.15,
             max_e_ssd: 0.05,
         }
+    }
+}
+
+impl ValidationOptions {
+    /// Refuses thresholds outside (0, 1]: E_XOR is a share of the pixels
+    /// and E_SSD a mean of squared differences of depths normalised to
+    /// [0, 1], so a threshold of 1 already accepts every pair of maps.
+    pub fn check(&self) -> Checked {
+        opt::probability("max_e_xor", self.max_e_xor)?;
+        opt::probability("max_e_ssd", self.max_e_ssd)
     }
 }
 

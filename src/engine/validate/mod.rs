@@ -43,6 +43,7 @@ use crate::engine::estimators::similarity::{
 };
 use crate::engine::geometry::{Camera, Intrinsics, Sim3};
 use crate::engine::mesh::{Aabb, DepthKind, DepthMap, DepthMapOptions, RayCaster, render_depth};
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::RansacOptions;
 
 /// Options of [`validate`].
@@ -138,6 +139,32 @@ impl Default for ValidateOptions {
     }
 }
 
+impl ValidateOptions {
+    /// Checks the thresholds, the similarity's RANSAC and the agreement;
+    /// refuses empty maps, an inlier share outside [0, 1], a centre
+    /// tolerance that is not a positive number, a scale tolerance below 1
+    /// (no scale would pass), an angle outside [0°, 180°], a range bound
+    /// that is not positive and a principal point gap that is not a positive
+    /// number.
+    pub fn check(&self) -> Checked {
+        opt::nested("thresholds", self.thresholds.check())?;
+        opt::count_at_least("map_width", self.map_width as usize, 1)?;
+        opt::share("min_inlier_ratio", self.min_inlier_ratio)?;
+        opt::positive("centre_tolerance", self.centre_tolerance)?;
+        opt::at_least("scale_tolerance", self.scale_tolerance, 1.0)?;
+        opt::nested("similarity", self.similarity.check())?;
+        opt::in_closed("max_rotation_rms_deg", self.max_rotation_rms_deg, 0.0, 180.0)?;
+        if let Some(a) = &self.agreement {
+            opt::nested("agreement", a.check())?;
+        }
+        opt::positive_or_infinite("max_range", self.max_range)?;
+        if let Some(gap) = self.max_principal_point_gap {
+            opt::positive("max_principal_point_gap", gap)?;
+        }
+        Ok(())
+    }
+}
+
 /// Thresholds on the direct agreement of C_X and the mapped B_X
 /// ([`ValidateOptions::agreement`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -147,6 +174,15 @@ pub struct PoseAgreement {
     /// Largest centre gap as a fraction of [`Validation::scene_depth`].
     /// Suggested 0.05 (1 m sideways at 20 m passes the maps alone).
     pub max_position_ratio: f64,
+}
+
+impl PoseAgreement {
+    /// Refuses an angle outside [0°, 180°] and a negative or NaN centre
+    /// gap.
+    pub fn check(&self) -> Checked {
+        opt::in_closed("max_rotation_deg", self.max_rotation_deg, 0.0, 180.0)?;
+        opt::non_negative("max_position_ratio", self.max_position_ratio)
+    }
 }
 
 /// The verdict and everything that led to it.

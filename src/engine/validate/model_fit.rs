@@ -16,6 +16,7 @@
 use nalgebra::{Point2, Point3};
 
 use crate::engine::geometry::Camera;
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`radial_bias`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,6 +72,26 @@ impl Default for RadialBiasOptions {
             max_bias_share: 0.4,
             significance: Some(RingSignificance::default()),
         }
+    }
+}
+
+impl RingSignificance {
+    /// Refuses a negative or NaN share or number of standard errors.
+    pub fn check(&self) -> Checked {
+        opt::non_negative("significant_share", self.significant_share)?;
+        opt::non_negative("max_bias_z", self.max_bias_z)
+    }
+}
+
+impl RadialBiasOptions {
+    /// Refuses a share that is not a positive number and checks the
+    /// significance test.
+    pub fn check(&self) -> Checked {
+        opt::positive("max_bias_share", self.max_bias_share)?;
+        if let Some(s) = &self.significance {
+            opt::nested("significance", s.check())?;
+        }
+        Ok(())
     }
 }
 
