@@ -164,11 +164,33 @@ struct Positive {
     exclude: Vec<SupportRef>,
 }
 
-pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    let location =
-        Location::open(&args.location).with_context(|| format!("opening {}", args.location.display()))?;
-    let mut sites = super::localize::open_sites(std::slice::from_ref(&args.location))?;
-    let site = sites.find(location.name()).context("the location did not load")?;
+/// The flags of `gail eval` that set a pipeline option, by the option's
+/// path ([`OptionsError::field`](crate::engine::options::OptionsError::field)):
+/// a refused option names its flag too.
+const OPTION_FLAGS: &[(&str, &str)] = &[
+    (
+        "calibration.reconstruction_focal_gap",
+        "--reconstruction-focal-gap",
+    ),
+    ("calibration.joint.max_rms_px", "--support-refinement-max-rms"),
+    ("calibration.radial_min_gain", "--radial-min-gain"),
+    ("calibration.radial.sigma_k2", "--radial-k2-sigma"),
+    (
+        "sfm.query_principal_point_min_offset",
+        "--sfm-principal-point-min-offset",
+    ),
+    ("sfm.query_principal_point_min_z", "--sfm-principal-point-min-z"),
+    ("sfm.query_radial_min_gain", "--sfm-radial-min-gain"),
+    (
+        "borrow_reconstruction_lens.min_reconstruction_gain",
+        "--borrow-lens-min-gain",
+    ),
+    ("model_fit.significance.max_bias_z", "--bias-max-z"),
+];
+
+/// The pipeline's options as the flags set them, checked
+/// ([`PipelineOptions::check`]).
+fn options_of(args: &EvalArgs) -> anyhow::Result<PipelineOptions> {
     let mut options = PipelineOptions::default();
     if let Some(m) = args.method {
         options.calibration.method = m.into();
@@ -276,6 +298,21 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             });
         }
     }
+    options.check().map_err(|e| {
+        let flag = OPTION_FLAGS.iter().find(|(field, _)| *field == e.field);
+        let what = flag.map_or("the pipeline's options", |(_, flag)| *flag);
+        anyhow::Error::new(e).context(what)
+    })?;
+    Ok(options)
+}
+
+pub fn run(args: EvalArgs) -> anyhow::Result<()> {
+    // The options first: a bad flag is refused before any photo is indexed.
+    let options = options_of(&args)?;
+    let location =
+        Location::open(&args.location).with_context(|| format!("opening {}", args.location.display()))?;
+    let mut sites = super::localize::open_sites(std::slice::from_ref(&args.location))?;
+    let site = sites.find(location.name()).context("the location did not load")?;
     let mut positives = Vec::new();
     let cameras = location.cameras();
     let n = cameras.len();

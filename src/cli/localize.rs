@@ -144,11 +144,13 @@ pub fn open_sites(dirs: &[PathBuf]) -> anyhow::Result<Sites> {
 }
 
 pub fn run(args: LocalizeArgs) -> anyhow::Result<()> {
-    let sites = open_sites(&args.locations)?;
+    // The options first: a bad one is refused before any photo is indexed.
     let mut options = PipelineOptions::default();
     if let Some(m) = args.method {
         options.calibration.method = m.into();
     }
+    options.check().context("the pipeline's options")?;
+    let sites = open_sites(&args.locations)?;
     let scope_site = match &args.only {
         Some(name) => Some(
             sites

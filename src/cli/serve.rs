@@ -82,7 +82,9 @@ fn serve(settings: Settings) -> anyhow::Result<()> {
         .context("starting the async runtime")?;
     runtime.block_on(async move {
         let localizer = Arc::new(
-            PipelineLocalizer::new(PipelineOptions::default()).with_photo_options(settings.photo_options()),
+            PipelineLocalizer::new(PipelineOptions::default())
+                .context("the pipeline's options")?
+                .with_photo_options(settings.photo_options()),
         );
         let app = Application::build(settings, localizer)
             .await

@@ -20,6 +20,7 @@ use std::sync::{Arc, Mutex, RwLock};
 use sha2::{Digest, Sha256};
 
 use crate::engine::deadline::Deadline;
+use crate::engine::options::OptionsError;
 use crate::engine::pipeline::{
     AddPhotoError, Env, PipelineOptions, Scope, Sites, camera_from_result, localize,
 };
@@ -46,15 +47,19 @@ pub struct PipelineLocalizer {
 }
 
 impl PipelineLocalizer {
-    pub fn new(options: PipelineOptions) -> Self {
-        Self {
+    /// A localizer with no location loaded, running the pipeline with
+    /// `options`, which are checked here ([`PipelineOptions::check`]): a
+    /// bad option is refused at start, not in the first localization.
+    pub fn new(options: PipelineOptions) -> Result<Self, OptionsError> {
+        options.check()?;
+        Ok(Self {
             sites: RwLock::new(Arc::new(Sites::empty())),
             dirs: Mutex::new(BTreeMap::new()),
             admin: Mutex::new(()),
             options,
             photo_options: PhotoOptions::default(),
             load_options: SiteLoadOptions::default(),
-        }
+        })
     }
 
     /// Photos decoded with these limits and budget (`Settings::photo_options`).
@@ -383,7 +388,7 @@ mod tests {
 
     #[test]
     fn only_an_accepted_photo_of_a_loaded_location_of_its_size_is_promoted() {
-        let localizer = PipelineLocalizer::new(PipelineOptions::default());
+        let localizer = PipelineLocalizer::new(PipelineOptions::default()).expect("the default options pass");
         let photo = png(40, 30);
         let rejected = LocalizationResult::rejected(
             Some("plaza".into()),

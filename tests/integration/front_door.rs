@@ -1,9 +1,10 @@
 //! The front door (issue 22): what an operator meets first. The shipped `gail`
-//! binary's errors (one line, causes joined, no backtrace), `--help` examples,
-//! shell completions, `gail healthcheck`'s exit codes, `gail serve --listen` with a
-//! host name, logs without colours off a terminal and pure JSON lines in JSON mode
-//! (probes' access lines at debug), and `/metrics` (HELP lines, the queue gauge's
-//! name, process metrics).
+//! binary's errors (one line, causes joined, no backtrace), options refused
+//! at start naming their flag and field, `--help` examples, shell completions,
+//! `gail healthcheck`'s exit codes, `gail serve --listen` with a host name,
+//! logs without colours off a terminal and pure JSON lines in JSON mode
+//! (probes' access lines at debug), and `/metrics` (HELP lines, the queue
+//! gauge's name, process metrics).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::{BufRead, BufReader};
@@ -70,6 +71,28 @@ fn cli_errors_are_one_line_chains_without_backtraces() {
     for bad in ["Caused by", "backtrace", "Backtrace", " at src/", "\n   0: "] {
         assert!(!err.contains(bad), "{bad:?} in {err}");
     }
+}
+
+/// A flag that sets a pipeline option out of its bounds is refused at start,
+/// before any location is opened, in one line naming the flag and the
+/// option's full path (`PipelineOptions::check`).
+#[test]
+fn a_bad_option_is_refused_at_start_naming_flag_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no-location");
+    let out = gail(&[
+        "eval",
+        "--location",
+        missing.to_str().unwrap(),
+        "--borrow-lens-min-gain",
+        "1.5",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    assert_eq!(
+        stderr_of(&out),
+        "error: --borrow-lens-min-gain: `borrow_reconstruction_lens.min_reconstruction_gain` \
+         must be finite and at most 1, is 1.5\n"
+    );
 }
 
 /// In JSON log mode a fatal error of `gail serve` is one more JSON line, and nothing

@@ -151,7 +151,7 @@ async fn an_accepted_photo_is_promoted_into_the_support_set() {
          {{ name = \"ops\", key = \"{ADMIN}\", role = \"admin\" }}]",
         dir.to_string_lossy()
     );
-    let localizer = Arc::new(PipelineLocalizer::new(PipelineOptions::default()));
+    let localizer = Arc::new(PipelineLocalizer::new(PipelineOptions::default()).unwrap());
     let srv =
         TestServer::start_with_localizer(Opts::new(Backend::Sqlite).toml(&config), localizer.clone()).await;
     assert_eq!(photos_of_plaza(&srv).await, support_before as u64);
@@ -340,7 +340,7 @@ async fn an_accepted_photo_is_promoted_automatically() {
          [auth]\nkeys = [{{ name = \"app\", key = \"{CLIENT}\", role = \"client\" }}]",
         dir.to_string_lossy()
     );
-    let localizer = Arc::new(PipelineLocalizer::new(PipelineOptions::default()));
+    let localizer = Arc::new(PipelineLocalizer::new(PipelineOptions::default()).unwrap());
     let srv = TestServer::start_with_localizer(Opts::new(Backend::Sqlite).toml(&config), localizer).await;
     assert_eq!(photos_of_plaza(&srv).await, support_before as u64);
 
