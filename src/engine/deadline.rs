@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Something a long computation polls to learn it must stop.
 pub trait Deadline: Sync {
+    /// Whether the computation must stop now (cheap: polled in loops).
     fn expired(&self) -> bool;
 }
 
@@ -28,6 +29,7 @@ pub struct PollBudget {
 }
 
 impl PollBudget {
+    /// A deadline that answers "not expired" `polls` times, then "expired".
     pub fn new(polls: u64) -> Self {
         Self {
             left: AtomicU64::new(polls),

@@ -13,11 +13,14 @@ use crate::engine::options::{self as opt, Checked};
 
 /// A model family fitted by RANSAC. Data are indexed `0..num_data()`.
 pub trait Estimator {
+    /// What a sample is solved for (a pose, a similarity, a fundamental
+    /// matrix); cloned when it becomes the best so far.
     type Model: Clone;
 
     /// Size of a minimal sample.
     fn sample_size(&self) -> usize;
 
+    /// Number of data (correspondences); indices run `0..num_data()`.
     fn num_data(&self) -> usize;
 
     /// Candidate models from a minimal sample (append to `models`; zero or more).
@@ -54,7 +57,9 @@ pub struct RansacOptions {
     pub max_error: f64,
     /// Stop once the chance of having missed an all-inlier sample is below `1 − confidence`.
     pub confidence: f64,
+    /// Samples drawn at least, whatever the adaptive stopping says.
     pub min_iterations: usize,
+    /// Samples drawn at most (the larger of the two bounds wins).
     pub max_iterations: usize,
     /// Refit on the inliers whenever a new best model appears.
     pub local_optimization: bool,
@@ -98,9 +103,11 @@ impl RansacOptions {
 /// What RANSAC found.
 #[derive(Clone, Debug)]
 pub struct RansacReport<M> {
+    /// The best model (lowest MSAC score), after local optimisation.
     pub model: M,
     /// Indices of the data within `max_error` of `model`, ascending.
     pub inliers: Vec<usize>,
+    /// Samples drawn.
     pub iterations: usize,
     /// MSAC cost: Σ min(r², max_error²); lower is better.
     pub score: f64,
@@ -109,6 +116,7 @@ pub struct RansacReport<M> {
 }
 
 impl<M> RansacReport<M> {
+    /// The inliers' share of `num_data` (0 when there are no data).
     pub fn inlier_ratio(&self, num_data: usize) -> f64 {
         if num_data == 0 {
             0.0
@@ -121,10 +129,22 @@ impl<M> RansacReport<M> {
 /// Why RANSAC found nothing.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RansacError {
+    /// Fewer data than a minimal sample (or an estimator of sample size 0).
     #[error("{have} data, but a minimal sample needs {need}")]
-    TooFewData { have: usize, need: usize },
+    TooFewData {
+        /// Data given.
+        have: usize,
+        /// The estimator's minimal sample size.
+        need: usize,
+    },
+    /// No sample gave a model with enough inliers.
     #[error("no model found with at least {min_inliers} inliers after {iterations} iterations")]
-    NoModel { iterations: usize, min_inliers: usize },
+    NoModel {
+        /// Samples drawn.
+        iterations: usize,
+        /// The inliers a model needed (`RansacOptions::min_inliers`, at least 1).
+        min_inliers: usize,
+    },
 }
 
 /// MSAC score and inlier count of a model.

@@ -40,6 +40,7 @@ use crate::engine::options::{self as opt, Checked};
 pub struct JointOptions {
     /// Huber scale on the reprojection errors, pixels (default 1.5).
     pub loss_scale_px: f64,
+    /// Bundle adjustment iterations at most (default 30).
     pub max_iterations: usize,
     /// The refined camera is kept only if the RMS reprojection error of
     /// every observation (query and supports) ends at or below this, pixels
@@ -76,25 +77,44 @@ impl JointOptions {
 /// A refined camera and what the adjustment did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointRefinement {
+    /// The refined query camera (`cam_from_world` in the mesh frame).
     pub camera: Camera,
+    /// What the bundle adjustment did.
     pub report: BundleReport,
 }
 
 /// Why the calibration's camera stays as it was.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum JointError {
+    /// `Correspondences::support_pixels` is not filled (mesh lifts made
+    /// without their support observations).
     #[error("the correspondences record no support observations")]
     NoSupportObservations,
+    /// The calibration kept no inlier.
     #[error("no inlier to refine on")]
     NoInliers,
+    /// The bundle adjustment refused its problem.
     #[error("the adjustment refused its input: {0}")]
     Adjustment(#[from] BundleError),
+    /// The adjustment ended above `JointOptions::max_rms_px`.
     #[error(
         "the adjustment ends at {rms_px:.2} px RMS (at most {max_px}): the support cameras do not agree with their own matches closely enough to be trusted over the mesh"
     )]
-    Inconsistent { rms_px: f64, max_px: f64 },
+    Inconsistent {
+        /// RMS reprojection error of every observation at the end, pixels.
+        rms_px: f64,
+        /// `JointOptions::max_rms_px`.
+        max_px: f64,
+    },
+    /// The camera moved more than `JointOptions::max_shift_ratio`.
     #[error("the camera moved {ratio:.3} of its distance to the scene (at most {max_ratio})")]
-    Drift { ratio: f64, max_ratio: f64 },
+    Drift {
+        /// How far its centre moved, as a share of its distance to the
+        /// points' centroid.
+        ratio: f64,
+        /// `JointOptions::max_shift_ratio`.
+        max_ratio: f64,
+    },
 }
 
 /// `camera` (the calibration's, over `inliers` of `corr`) refined with the

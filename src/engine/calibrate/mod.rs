@@ -51,10 +51,12 @@ pub struct Correspondences {
 }
 
 impl Correspondences {
+    /// Number of correspondences (query pixel, mesh point, feature).
     pub fn len(&self) -> usize {
         self.pixels.len()
     }
 
+    /// No correspondence.
     pub fn is_empty(&self) -> bool {
         self.pixels.is_empty()
     }

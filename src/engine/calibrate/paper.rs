@@ -69,6 +69,9 @@ pub struct MeshScorer<'a> {
 }
 
 impl<'a> MeshScorer<'a> {
+    /// A scorer of candidate cameras against `corr` on `caster`'s mesh, its
+    /// robust threshold `threshold_px` pixels at a candidate's focal length
+    /// (see the module documentation).
     pub fn new(caster: &'a RayCaster, corr: &'a Correspondences, threshold_px: f64) -> Self {
         let mut index = std::collections::HashMap::new();
         let mut feature_pixels = Vec::new();

@@ -9,6 +9,8 @@ use nalgebra::{DMatrix, DVector};
 
 /// A least-squares problem: `min Σ ρ(‖r_i(p)‖²)` over parameters `p`.
 pub trait LeastSquaresProblem {
+    /// The parameters `p` (a pose, a camera and points…), updated by
+    /// [`Self::apply_step`] on their tangent space.
     type Params: Clone;
 
     /// Dimension of the update (tangent space).
@@ -28,6 +30,7 @@ pub trait LeastSquaresProblem {
 /// Options of [`levenberg_marquardt`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LmOptions {
+    /// Accepted steps at most.
     pub max_iterations: usize,
     /// Initial damping, relative to the diagonal of `JᵀWJ`.
     pub initial_lambda: f64,
@@ -65,9 +68,13 @@ impl LmOptions {
 /// Why the optimisation stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LmTermination {
+    /// An accepted step lowered the cost by less than `cost_tolerance`.
     CostConverged,
+    /// `‖JᵀWr‖∞` fell below `gradient_tolerance`.
     GradientConverged,
+    /// The step fell below `step_tolerance`.
     StepConverged,
+    /// `max_iterations` steps were taken.
     MaxIterations,
     /// The damping grew without finding a decrease (at a minimum, or stuck).
     DampingExhausted,
@@ -76,10 +83,13 @@ pub enum LmTermination {
 /// What [`levenberg_marquardt`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LmSummary {
+    /// `Σ ρ(‖r_i‖²)` at the initial parameters.
     pub initial_cost: f64,
+    /// … at the returned parameters (never above `initial_cost`).
     pub final_cost: f64,
     /// Normal-equation evaluations (accepted steps + 1).
     pub iterations: usize,
+    /// Why it stopped.
     pub termination: LmTermination,
 }
 

@@ -15,9 +15,15 @@ pub enum RobustLoss {
     #[default]
     Trivial,
     /// `ρ(s) = s` for `s ≤ c²`, `2c√s − c²` beyond.
-    Huber { scale: f64 },
+    Huber {
+        /// `c`, in the residuals' unit (pixels for reprojection errors).
+        scale: f64,
+    },
     /// `ρ(s) = c² ln(1 + s/c²)`.
-    Cauchy { scale: f64 },
+    Cauchy {
+        /// `c`, in the residuals' unit (pixels for reprojection errors).
+        scale: f64,
+    },
 }
 
 impl RobustLoss {
@@ -43,11 +49,14 @@ impl RobustLoss {
         }
     }
 
+    /// `ρ(s)` of a squared residual `s ≥ 0`.
     #[inline]
     pub fn cost(&self, s: f64) -> f64 {
         self.evaluate(s).0
     }
 
+    /// `ρ'(s)`: the weight of a squared residual `s ≥ 0` in the normal
+    /// equations (1 for least squares, below 1 beyond the scale).
     #[inline]
     pub fn weight(&self, s: f64) -> f64 {
         self.evaluate(s).1

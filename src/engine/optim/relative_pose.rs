@@ -18,12 +18,17 @@ use crate::engine::options::{self as opt, Checked};
 /// Options of [`refine_relative_pose`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RelativePoseRefineOptions {
+    /// Levenberg–Marquardt iterations at most.
     pub max_iterations: usize,
+    /// On the Sampson residuals in pixels (after `focal_scale`).
     pub loss: RobustLoss,
     /// Multiplies the normalised Sampson residuals (the focal length in pixels).
     pub focal_scale: f64,
+    /// Stop when an accepted step lowers the cost by less than this share of it.
     pub function_tolerance: f64,
+    /// Stop when the largest gradient component is below this.
     pub gradient_tolerance: f64,
+    /// Stop when the step (rotation and translation direction) is below this.
     pub parameter_tolerance: f64,
 }
 
@@ -61,9 +66,13 @@ impl RelativePoseRefineOptions {
 /// What the refinement did. Costs are `½ Σ ρ(rᵢ²)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RelativePoseRefineReport {
+    /// The cost at the initial pose.
     pub initial_cost: f64,
+    /// The cost at the refined pose (never above `initial_cost`).
     pub final_cost: f64,
+    /// Iterations run.
     pub iterations: usize,
+    /// Why it stopped.
     pub termination: Termination,
 }
 

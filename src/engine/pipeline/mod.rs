@@ -51,14 +51,26 @@ pub use sites::{AddPhotoError, NewSupportPhoto, Site, Sites, SupportRef};
 /// Every option of every stage.
 #[derive(Clone, Debug)]
 pub struct PipelineOptions {
+    /// SIFT on the query photo (the support photos' features were extracted
+    /// when the location was indexed). Default: SIFT's, on the whole rayon pool.
     pub sift: SiftOptions,
+    /// Data selection: the tf-idf shortlist, the k nearest, the threshold
+    /// and the location vote.
     pub selection: SelectionOptions,
+    /// The full query–support matching of a selected photo that the
+    /// re-ranking did not hand back.
     pub matching: MatchOptions,
     /// Re-ranking of the retrieval shortlist by exact matching.
     pub rerank: MatchRerankOptions,
+    /// Geometric verification of the query–support and support–support
+    /// pairs of the reconstruction.
     pub verify: VerifyOptions,
+    /// The local reconstruction in its own frame γ.
     pub sfm: SfmOptions,
+    /// The calibration of the query camera C_X on the mesh.
     pub calibration: CalibrationOptions,
+    /// The paper's validation (range maps), with the direct agreement of
+    /// the two cameras (3°, 5 % of the scene depth).
     pub validation: ValidateOptions,
     /// Fewer query features than this: rejected at retrieval. Default 50.
     pub min_query_features: usize,
@@ -94,23 +106,6 @@ pub struct PipelineOptions {
     pub accuracy: AccuracyOptions,
 }
 
-/// A pinhole calibration takes the reconstruction's lens where the
-/// reconstruction's lens test gained at least `min_reconstruction_gain`
-/// (`Reconstruction::radial_rms_gain`), the lens explains the calibration's
-/// own correspondences better (`calibrate::with_borrowed_lens`), and the
-/// refitted focal length is within `max_focal_gap` (a share) of the
-/// reconstruction's, which was estimated with that lens (a lens and a focal
-/// length trade against each other: one without the other is a different
-/// camera). The validation's model check then judges the lens on the
-/// calibration's residuals.
-///
-/// Measured by `gail eval` on fountain at `distort:-0.12` (defaults 0.3 and
-/// 0.04): the calibration's own lens test gains 1–12 % there (its mesh
-/// covers the middle of the photos), the reconstruction's 46–73 %; plain
-/// fountain photos gain 0–2 % in both. Borrowing took registration from
-/// 21 % to 79 % but accepted two wrong cameras, their focal lengths 5.2 and
-/// 5.3 % from the reconstruction's (focal 7 % off); the right ones were
-/// within 4.9 % but one (6.8 %).
 /// `PipelineOptions::accuracy`: the stated accuracies of
 /// `LocalizationResult::quality`. The position's is
 /// `√((position_factor·σ)² + (support_share·c)² + (gap_share·g)²)`: `σ` the
@@ -132,10 +127,15 @@ pub struct PipelineOptions {
 /// where the location's calibration is good.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccuracyOptions {
+    /// Multiplies `σ`, the centre's deviation from the inliers.
     pub position_factor: f64,
+    /// Multiplies `c`, the support cameras' RMS centre distance.
     pub support_share: f64,
+    /// Multiplies `g`, the gap between the two branches' query centres.
     pub gap_share: f64,
+    /// Multiplies the rotation's deviation (degrees).
     pub rotation_factor: f64,
+    /// Multiplies the focal length's deviation (pixels).
     pub focal_factor: f64,
 }
 
@@ -170,7 +170,9 @@ impl AccuracyOptions {
 /// `rotation` multiply the stated position and rotation accuracies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccuracyScale {
+    /// Multiplies the stated position accuracy.
     pub position: f64,
+    /// Multiplies the stated rotation accuracy.
     pub rotation: f64,
 }
 
@@ -202,9 +204,29 @@ impl AccuracyScale {
     }
 }
 
+/// A pinhole calibration takes the reconstruction's lens where the
+/// reconstruction's lens test gained at least `min_reconstruction_gain`
+/// (`Reconstruction::radial_rms_gain`), the lens explains the calibration's
+/// own correspondences better (`calibrate::with_borrowed_lens`), and the
+/// refitted focal length is within `max_focal_gap` (a share) of the
+/// reconstruction's, which was estimated with that lens (a lens and a focal
+/// length trade against each other: one without the other is a different
+/// camera). The validation's model check then judges the lens on the
+/// calibration's residuals.
+///
+/// Measured by `gail eval` on fountain at `distort:-0.12` (defaults 0.3 and
+/// 0.04): the calibration's own lens test gains 1–12 % there (its mesh
+/// covers the middle of the photos), the reconstruction's 46–73 %; plain
+/// fountain photos gain 0–2 % in both. Borrowing took registration from
+/// 21 % to 79 % but accepted two wrong cameras, their focal lengths 5.2 and
+/// 5.3 % from the reconstruction's (focal 7 % off); the right ones were
+/// within 4.9 % but one (6.8 %).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BorrowLens {
+    /// The reconstruction's lens test gain at least this share (default 0.3).
     pub min_reconstruction_gain: f64,
+    /// The refitted focal length within this share of the reconstruction's
+    /// (default 0.04).
     pub max_focal_gap: f64,
 }
 
@@ -303,10 +325,13 @@ impl PipelineOptions {
 /// The photo to localize, decoded and at working resolution.
 #[derive(Clone, Debug)]
 pub struct QueryPhoto<'a> {
+    /// The photo turned upright, grey, at working resolution.
     pub image: &'a GrayImage,
     /// `working = original * scale` (≤ 1): results are reported at the original size.
     pub scale: f64,
+    /// Width of the photo as sent (upright), pixels.
     pub original_width: u32,
+    /// Height of the photo as sent (upright), pixels.
     pub original_height: u32,
     /// A focal length prior (EXIF or the caller), in working pixels.
     pub focal_prior: Option<f64>,
@@ -349,8 +374,11 @@ impl QueryPhoto<'_> {
 /// position accuracy is refused (`far-from-hint`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PositionHint {
+    /// WGS84 latitude, degrees north.
     pub latitude_deg: f64,
+    /// WGS84 longitude, degrees east.
     pub longitude_deg: f64,
+    /// Radius of the search and of the camera check, metres.
     pub radius_m: f64,
     /// Made of the photo's EXIF GPS rather than given by the caller.
     pub from_gps: bool,
@@ -364,6 +392,7 @@ impl PositionHint {
     /// The least radius of a hint made of an EXIF GPS fix.
     pub const MIN_GPS_RADIUS_M: f64 = 50.0;
 
+    /// The hint's position on the ellipsoid (height 0).
     pub fn geodetic(&self) -> crate::engine::geometry::geo::Geodetic {
         crate::engine::geometry::geo::Geodetic::new(self.latitude_deg, self.longitude_deg, 0.0)
     }
@@ -405,8 +434,11 @@ pub struct Scope {
 /// The clock-free environment of one run: a deadline, a stopwatch for the
 /// stage timings, and a progress callback called as each stage begins.
 pub struct Env<'a> {
+    /// Polled by the stages: once expired, the run ends [`Interrupted`].
     pub deadline: &'a dyn Deadline,
+    /// Reads the stage timings of the result.
     pub stopwatch: &'a dyn Stopwatch,
+    /// Called with each stage as it begins.
     pub progress: &'a dyn Fn(Stage),
 }
 
@@ -414,22 +446,28 @@ pub struct Env<'a> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("interrupted at {stage:?} (time limit or shutdown)")]
 pub struct Interrupted {
+    /// The stage that was running.
     pub stage: Stage,
 }
 
 /// What happened on the way, for evaluations and logs (the result is the contract).
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
+    /// SIFT features of the query.
     pub query_features: usize,
     /// The selected support photos (site, photo) and their match counts.
     pub selected: Vec<(SupportRef, usize)>,
+    /// The site retrieval voted for (index into [`Sites::sites`]).
     pub site: Option<usize>,
     /// Query–support pairs that passed geometric verification, and their inliers.
     pub query_pairs_verified: usize,
+    /// … and their inliers, summed.
     pub query_pair_inliers: usize,
     /// Verified support–support pairs among the selected photos.
     pub support_pairs: usize,
+    /// Views registered in the reconstruction (the query among them, if it was).
     pub registered_views: usize,
+    /// The reconstruction's RMS reprojection error, pixels.
     pub reconstruction_rms_px: Option<f64>,
     /// The reconstruction's lens test on the query (`Reconstruction::radial_rms_gain`).
     pub reconstruction_radial_gain: Option<f64>,
@@ -439,7 +477,9 @@ pub struct Trace {
     /// The reconstruction's principal point test on the query
     /// (`Reconstruction::principal_point_tests`).
     pub reconstruction_principal_point: Option<crate::engine::sfm::PrincipalPointTest>,
+    /// The reconstruction's query camera B_X, in its frame γ.
     pub query_in_gamma: Option<Camera>,
+    /// 2D–3D correspondences handed to the calibration.
     pub correspondences: usize,
     /// Where the correspondences' points came from.
     pub points: Option<PointStats>,
@@ -447,10 +487,12 @@ pub struct Trace {
     pub free_focal_std: Option<f64>,
     /// The calibrated camera C_X (working resolution), validated or not.
     pub calibrated: Option<Camera>,
+    /// What the calibration found.
     pub calibration: Option<CalibrationSummary>,
     /// The refinement against the support cameras: what it did, or why the
     /// calibration's camera was kept (`None`: not run).
     pub joint: Option<Result<BundleReport, JointError>>,
+    /// What the validation found.
     pub validation: Option<ValidationSummary>,
     /// The calibrated camera's radial residual structure over its inliers.
     pub radial_bias: Option<RadialBias>,
@@ -463,10 +505,14 @@ pub struct Trace {
     pub uncertainty: Option<crate::engine::optim::PoseUncertainty>,
 }
 
+/// The calibration's figures in the [`Trace`].
 #[derive(Clone, Debug)]
 pub struct CalibrationSummary {
+    /// Correspondences within the reprojection threshold of C_X.
     pub inliers: usize,
+    /// RANSAC iterations.
     pub iterations: usize,
+    /// RMS reprojection error of the inliers, working pixels.
     pub reprojection_rms_px: f64,
     /// The calibration's own focal length (working pixels) when the
     /// reconstruction's replaced it (`CalibrationOptions::reconstruction_focal_gap`).
@@ -485,10 +531,15 @@ pub struct CalibrationSummary {
     pub lens_sensitivity: Option<crate::engine::calibrate::LensSensitivity>,
 }
 
+/// The validation's figures in the [`Trace`] (`Validation`'s, σ units:
+/// the mesh frame's).
 #[derive(Clone, Debug)]
 pub struct ValidationSummary {
+    /// Support cameras whose centre agrees with σ_from_γ.
     pub centre_inliers: usize,
+    /// RMS of those centres' distances after mapping, σ units.
     pub centre_rms: f64,
+    /// `|centre(C_X) − centre(mapped B_X)|`, σ units.
     pub position_gap: f64,
     /// B_X mapped into the mesh frame (working resolution).
     pub mapped_query: Camera,
@@ -497,7 +548,9 @@ pub struct ValidationSummary {
 /// The result (README.md, "The result JSON") and the trace.
 #[derive(Clone, Debug)]
 pub struct Localization {
+    /// The result of the contract, accepted or rejected.
     pub result: LocalizationResult,
+    /// What happened on the way.
     pub trace: Trace,
 }
 
@@ -764,7 +817,9 @@ fn timed<T>(run: &Run, clock: &mut Clock, stage: Stage, f: impl FnOnce() -> T) -
 /// Where the principal point and the lens of a result came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ModelSources {
+    /// Where the principal point came from.
     pub principal_point: ParameterSource,
+    /// Where the lens distortion came from.
     pub distortion: ParameterSource,
 }
 

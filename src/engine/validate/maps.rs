@@ -17,7 +17,11 @@ use crate::engine::options::{self as opt, Checked};
 /// Thresholds of [`compare_range_maps`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValidationOptions {
+    /// Largest E_XOR accepted: the share of pixels background in exactly
+    /// one map (paper: 0.15).
     pub max_e_xor: f64,
+    /// Largest E_SSD accepted: the mean squared difference of the jointly
+    /// normalised depths where both maps see the mesh (paper: 0.05).
     pub max_e_ssd: f64,
 }
 
@@ -43,8 +47,12 @@ impl ValidationOptions {
 /// The two figures and the verdict (the result JSON's `validation`, README.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValidationMetrics {
+    /// Share of all pixels that are background in exactly one map, in [0, 1].
     pub e_xor: f64,
+    /// Mean squared difference of the normalised depths over the pixels
+    /// foreground in both maps, in [0, 1].
     pub e_ssd: f64,
+    /// Both within their thresholds.
     pub passed: bool,
 }
 

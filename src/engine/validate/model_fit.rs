@@ -51,7 +51,11 @@ pub struct RadialBiasOptions {
 /// See [`RadialBiasOptions::significance`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RingSignificance {
+    /// A ring's mean radial residual as a share of the inliers' RMS at
+    /// which it may be significant (default 0.25).
     pub significant_share: f64,
+    /// … and the standard errors of its mean (RMS over √count) it must
+    /// reach to be (default 5).
     pub max_bias_z: f64,
 }
 
