@@ -104,6 +104,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<()> {
         "full" => Antialias::Full,
         _ => Antialias::Adaptive,
     };
+    options.check().context("the synthetic site's options")?;
     let start = Instant::now();
     let loc = generate(&options, &mut ChaCha8Rng::seed_from_u64(args.seed));
     let generated = start.elapsed();

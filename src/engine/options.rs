@@ -288,6 +288,9 @@ mod tests {
             OverlayOptions::default().check(),
             DepthMapOptions::new(64, 48, DepthKind::Range).check(),
             RayCasterOptions::default().check(),
+            crate::engine::synth::SynthOptions::default().check(),
+            crate::engine::synth::SynthOptions::tiny().check(),
+            crate::engine::sfm::synthetic::SyntheticSfmOptions::default().check(),
         ] {
             r.unwrap();
         }
@@ -340,6 +343,23 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(field(overlay.check()), "opacity");
+        let mut synth = crate::engine::synth::SynthOptions::default();
+        synth.views.focal = (1.5, 0.7);
+        assert_eq!(field(synth.check()), "views.focal.1");
+        synth = crate::engine::synth::SynthOptions::default();
+        synth.render.noise = f64::NAN;
+        assert_eq!(field(synth.check()), "render.noise");
+        synth = crate::engine::synth::SynthOptions::default();
+        synth.site.floors = (0, 6);
+        assert_eq!(field(synth.check()), "site.floors.0");
+        synth = crate::engine::synth::SynthOptions::default();
+        synth.real_queries.crop_share = 0.0;
+        assert_eq!(field(synth.check()), "real_queries.crop_share");
+        let sfm = crate::engine::sfm::synthetic::SyntheticSfmOptions {
+            outlier_ratio: 1.5,
+            ..Default::default()
+        };
+        assert_eq!(field(sfm.check()), "outlier_ratio");
         let depth = DepthMapOptions::new(0, 48, DepthKind::Range);
         assert_eq!(field(depth.check()), "width");
         let depth = DepthMapOptions {

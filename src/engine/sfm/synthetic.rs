@@ -10,6 +10,7 @@ use rand::seq::SliceRandom;
 use super::{SfmView, ViewPair};
 use crate::engine::features::Keypoint;
 use crate::engine::geometry::{Camera, Intrinsics};
+use crate::engine::options::{self as opt, Checked};
 
 /// What to generate.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,6 +72,29 @@ impl Default for SyntheticSfmOptions {
             min_pair_matches: 30,
             star: false,
         }
+    }
+}
+
+impl SyntheticSfmOptions {
+    /// Refuses an empty image, focal lengths, a prior ratio and a radius
+    /// that are not positive, a NaN or infinite `support_k1` or arc, negative
+    /// or NaN noise, an angle outside [0°, 180°] and shares outside [0, 1].
+    pub fn check(&self) -> Checked {
+        opt::count_at_least("width", self.width as usize, 1)?;
+        opt::count_at_least("height", self.height as usize, 1)?;
+        opt::positive("focal_px", self.focal_px)?;
+        opt::finite("support_k1", self.support_k1)?;
+        opt::positive("query_focal_px", self.query_focal_px)?;
+        if let Some(r) = self.query_focal_prior_ratio {
+            opt::positive("query_focal_prior_ratio", r)?;
+        }
+        opt::finite("arc_deg", self.arc_deg)?;
+        opt::positive("radius", self.radius)?;
+        opt::non_negative("noise_px", self.noise_px)?;
+        opt::share("outlier_ratio", self.outlier_ratio)?;
+        opt::in_closed("max_view_angle_deg", self.max_view_angle_deg, 0.0, 180.0)?;
+        opt::share("detection_rate", self.detection_rate)?;
+        opt::share("match_rate", self.match_rate)
     }
 }
 

@@ -28,6 +28,7 @@ pub use views::{Jitter, Tour, ViewOptions, Viewpoint, camera_at, sample_camera};
 
 use crate::engine::geometry::Camera;
 use crate::engine::mesh::{RayCaster, RayCasterOptions};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`generate`]. The default makes a test-sized location: 32
 /// support photos, 6 queries and 4 negatives of 640 × 480 pixels on a site of
@@ -107,6 +108,26 @@ impl Default for SynthOptions {
             caster: RayCasterOptions::default(),
             real_queries: RealQueries::NONE,
         }
+    }
+}
+
+impl RealQueries {
+    /// Refuses a NaN or infinite `lens_k1` and a crop share outside (0, 1].
+    pub fn check(&self) -> Checked {
+        opt::finite("lens_k1", self.lens_k1)?;
+        opt::probability("crop_share", self.crop_share)
+    }
+}
+
+impl SynthOptions {
+    /// Checks the site, the views, the rendering, the caster and the real
+    /// queries.
+    pub fn check(&self) -> Checked {
+        opt::nested("site", self.site.check())?;
+        opt::nested("views", self.views.check())?;
+        opt::nested("render", self.render.check())?;
+        opt::nested("caster", self.caster.check())?;
+        opt::nested("real_queries", self.real_queries.check())
     }
 }
 

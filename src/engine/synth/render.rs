@@ -12,6 +12,7 @@ use super::scene::Scene;
 use super::texture::{albedo, sky};
 use crate::engine::geometry::Camera;
 use crate::engine::mesh::RayCaster;
+use crate::engine::options::{self as opt, Checked};
 
 /// Where to take more than one sample per pixel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -54,6 +55,20 @@ impl Default for RenderOptions {
             sun: 0.9,
             ambient: 0.35,
         }
+    }
+}
+
+impl RenderOptions {
+    /// Refuses an exposure range that is not positive (it is drawn
+    /// log-uniformly) or not ordered, negative or NaN noise, light or
+    /// ambient, and a vignetting outside [0, 1].
+    pub fn check(&self) -> Checked {
+        opt::positive("exposure.0", self.exposure.0)?;
+        opt::ordered("exposure.0", self.exposure.0, "exposure.1", self.exposure.1)?;
+        opt::non_negative("noise", self.noise)?;
+        opt::share("vignetting", self.vignetting)?;
+        opt::non_negative("sun", self.sun)?;
+        opt::non_negative("ambient", self.ambient)
     }
 }
 

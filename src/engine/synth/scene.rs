@@ -16,6 +16,7 @@ use rand::Rng;
 
 use super::texture::{Material, MaterialKind, perlin};
 use crate::engine::mesh::Mesh;
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`build_scene`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,6 +41,27 @@ impl Default for SiteOptions {
             plaza_half_y: (13.0, 18.0),
             floors: (2, 6),
         }
+    }
+}
+
+impl SiteOptions {
+    /// Refuses plaza sizes that are not positive or not ordered, and no
+    /// storey or storey ranges not ordered.
+    pub fn check(&self) -> Checked {
+        for (name, (lo, hi)) in [
+            ("plaza_half_x", self.plaza_half_x),
+            ("plaza_half_y", self.plaza_half_y),
+        ] {
+            opt::positive(&format!("{name}.0"), lo)?;
+            opt::ordered(&format!("{name}.0"), lo, &format!("{name}.1"), hi)?;
+        }
+        opt::count_at_least("floors.0", self.floors.0 as usize, 1)?;
+        opt::ordered_counts(
+            "floors.0",
+            self.floors.0 as usize,
+            "floors.1",
+            self.floors.1 as usize,
+        )
     }
 }
 

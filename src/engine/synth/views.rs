@@ -9,6 +9,7 @@ use super::render::coverage;
 use super::scene::Scene;
 use crate::engine::geometry::{Camera, Intrinsics, Ray, Rigid3};
 use crate::engine::mesh::RayCaster;
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`sample_camera`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +52,29 @@ impl Default for ViewOptions {
             max_near_share: 0.1,
             attempts: 60,
         }
+    }
+}
+
+impl ViewOptions {
+    /// Refuses an empty image, focal lengths and distances that are not
+    /// positive, ranges not ordered, heights that are NaN or infinite, a
+    /// roll outside [0°, 180°] and shares outside [0, 1].
+    pub fn check(&self) -> Checked {
+        opt::count_at_least("width", self.width as usize, 1)?;
+        opt::count_at_least("height", self.height as usize, 1)?;
+        opt::positive("focal.0", self.focal.0)?;
+        opt::ordered("focal.0", self.focal.0, "focal.1", self.focal.1)?;
+        opt::share("high_share", self.high_share)?;
+        for (name, (lo, hi)) in [("eye_height", self.eye_height), ("high_height", self.high_height)] {
+            opt::finite(&format!("{name}.0"), lo)?;
+            opt::finite(&format!("{name}.1"), hi)?;
+            opt::ordered(&format!("{name}.0"), lo, &format!("{name}.1"), hi)?;
+        }
+        opt::positive("distance.0", self.distance.0)?;
+        opt::ordered("distance.0", self.distance.0, "distance.1", self.distance.1)?;
+        opt::in_closed("max_roll_deg", self.max_roll_deg, 0.0, 180.0)?;
+        opt::share("min_hit_share", self.min_hit_share)?;
+        opt::share("max_near_share", self.max_near_share)
     }
 }
 
