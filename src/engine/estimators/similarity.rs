@@ -27,7 +27,12 @@ pub enum ScalePrior {
     /// Fit rotation and translation only, at this scale.
     Fixed(f64),
     /// Refuse models whose scale is outside `[scale / max_ratio, scale · max_ratio]`.
-    Bounded { scale: f64, max_ratio: f64 },
+    Bounded {
+        /// The expected scale of `a_from_b`.
+        scale: f64,
+        /// The factor a model's scale may differ from it by (at least 1).
+        max_ratio: f64,
+    },
 }
 
 /// `a_from_b` from correspondences `a[i] ↔ b[i]` (see the module docs).
@@ -110,6 +115,7 @@ impl Estimator for SimilarityEstimator<'_> {
 pub struct SimilarityRansacOptions {
     /// `max_error` is a distance in frame a.
     pub ransac: RansacOptions,
+    /// What is known of the scale (`None`: nothing, any scale is fitted).
     pub scale_prior: Option<ScalePrior>,
 }
 
@@ -154,10 +160,18 @@ impl SimilarityRansacOptions {
 /// Why no similarity was found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimilarityRansacError {
+    /// The two point sets differ in length.
     #[error("{a} points in frame a but {b} in frame b")]
-    LengthMismatch { a: usize, b: usize },
+    LengthMismatch {
+        /// Points in frame a.
+        a: usize,
+        /// Points in frame b.
+        b: usize,
+    },
+    /// RANSAC found no model.
     #[error(transparent)]
     Ransac(#[from] RansacError),
+    /// The closed-form fit on the final inliers failed.
     #[error(transparent)]
     Final(#[from] SimilarityError),
 }

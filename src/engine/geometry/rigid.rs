@@ -13,7 +13,9 @@ use crate::engine::cmp::not_above;
 /// A proper rigid motion (rotation, then translation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rigid3 {
+    /// `R` of `x_in_a = R·x_in_b + t`.
     pub rotation: UnitQuaternion<f64>,
+    /// `t` of `x_in_a = R·x_in_b + t`, in frame `a`'s units.
     pub translation: Vector3<f64>,
 }
 
@@ -24,6 +26,7 @@ impl Default for Rigid3 {
 }
 
 impl Rigid3 {
+    /// `a_from_a`: no rotation, no translation.
     pub fn identity() -> Self {
         Self {
             rotation: UnitQuaternion::identity(),
@@ -31,6 +34,7 @@ impl Rigid3 {
         }
     }
 
+    /// `x_in_a = rotation·x_in_b + translation`.
     pub fn new(rotation: UnitQuaternion<f64>, translation: Vector3<f64>) -> Self {
         Self {
             rotation,
@@ -63,10 +67,12 @@ impl Rigid3 {
         [s * q.w, s * q.i, s * q.j, s * q.k]
     }
 
+    /// `R` as a 3×3 matrix.
     pub fn rotation_matrix(&self) -> Matrix3<f64> {
         self.rotation.to_rotation_matrix().into_inner()
     }
 
+    /// `b_from_a` of `a_from_b`: `Rᵀ`, `−Rᵀt`.
     pub fn inverse(&self) -> Self {
         let rotation = self.rotation.inverse();
         Self {
@@ -75,10 +81,12 @@ impl Rigid3 {
         }
     }
 
+    /// A point of frame `b` in frame `a`: `R·x + t`.
     pub fn transform_point(&self, point: &Point3<f64>) -> Point3<f64> {
         self.rotation * point + self.translation
     }
 
+    /// A direction of frame `b` in frame `a`: `R·v` (no translation).
     pub fn transform_vector(&self, vector: &Vector3<f64>) -> Vector3<f64> {
         self.rotation * vector
     }
@@ -118,8 +126,11 @@ impl std::ops::Mul for Rigid3 {
 /// A similarity: `x_in_a = scale * rotation * x_in_b + translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sim3 {
+    /// `s` of `x_in_a = s·R·x_in_b + t` (positive).
     pub scale: f64,
+    /// `R` of `x_in_a = s·R·x_in_b + t`.
     pub rotation: UnitQuaternion<f64>,
+    /// `t` of `x_in_a = s·R·x_in_b + t`, in frame `a`'s units.
     pub translation: Vector3<f64>,
 }
 
@@ -130,6 +141,7 @@ impl Default for Sim3 {
 }
 
 impl Sim3 {
+    /// Scale 1, no rotation, no translation.
     pub fn identity() -> Self {
         Self {
             scale: 1.0,
@@ -138,6 +150,7 @@ impl Sim3 {
         }
     }
 
+    /// `x_in_a = scale·rotation·x_in_b + translation`.
     pub fn new(scale: f64, rotation: UnitQuaternion<f64>, translation: Vector3<f64>) -> Self {
         Self {
             scale,
@@ -146,10 +159,12 @@ impl Sim3 {
         }
     }
 
+    /// A point of frame `b` in frame `a`: `s·R·x + t`.
     pub fn transform_point(&self, point: &Point3<f64>) -> Point3<f64> {
         (self.rotation * point.coords * self.scale + self.translation).into()
     }
 
+    /// `b_from_a`: scale `1/s`, `Rᵀ`, `−Rᵀt/s`.
     pub fn inverse(&self) -> Self {
         let rotation = self.rotation.inverse();
         let scale = 1.0 / self.scale;
@@ -229,7 +244,9 @@ impl std::ops::Mul for Sim3 {
 /// The serialised form of a rigid transform, as the JSON contracts print it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RigidJson {
+    /// The rotation as a unit quaternion `[w, x, y, z]`, `w ≥ 0`.
     pub rotation_wxyz: [f64; 4],
+    /// The translation `t`.
     pub translation: [f64; 3],
 }
 

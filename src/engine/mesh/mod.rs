@@ -14,11 +14,15 @@ use nalgebra::{Point3, Vector3};
 /// An axis-aligned box. An empty box has `min > max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// The smallest x, y and z of the box.
     pub min: Point3<f64>,
+    /// The largest x, y and z of the box.
     pub max: Point3<f64>,
 }
 
 impl Aabb {
+    /// The box of no point (`min` +∞, `max` −∞): growing it by a point gives
+    /// that point.
     pub fn empty() -> Self {
         Self {
             min: Point3::from(Vector3::repeat(f64::INFINITY)),
@@ -26,15 +30,18 @@ impl Aabb {
         }
     }
 
+    /// Holds no point (`min > max` on some axis, or NaN).
     pub fn is_empty(&self) -> bool {
         !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
     }
 
+    /// Enlarged to hold `p`.
     pub fn grow(&mut self, p: &Point3<f64>) {
         self.min = self.min.inf(p);
         self.max = self.max.sup(p);
     }
 
+    /// The smallest box holding `points` (empty for none).
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Point3<f64>>) -> Self {
         let mut b = Self::empty();
         for p in points {
@@ -43,14 +50,17 @@ impl Aabb {
         b
     }
 
+    /// The middle of `min` and `max`.
     pub fn centre(&self) -> Point3<f64> {
         nalgebra::center(&self.min, &self.max)
     }
 
+    /// `max − min`: the box's size along each axis.
     pub fn extent(&self) -> Vector3<f64> {
         self.max - self.min
     }
 
+    /// Length of the diagonal (0 for an empty box).
     pub fn diagonal(&self) -> f64 {
         if self.is_empty() {
             0.0
@@ -73,17 +83,27 @@ pub struct Mesh {
 /// Why a mesh cannot be built from the given arrays.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeshError {
+    /// A triangle names a vertex the mesh lacks.
     #[error("triangle {triangle} uses vertex {index}, but the mesh has {vertices} vertices")]
     IndexOutOfRange {
+        /// Index of the triangle.
         triangle: usize,
+        /// The vertex index it names.
         index: u32,
+        /// Vertices in the mesh.
         vertices: usize,
     },
+    /// A position has a NaN or infinite coordinate.
     #[error("vertex {vertex} is not finite")]
-    NonFinite { vertex: usize },
+    NonFinite {
+        /// Index of the vertex.
+        vertex: usize,
+    },
 }
 
 impl Mesh {
+    /// A mesh of `positions` and `triangles` (three vertex indices each),
+    /// checked: every index in range, every position finite.
     pub fn new(positions: Vec<Point3<f64>>, triangles: Vec<[u32; 3]>) -> Result<Self, MeshError> {
         if let Some(vertex) = positions
             .iter()
@@ -106,18 +126,22 @@ impl Mesh {
         Ok(Self { positions, triangles })
     }
 
+    /// The vertices, in the mesh's frame σ.
     pub fn positions(&self) -> &[Point3<f64>] {
         &self.positions
     }
 
+    /// The triangles, as indices into [`Self::positions`].
     pub fn triangles(&self) -> &[[u32; 3]] {
         &self.triangles
     }
 
+    /// Number of vertices.
     pub fn num_vertices(&self) -> usize {
         self.positions.len()
     }
 
+    /// Number of triangles.
     pub fn num_triangles(&self) -> usize {
         self.triangles.len()
     }

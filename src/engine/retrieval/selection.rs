@@ -68,7 +68,9 @@ impl SelectionOptions {
 /// A retrieved photo and its scores.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Candidate {
+    /// The photo in the index.
     pub photo: PhotoId,
+    /// The location it belongs to.
     pub location: LocationId,
     /// tf-idf cosine, in [0, 1].
     pub bow_score: f32,
@@ -79,7 +81,9 @@ pub struct Candidate {
 /// The photos of one location to localize the query against.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Selected {
+    /// The location that won the vote.
     pub location: LocationId,
+    /// Its name, as the index knows it.
     pub location_name: String,
     /// Best first.
     pub photos: Vec<Candidate>,
@@ -88,10 +92,15 @@ pub struct Selected {
 /// Why retrieval found no usable location.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RejectionReason {
+    /// No support photo is indexed.
     #[error("the retrieval index holds no support photo")]
     EmptyIndex,
+    /// The shortlist is empty: no photo left in shares a word with the
+    /// query at a tf-idf cosine of `min_bow_score` or more.
     #[error("no support photo shares a visual word with the photo")]
     NoSimilarPhoto,
+    /// Fewer than `min_photos` of the k nearest, of the winning location,
+    /// reach `min_score`.
     #[error(
         "only {have} support photo(s) {} reach the similarity threshold {threshold} among the {k} nearest; {need} needed",
         location.as_ref().map(|l| format!("of location {l:?}")).unwrap_or_default()
@@ -99,9 +108,13 @@ pub enum RejectionReason {
     TooFewSimilar {
         /// The winning location, if any photo passed the threshold.
         location: Option<String>,
+        /// Its photos that passed.
         have: usize,
+        /// `SelectionOptions::min_photos` (at least 1).
         need: usize,
+        /// `SelectionOptions::min_score`.
         threshold: f64,
+        /// `SelectionOptions::k`.
         k: usize,
     },
 }
@@ -113,6 +126,7 @@ pub struct Selection {
     pub neighbours: Vec<Candidate>,
     /// Votes per location among the photos that passed the threshold, most first.
     pub votes: Vec<(LocationId, usize)>,
+    /// The photos of the winning location, or why there are none.
     pub decision: Result<Selected, RejectionReason>,
     /// With [`RetrievalIndex::select_matched`]: every query descriptor's
     /// ratio-test match into each selected photo (`Match::query` indexes the
@@ -123,6 +137,7 @@ pub struct Selection {
 }
 
 impl Selection {
+    /// The selected photos, `None` on a rejection.
     pub fn selected(&self) -> Option<&Selected> {
         self.decision.as_ref().ok()
     }

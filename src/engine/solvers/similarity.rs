@@ -13,14 +13,29 @@ use crate::engine::geometry::Sim3;
 /// Why no similarity was computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimilarityError {
+    /// The two point sets differ in length.
     #[error("{a} points in frame a but {b} in frame b")]
-    LengthMismatch { a: usize, b: usize },
+    LengthMismatch {
+        /// Points in frame a.
+        a: usize,
+        /// Points in frame b.
+        b: usize,
+    },
+    /// Fewer than three correspondences.
     #[error("{have} correspondences, at least 3 needed")]
-    TooFewPoints { have: usize },
+    TooFewPoints {
+        /// Correspondences given.
+        have: usize,
+    },
+    /// The points do not fix a rotation.
     #[error("degenerate configuration: the points are coincident or collinear")]
     Degenerate,
+    /// A fixed scale that is not a positive number.
     #[error("invalid fixed scale {scale}")]
-    InvalidScale { scale: f64 },
+    InvalidScale {
+        /// The scale asked for.
+        scale: f64,
+    },
 }
 
 struct Moments {

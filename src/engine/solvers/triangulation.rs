@@ -152,7 +152,9 @@ pub fn triangulate_dlt(cam_from_world: &[Rigid3], normalised: &[Vector2<f64>]) -
 /// One observation of the point: a camera and the pixel where it is seen.
 #[derive(Clone, Copy, Debug)]
 pub struct TriangulationView<'a> {
+    /// The view's camera (`cam_from_world`, intrinsics with their lens).
     pub camera: &'a Camera,
+    /// Where the point is seen, pixels (distorted, as observed).
     pub pixel: Point2<f64>,
 }
 
@@ -167,6 +169,7 @@ pub struct TriangulationOptions {
     pub min_depth: f64,
     /// Refine the DLT point by minimising the reprojection error.
     pub refine: bool,
+    /// Gauss–Newton iterations of that refinement at most.
     pub max_refine_iterations: usize,
 }
 
@@ -195,28 +198,56 @@ impl TriangulationOptions {
 /// A triangulated point and its quality.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TriangulatedPoint {
+    /// The point, in the cameras' world frame.
     pub point_in_world: Point3<f64>,
     /// Largest angle between two viewing rays, degrees.
     pub angle_deg: f64,
+    /// Its largest reprojection error over the views, pixels.
     pub max_reprojection_error_px: f64,
+    /// Its mean reprojection error over the views, pixels.
     pub mean_reprojection_error_px: f64,
 }
 
 /// Why a point was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TriangulationError {
+    /// Fewer than two views.
     #[error("{views} views, at least 2 needed")]
-    TooFewViews { views: usize },
+    TooFewViews {
+        /// Views given.
+        views: usize,
+    },
+    /// A view's pixel cannot be undistorted by its lens.
     #[error("pixel of view {view} cannot be undistorted")]
-    Unprojectable { view: usize },
+    Unprojectable {
+        /// Index of the view.
+        view: usize,
+    },
+    /// The linear (DLT) solution is at infinity or not unique.
     #[error("the rays do not determine a finite point")]
     Degenerate,
+    /// The point's depth in a view is not above `min_depth`.
     #[error("depth {depth} in view {view} is not above the minimum")]
-    BehindCamera { view: usize, depth: f64 },
+    BehindCamera {
+        /// Index of the view.
+        view: usize,
+        /// The point's camera z in that view.
+        depth: f64,
+    },
+    /// The point reprojects beyond `max_reprojection_error_px` in a view.
     #[error("reprojection error {error_px:.2} px in view {view} exceeds the maximum")]
-    ReprojectionError { view: usize, error_px: f64 },
+    ReprojectionError {
+        /// Index of the view.
+        view: usize,
+        /// The reprojection error there, pixels (∞ where it does not project).
+        error_px: f64,
+    },
+    /// The largest angle between two rays is below `min_angle_deg`.
     #[error("triangulation angle {angle_deg:.3}° is below the minimum")]
-    SmallAngle { angle_deg: f64 },
+    SmallAngle {
+        /// That angle, degrees.
+        angle_deg: f64,
+    },
 }
 
 /// Triangulate one point from two or more views, then check it.
