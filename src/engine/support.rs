@@ -61,7 +61,9 @@ impl SupportPhoto {
 /// Ratio-test matches from photo `a`'s keypoints to photo `b`'s (`a < b`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SupportPair {
+    /// Index of the first photo in `SupportSet::photos`.
     pub a: u32,
+    /// Index of the second photo (above `a`).
     pub b: u32,
     /// `(keypoint of a, keypoint of b)`, by increasing keypoint of `a`.
     pub matches: Vec<(u32, u32)>,
@@ -70,6 +72,7 @@ pub struct SupportPair {
 /// A location's support photos and the matches between them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SupportSet {
+    /// The support photos: camera, features and their mesh lifts.
     pub photos: Vec<SupportPhoto>,
     /// Sorted by `(a, b)`, each pair once, `a < b`.
     pub pairs: Vec<SupportPair>,

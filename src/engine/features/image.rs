@@ -52,30 +52,37 @@ impl GrayImage {
         Self { width, height, data }
     }
 
+    /// Width, pixels.
     pub fn width(&self) -> usize {
         self.width
     }
 
+    /// Height, pixels.
     pub fn height(&self) -> usize {
         self.height
     }
 
+    /// The pixels, row-major (`width × height`).
     pub fn data(&self) -> &[f32] {
         &self.data
     }
 
+    /// The pixels, row-major, to change in place.
     pub fn data_mut(&mut self) -> &mut [f32] {
         &mut self.data
     }
 
+    /// The pixels, row-major, without a copy.
     pub fn into_vec(self) -> Vec<f32> {
         self.data
     }
 
+    /// The pixel in column `x`, row `y` (panics outside the image).
     pub fn get(&self, x: usize, y: usize) -> f32 {
         self.data[y * self.width + x]
     }
 
+    /// Row `y` (panics outside the image).
     pub fn row(&self, y: usize) -> &[f32] {
         &self.data[y * self.width..(y + 1) * self.width]
     }
@@ -266,6 +273,8 @@ pub struct RowDownscaler {
 }
 
 impl RowDownscaler {
+    /// A downscaler of a stored `width × height` image by `factor`, turned
+    /// upright by `orientation`; feed it the stored rows top to bottom.
     pub fn new(width: usize, height: usize, factor: f64, orientation: Orientation) -> RowDownscaler {
         let (uw, uh) = orientation.upright_size(width, height);
         let (nuw, nuh) = if factor < 1.0 && uw > 0 && uh > 0 {

@@ -124,8 +124,11 @@ impl MatchOptions {
 /// between the quantised descriptors.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Match {
+    /// Index into the query descriptors.
     pub query: u32,
+    /// Index into the train descriptors.
     pub train: u32,
+    /// Squared Euclidean distance between the two u8 descriptors.
     pub distance_sq: u32,
 }
 
@@ -134,6 +137,7 @@ pub struct Match {
 pub struct NearestTwo {
     /// Index of the nearest (lowest index among equals); `u32::MAX` if none.
     pub best: u32,
+    /// Its squared distance; `u32::MAX` if none.
     pub d1_sq: u32,
     /// Second smallest squared distance (may equal `d1_sq`); `u32::MAX` if
     /// there is only one train descriptor.

@@ -97,8 +97,10 @@ impl SiftOptions {
 /// A SIFT keypoint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Keypoint {
-    /// Position, pixel-corner origin (see the module documentation).
+    /// Position, pixel-corner origin (see the module documentation): x
+    /// to the right…
     pub x: f32,
+    /// … and y down, pixels.
     pub y: f32,
     /// Gaussian scale σ of the detection, in input pixels.
     pub scale: f32,
@@ -116,15 +118,19 @@ pub const DESCRIPTOR_LEN: usize = 128;
 /// Keypoints and their descriptors, index for index, by decreasing response.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Features {
+    /// Where each feature is, by decreasing response.
     pub keypoints: Vec<Keypoint>,
+    /// Each keypoint's descriptor (quantised as the module says).
     pub descriptors: Vec<[u8; DESCRIPTOR_LEN]>,
 }
 
 impl Features {
+    /// Number of features.
     pub fn len(&self) -> usize {
         self.keypoints.len()
     }
 
+    /// No feature.
     pub fn is_empty(&self) -> bool {
         self.keypoints.is_empty()
     }
@@ -161,6 +167,7 @@ pub struct SiftScratch {
 }
 
 impl SiftScratch {
+    /// No buffer yet: the first extraction allocates them.
     pub fn new() -> Self {
         Self::default()
     }

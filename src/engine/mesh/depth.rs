@@ -28,8 +28,11 @@ pub enum DepthKind {
 /// Options of [`render_depth`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DepthMapOptions {
+    /// Width of the map, pixels (the camera's intrinsics are scaled to it).
     pub width: u32,
+    /// Height of the map, pixels.
     pub height: u32,
+    /// Camera z or range along the ray.
     pub kind: DepthKind,
     /// Surfaces farther than this range are background.
     pub max_range: f64,
@@ -82,10 +85,12 @@ impl DepthMap {
         }
     }
 
+    /// Width, pixels.
     pub fn width(&self) -> u32 {
         self.width
     }
 
+    /// Height, pixels.
     pub fn height(&self) -> u32 {
         self.height
     }
@@ -95,10 +100,12 @@ impl DepthMap {
         &self.data
     }
 
+    /// Row-major values, to change in place.
     pub fn data_mut(&mut self) -> &mut [f64] {
         &mut self.data
     }
 
+    /// Row-major values, without a copy.
     pub fn into_data(self) -> Vec<f64> {
         self.data
     }

@@ -31,6 +31,7 @@ pub enum BuildQuality {
 /// Options of [`RayCaster::new`].
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct RayCasterOptions {
+    /// How hard the BVH build searches for good splits (default 16 SAH bins).
     pub quality: BuildQuality,
 }
 
@@ -52,6 +53,7 @@ pub struct Hit {
     /// Barycentric weights `(u, v)` of the triangle's second and third corners:
     /// `point = (1 − u − v)·a + u·b + v·c`.
     pub barycentric: [f64; 2],
+    /// The hit point, in the mesh's frame (re-intersected in f64).
     pub point_in_world: Point3<f64>,
 }
 
@@ -81,6 +83,8 @@ fn to_f32(v: Vector3<f64>) -> [f32; 3] {
 }
 
 impl RayCaster {
+    /// Builds the BVH of `mesh` (in parallel on the rayon pool) and keeps a
+    /// copy of the mesh for the f64 re-intersections.
     pub fn new(mesh: &Mesh, options: &RayCasterOptions) -> Self {
         let centre = mesh.bounds().centre();
         let centre = if centre.coords.iter().all(|c| c.is_finite()) {
@@ -129,6 +133,7 @@ impl RayCaster {
         self
     }
 
+    /// The mesh it casts onto.
     pub fn mesh(&self) -> &Mesh {
         &self.mesh
     }

@@ -113,6 +113,7 @@ pub struct RatioTestSet {
 }
 
 impl RatioTestSet {
+    /// The descriptors as f32 rows, with their squared norms.
     pub fn new(descriptors: &[Descriptor]) -> Self {
         let rows = DMatrix::from_fn(descriptors.len(), 128, |i, j| descriptors[i][j] as f32);
         let norms_sq = descriptors
@@ -122,10 +123,12 @@ impl RatioTestSet {
         Self { rows, norms_sq }
     }
 
+    /// Number of descriptors.
     pub fn len(&self) -> usize {
         self.norms_sq.len()
     }
 
+    /// No descriptor.
     pub fn is_empty(&self) -> bool {
         self.norms_sq.is_empty()
     }

@@ -40,8 +40,11 @@ pub use verify::{VerifyOptions, verify_pair};
 /// One photo of the reconstruction.
 #[derive(Clone, Copy, Debug)]
 pub struct SfmView<'a> {
+    /// The photo's keypoints (pixel-corner origin), indexed by the pairs' matches.
     pub keypoints: &'a [Keypoint],
+    /// Image width, pixels (of the keypoints' resolution).
     pub width: u32,
+    /// Image height, pixels.
     pub height: u32,
     /// Known intrinsics (support photos: from their calibration; may include distortion).
     pub intrinsics: Option<Intrinsics>,
@@ -52,15 +55,20 @@ pub struct SfmView<'a> {
 /// Keypoint-index matches between views a and b, a's index first.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ViewPair {
+    /// Index of the first view.
     pub a: usize,
+    /// Index of the second view.
     pub b: usize,
+    /// `(keypoint of a, keypoint of b)`.
     pub matches: Vec<(u32, u32)>,
 }
 
 /// A pair whose matches passed geometric verification.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VerifiedPair {
+    /// Index of the first view.
     pub a: usize,
+    /// Index of the second view.
     pub b: usize,
     /// The matches consistent with the two-view geometry, in input order.
     pub inliers: Vec<(u32, u32)>,
@@ -92,6 +100,7 @@ pub struct Reconstruction {
     /// are estimated (focal free, principal point at the centre); calibrated
     /// views keep the intrinsics they came with.
     pub cameras: Vec<Option<Camera>>,
+    /// The triangulated points, in γ.
     pub points_in_gamma: Vec<Point3<f64>>,
     /// Per point, its observations (view, keypoint index).
     pub tracks: Vec<Vec<(usize, u32)>>,
@@ -113,6 +122,7 @@ pub struct Reconstruction {
 }
 
 impl Reconstruction {
+    /// Views registered (with a camera).
     pub fn num_registered(&self) -> usize {
         self.cameras.iter().filter(|c| c.is_some()).count()
     }
@@ -121,35 +131,70 @@ impl Reconstruction {
 /// Why [`reconstruct`] produced no reconstruction.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SfmError {
+    /// Fewer than two views with intrinsics: no calibrated initial pair.
     #[error(
         "{views} views of which {calibrated} with intrinsics; an initial pair needs two calibrated views"
     )]
-    TooFewViews { views: usize, calibrated: usize },
+    TooFewViews {
+        /// Views given.
+        views: usize,
+        /// Views with intrinsics among them.
+        calibrated: usize,
+    },
+    /// No candidate pair gave an initial model.
     #[error(
         "no initial pair: {candidates} calibrated pairs with at least {min_matches} shared tracks, \
          none with a triangulation angle ≥ {min_angle_deg}° and {min_points} points"
     )]
     NoInitialPair {
+        /// Calibrated pairs with enough shared tracks.
         candidates: usize,
+        /// `SfmOptions::init_min_matches`.
         min_matches: usize,
+        /// `SfmOptions::init_min_angle_deg`.
         min_angle_deg: f64,
+        /// `SfmOptions::init_min_points`.
         min_points: usize,
     },
+    /// The deadline expired before an initial model was built.
     #[error("the deadline expired before an initial reconstruction was built")]
     Interrupted,
+    /// The query's index is not a view.
     #[error("the query is view {query}, but there are {views}")]
-    QueryIndex { query: usize, views: usize },
+    QueryIndex {
+        /// The index given.
+        query: usize,
+        /// Views given.
+        views: usize,
+    },
+    /// A pair names a view that does not exist.
     #[error("pair {pair} refers to view {view}, but there are {views}")]
-    ViewIndex { pair: usize, view: usize, views: usize },
+    ViewIndex {
+        /// Index of the pair.
+        pair: usize,
+        /// The view it names.
+        view: usize,
+        /// Views given.
+        views: usize,
+    },
+    /// A pair's match names a keypoint its view lacks.
     #[error("pair {pair} refers to keypoint {keypoint} of view {view}, which has {keypoints}")]
     KeypointIndex {
+        /// Index of the pair.
         pair: usize,
+        /// The view.
         view: usize,
+        /// The keypoint index named.
         keypoint: u32,
+        /// Keypoints of that view.
         keypoints: usize,
     },
+    /// A view's intrinsics have a focal length that is not a positive number.
     #[error("view {view} has unusable intrinsics (focal lengths must be positive and finite)")]
-    BadIntrinsics { view: usize },
+    BadIntrinsics {
+        /// Index of the view.
+        view: usize,
+    },
 }
 
 #[cfg(test)]
