@@ -34,11 +34,14 @@ use crate::engine::solvers::{PoseError, PoseFocal, dlt, p4pf, quaternion_from_ma
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseModel {
     rotation: Matrix3<f64>,
+    /// `t` of `cam_from_world`.
     pub translation: Vector3<f64>,
+    /// The focal length, pixels (the known one for P3P).
     pub focal: f64,
 }
 
 impl PoseModel {
+    /// The hypothesis `cam_from_world` with focal length `focal` (pixels).
     pub fn new(cam_from_world: Rigid3, focal: f64) -> Self {
         Self {
             rotation: cam_from_world.rotation_matrix(),
@@ -134,6 +137,7 @@ pub struct AbsolutePoseOptions {
     /// Accepted focal lengths, as multiples of `max(width, height)` (unknown
     /// focal and Tsai paths).
     pub min_focal_ratio: f64,
+    /// … and at most this multiple.
     pub max_focal_ratio: f64,
     /// Correspondences per Tsai sample (the paper: 20).
     pub tsai_sample_size: usize,
@@ -185,21 +189,27 @@ impl AbsolutePoseOptions {
 /// The result of a robust estimation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AbsolutePoseReport {
+    /// The camera found (`cam_from_world`, intrinsics with the focal found).
     pub camera: Camera,
     /// Inliers of `camera` (within `max_error`), ascending.
     pub inliers: Vec<usize>,
+    /// RANSAC's samples.
     pub ransac_iterations: usize,
     /// MSAC score of the best RANSAC model (before the final refinement).
     pub ransac_score: f64,
+    /// The deadline stopped RANSAC before it converged.
     pub stopped_by_deadline: bool,
+    /// The final refinement's summary (`None`: not run).
     pub refinement: Option<LmSummary>,
 }
 
 /// Why a robust estimation found no camera.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AbsolutePoseError {
+    /// The input cannot be solved from (lengths, lens, focal, sample size).
     #[error(transparent)]
     Pose(#[from] PoseError),
+    /// RANSAC found no camera.
     #[error(transparent)]
     Ransac(#[from] RansacError),
 }
@@ -255,6 +265,9 @@ pub struct P3pEstimator<'a> {
 }
 
 impl<'a> P3pEstimator<'a> {
+    /// An estimator over `pixels[i] ↔ points[i]` (world frame) with the known
+    /// pinhole `intrinsics` (no distortion: undistort the pixels first),
+    /// `lo_max_iterations` LM iterations per local optimisation.
     pub fn new(
         pixels: &'a [Point2<f64>],
         points: &'a [Point3<f64>],
@@ -546,6 +559,9 @@ pub struct TsaiEstimator<'a> {
 }
 
 impl<'a> TsaiEstimator<'a> {
+    /// An estimator over `pixels[i] ↔ points[i]` with the principal point
+    /// at `centre`, samples of `sample_size` (at least 7) with distinct
+    /// `feature_ids`, focal lengths within `focal_range` (pixels).
     pub fn new(
         pixels: &'a [Point2<f64>],
         points: &'a [Point3<f64>],
@@ -561,10 +577,10 @@ impl<'a> TsaiEstimator<'a> {
                 points: points.len(),
             });
         }
-        if sample_size < 7 {
+        if sample_size < TSAI_MIN_POINTS {
             return Err(PoseError::TooFewPoints {
                 have: sample_size,
-                need: 7,
+                need: TSAI_MIN_POINTS,
             });
         }
         Ok(Self {

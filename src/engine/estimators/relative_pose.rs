@@ -112,6 +112,8 @@ pub struct FundamentalEstimator {
 }
 
 impl FundamentalEstimator {
+    /// An estimator over the correspondences `p1[i] ↔ p2[i]`, pixels (the
+    /// longer list is cut to the shorter).
     pub fn new(p1: &[Point2<f64>], p2: &[Point2<f64>]) -> Self {
         let n = p1.len().min(p2.len());
         Self {
@@ -205,19 +207,31 @@ pub struct RelativePose {
     /// triangulated point (degrees). Near zero for a (near) pure rotation, where
     /// the translation direction is meaningless: check it before trusting `t`.
     pub median_triangulation_angle_deg: f64,
+    /// RANSAC's samples.
     pub ransac_iterations: usize,
+    /// RANSAC's MSAC score of the best model.
     pub ransac_score: f64,
+    /// The deadline stopped RANSAC before it converged.
     pub stopped_by_deadline: bool,
+    /// The final refinement's report (`None`: not run).
     pub refinement: Option<RelativePoseRefineReport>,
 }
 
 /// Why no relative pose was found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RelativePoseError {
+    /// The two point lists differ in length.
     #[error("{x1} points in view 1 but {x2} in view 2")]
-    LengthMismatch { x1: usize, x2: usize },
+    LengthMismatch {
+        /// Points in view 1.
+        x1: usize,
+        /// Points in view 2.
+        x2: usize,
+    },
+    /// RANSAC found no essential matrix.
     #[error(transparent)]
     Ransac(#[from] RansacError),
+    /// The best essential matrix gave no pose with its points in front.
     #[error(transparent)]
     Essential(#[from] EssentialError),
 }

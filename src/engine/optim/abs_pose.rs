@@ -29,7 +29,10 @@ pub enum PrincipalPointMode {
     /// Free, with a prior residual `(c − centre) / sigma_px` per axis pulling
     /// it towards the image centre: where the points constrain it weakly it
     /// stays near the centre.
-    Prior { sigma_px: f64 },
+    Prior {
+        /// The prior's standard deviation per axis, pixels.
+        sigma_px: f64,
+    },
 }
 
 /// How the radial distortion is treated.
@@ -42,8 +45,11 @@ pub enum RadialMode {
     /// `sigma_tangential` is `Some` (with `sigma_k2`), the tangential `p1`,
     /// `p2` of COLMAP's OPENCV model, each with that prior.
     Prior {
+        /// The prior's standard deviation of `k1`.
         sigma_k1: f64,
+        /// … of `k2` (`None`: `k2` held).
         sigma_k2: Option<f64>,
+        /// … of `p1` and `p2` (`None`: held).
         sigma_tangential: Option<f64>,
     },
 }
@@ -51,10 +57,15 @@ pub enum RadialMode {
 /// Options of [`refine_absolute_pose`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AbsolutePoseRefineOptions {
+    /// On the reprojection errors, pixels.
     pub loss: RobustLoss,
+    /// Free the focal length (`fx`, the aspect `fy/fx` kept).
     pub refine_focal: bool,
+    /// Held, or free with a prior at the image centre.
     pub principal_point: PrincipalPointMode,
+    /// The lens: held, or free with zero-mean priors.
     pub radial: RadialMode,
+    /// The Levenberg–Marquardt settings.
     pub lm: LmOptions,
 }
 
@@ -123,7 +134,9 @@ impl AbsolutePoseRefineOptions {
 /// The refined camera and what the optimiser did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AbsolutePoseRefinement {
+    /// The refined camera (`cam_from_world` and intrinsics).
     pub camera: Camera,
+    /// What the optimiser did.
     pub summary: LmSummary,
 }
 
