@@ -32,6 +32,7 @@ use crate::engine::features::{
 };
 use crate::engine::geometry::Camera;
 use crate::engine::mesh::RayCaster;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::retrieval::{
     InvertedFileOptions, LocationId, PhotoId, RetrievalError, RetrievalIndex, Vocabulary, VocabularyOptions,
 };
@@ -60,7 +61,9 @@ impl SupportPhoto {
 /// Ratio-test matches from photo `a`'s keypoints to photo `b`'s (`a < b`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SupportPair {
+    /// Index of the first photo in `SupportSet::photos`.
     pub a: u32,
+    /// Index of the second photo (above `a`).
     pub b: u32,
     /// `(keypoint of a, keypoint of b)`, by increasing keypoint of `a`.
     pub matches: Vec<(u32, u32)>,
@@ -69,6 +72,7 @@ pub struct SupportPair {
 /// A location's support photos and the matches between them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SupportSet {
+    /// The support photos: camera, features and their mesh lifts.
     pub photos: Vec<SupportPhoto>,
     /// Sorted by `(a, b)`, each pair once, `a < b`.
     pub pairs: Vec<SupportPair>,
@@ -213,6 +217,15 @@ impl Default for SupportOptions {
             },
             seed: 1,
         }
+    }
+}
+
+impl SupportOptions {
+    /// Checks the SIFT, the matcher and the vocabulary.
+    pub fn check(&self) -> Checked {
+        opt::nested("sift", self.sift.check())?;
+        opt::nested("matching", self.matching.check())?;
+        opt::nested("vocabulary", self.vocabulary.check())
     }
 }
 

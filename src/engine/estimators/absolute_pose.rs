@@ -23,8 +23,10 @@ use crate::engine::optim::{
     AbsolutePoseRefineOptions, LmOptions, LmSummary, PrincipalPointMode, RobustLoss, levenberg_marquardt,
     refine_absolute_pose,
 };
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::{Estimator, RansacError, RansacOptions, ransac};
 use crate::engine::solvers::p3p::p3p_matrices;
+use crate::engine::solvers::tsai::TSAI_MIN_POINTS;
 use crate::engine::solvers::{PoseError, PoseFocal, dlt, p4pf, quaternion_from_matrix, tsai_linear};
 
 /// A RANSAC hypothesis: pose as a rotation matrix (for fast residuals) and
@@ -32,11 +34,14 @@ use crate::engine::solvers::{PoseError, PoseFocal, dlt, p4pf, quaternion_from_ma
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseModel {
     rotation: Matrix3<f64>,
+    /// `t` of `cam_from_world`.
     pub translation: Vector3<f64>,
+    /// The focal length, pixels (the known one for P3P).
     pub focal: f64,
 }
 
 impl PoseModel {
+    /// The hypothesis `cam_from_world` with focal length `focal` (pixels).
     pub fn new(cam_from_world: Rigid3, focal: f64) -> Self {
         Self {
             rotation: cam_from_world.rotation_matrix(),
@@ -132,6 +137,7 @@ pub struct AbsolutePoseOptions {
     /// Accepted focal lengths, as multiples of `max(width, height)` (unknown
     /// focal and Tsai paths).
     pub min_focal_ratio: f64,
+    /// … and at most this multiple.
     pub max_focal_ratio: f64,
     /// Correspondences per Tsai sample (the paper: 20).
     pub tsai_sample_size: usize,
@@ -159,24 +165,51 @@ impl Default for AbsolutePoseOptions {
     }
 }
 
+impl AbsolutePoseOptions {
+    /// Checks the RANSAC and the final refinement; refuses a focal range
+    /// that is not positive or whose maximum is below its minimum, and Tsai
+    /// samples smaller than its linear solver's 7 points.
+    pub fn check(&self) -> Checked {
+        opt::nested("ransac", self.ransac.check())?;
+        if let Some(r) = &self.final_refine {
+            opt::nested("final_refine", r.check())?;
+        }
+        opt::positive("min_focal_ratio", self.min_focal_ratio)?;
+        opt::positive("max_focal_ratio", self.max_focal_ratio)?;
+        opt::ordered(
+            "min_focal_ratio",
+            self.min_focal_ratio,
+            "max_focal_ratio",
+            self.max_focal_ratio,
+        )?;
+        opt::count_at_least("tsai_sample_size", self.tsai_sample_size, TSAI_MIN_POINTS)
+    }
+}
+
 /// The result of a robust estimation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AbsolutePoseReport {
+    /// The camera found (`cam_from_world`, intrinsics with the focal found).
     pub camera: Camera,
     /// Inliers of `camera` (within `max_error`), ascending.
     pub inliers: Vec<usize>,
+    /// RANSAC's samples.
     pub ransac_iterations: usize,
     /// MSAC score of the best RANSAC model (before the final refinement).
     pub ransac_score: f64,
+    /// The deadline stopped RANSAC before it converged.
     pub stopped_by_deadline: bool,
+    /// The final refinement's summary (`None`: not run).
     pub refinement: Option<LmSummary>,
 }
 
 /// Why a robust estimation found no camera.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AbsolutePoseError {
+    /// The input cannot be solved from (lengths, lens, focal, sample size).
     #[error(transparent)]
     Pose(#[from] PoseError),
+    /// RANSAC found no camera.
     #[error(transparent)]
     Ransac(#[from] RansacError),
 }
@@ -232,6 +265,9 @@ pub struct P3pEstimator<'a> {
 }
 
 impl<'a> P3pEstimator<'a> {
+    /// An estimator over `pixels[i] ↔ points[i]` (world frame) with the known
+    /// pinhole `intrinsics` (no distortion: undistort the pixels first),
+    /// `lo_max_iterations` LM iterations per local optimisation.
     pub fn new(
         pixels: &'a [Point2<f64>],
         points: &'a [Point3<f64>],
@@ -523,6 +559,9 @@ pub struct TsaiEstimator<'a> {
 }
 
 impl<'a> TsaiEstimator<'a> {
+    /// An estimator over `pixels[i] ↔ points[i]` with the principal point
+    /// at `centre`, samples of `sample_size` (at least 7) with distinct
+    /// `feature_ids`, focal lengths within `focal_range` (pixels).
     pub fn new(
         pixels: &'a [Point2<f64>],
         points: &'a [Point3<f64>],
@@ -538,10 +577,10 @@ impl<'a> TsaiEstimator<'a> {
                 points: points.len(),
             });
         }
-        if sample_size < 7 {
+        if sample_size < TSAI_MIN_POINTS {
             return Err(PoseError::TooFewPoints {
                 have: sample_size,
-                need: 7,
+                need: TSAI_MIN_POINTS,
             });
         }
         Ok(Self {

@@ -15,6 +15,7 @@ use rand::Rng;
 
 use crate::engine::deadline::Deadline;
 use crate::engine::geometry::Sim3;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::ransac::{Estimator, RansacError, RansacOptions, RansacReport, ransac};
 use crate::engine::solvers::similarity::{
     SimilarityError, scale_from_bounding_boxes, similarity_from_points, similarity_with_scale,
@@ -26,7 +27,12 @@ pub enum ScalePrior {
     /// Fit rotation and translation only, at this scale.
     Fixed(f64),
     /// Refuse models whose scale is outside `[scale / max_ratio, scale · max_ratio]`.
-    Bounded { scale: f64, max_ratio: f64 },
+    Bounded {
+        /// The expected scale of `a_from_b`.
+        scale: f64,
+        /// The factor a model's scale may differ from it by (at least 1).
+        max_ratio: f64,
+    },
 }
 
 /// `a_from_b` from correspondences `a[i] ↔ b[i]` (see the module docs).
@@ -109,6 +115,7 @@ impl Estimator for SimilarityEstimator<'_> {
 pub struct SimilarityRansacOptions {
     /// `max_error` is a distance in frame a.
     pub ransac: RansacOptions,
+    /// What is known of the scale (`None`: nothing, any scale is fitted).
     pub scale_prior: Option<ScalePrior>,
 }
 
@@ -125,13 +132,46 @@ impl Default for SimilarityRansacOptions {
     }
 }
 
+impl ScalePrior {
+    /// Refuses a scale that is not a positive number and a ratio below 1
+    /// (an empty range of scales).
+    pub fn check(&self) -> Checked {
+        match *self {
+            ScalePrior::Fixed(scale) => opt::positive("scale", scale),
+            ScalePrior::Bounded { scale, max_ratio } => {
+                opt::positive("scale", scale)?;
+                opt::at_least("max_ratio", max_ratio, 1.0)
+            }
+        }
+    }
+}
+
+impl SimilarityRansacOptions {
+    /// Checks the RANSAC and the scale prior.
+    pub fn check(&self) -> Checked {
+        opt::nested("ransac", self.ransac.check())?;
+        if let Some(p) = &self.scale_prior {
+            opt::nested("scale_prior", p.check())?;
+        }
+        Ok(())
+    }
+}
+
 /// Why no similarity was found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimilarityRansacError {
+    /// The two point sets differ in length.
     #[error("{a} points in frame a but {b} in frame b")]
-    LengthMismatch { a: usize, b: usize },
+    LengthMismatch {
+        /// Points in frame a.
+        a: usize,
+        /// Points in frame b.
+        b: usize,
+    },
+    /// RANSAC found no model.
     #[error(transparent)]
     Ransac(#[from] RansacError),
+    /// The closed-form fit on the final inliers failed.
     #[error(transparent)]
     Final(#[from] SimilarityError),
 }

@@ -15,6 +15,7 @@
 
 use super::GrayImage;
 use super::simd::{self, Level};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`extract_sift`]; the defaults are Lowe's and OpenCV's unless
 /// stated.
@@ -79,11 +80,27 @@ impl Default for SiftOptions {
     }
 }
 
+impl SiftOptions {
+    /// Refuses a blur that is not a positive number (the Gaussian divides
+    /// by it), a negative input blur or contrast threshold, an edge ratio
+    /// that is not positive, and a peak ratio outside [0, 1] (above 1 no
+    /// orientation, so no keypoint, is ever kept).
+    pub fn check(&self) -> Checked {
+        opt::positive("sigma", self.sigma.into())?;
+        opt::non_negative("input_blur", self.input_blur.into())?;
+        opt::non_negative("contrast_threshold", self.contrast_threshold.into())?;
+        opt::positive("edge_threshold", self.edge_threshold.into())?;
+        opt::share("orientation_peak_ratio", self.orientation_peak_ratio.into())
+    }
+}
+
 /// A SIFT keypoint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Keypoint {
-    /// Position, pixel-corner origin (see the module documentation).
+    /// Position, pixel-corner origin (see the module documentation): x
+    /// to the right…
     pub x: f32,
+    /// … and y down, pixels.
     pub y: f32,
     /// Gaussian scale σ of the detection, in input pixels.
     pub scale: f32,
@@ -101,15 +118,19 @@ pub const DESCRIPTOR_LEN: usize = 128;
 /// Keypoints and their descriptors, index for index, by decreasing response.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Features {
+    /// Where each feature is, by decreasing response.
     pub keypoints: Vec<Keypoint>,
+    /// Each keypoint's descriptor (quantised as the module says).
     pub descriptors: Vec<[u8; DESCRIPTOR_LEN]>,
 }
 
 impl Features {
+    /// Number of features.
     pub fn len(&self) -> usize {
         self.keypoints.len()
     }
 
+    /// No feature.
     pub fn is_empty(&self) -> bool {
         self.keypoints.is_empty()
     }
@@ -146,6 +167,7 @@ pub struct SiftScratch {
 }
 
 impl SiftScratch {
+    /// No buffer yet: the first extraction allocates them.
     pub fn new() -> Self {
         Self::default()
     }

@@ -13,6 +13,7 @@ use super::Mesh;
 use super::bvh::{BuildParams, Bvh8, RayF32};
 use crate::engine::features::simd::Level;
 use crate::engine::geometry::Ray;
+use crate::engine::options::Checked;
 
 /// How much effort goes into the BVH.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -30,7 +31,16 @@ pub enum BuildQuality {
 /// Options of [`RayCaster::new`].
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct RayCasterOptions {
+    /// How hard the BVH build searches for good splits (default 16 SAH bins).
     pub quality: BuildQuality,
+}
+
+impl RayCasterOptions {
+    /// Every [`BuildQuality`] builds: nothing to refuse (here for the
+    /// rule that every options struct has its check).
+    pub fn check(&self) -> Checked {
+        Ok(())
+    }
 }
 
 /// Where a ray met the mesh.
@@ -43,6 +53,7 @@ pub struct Hit {
     /// Barycentric weights `(u, v)` of the triangle's second and third corners:
     /// `point = (1 − u − v)·a + u·b + v·c`.
     pub barycentric: [f64; 2],
+    /// The hit point, in the mesh's frame (re-intersected in f64).
     pub point_in_world: Point3<f64>,
 }
 
@@ -72,6 +83,8 @@ fn to_f32(v: Vector3<f64>) -> [f32; 3] {
 }
 
 impl RayCaster {
+    /// Builds the BVH of `mesh` (in parallel on the rayon pool) and keeps a
+    /// copy of the mesh for the f64 re-intersections.
     pub fn new(mesh: &Mesh, options: &RayCasterOptions) -> Self {
         let centre = mesh.bounds().centre();
         let centre = if centre.coords.iter().all(|c| c.is_finite()) {
@@ -120,6 +133,7 @@ impl RayCaster {
         self
     }
 
+    /// The mesh it casts onto.
     pub fn mesh(&self) -> &Mesh {
         &self.mesh
     }

@@ -18,6 +18,7 @@ use super::lm::{LeastSquaresProblem, LmOptions, LmSummary, levenberg_marquardt};
 use super::loss::RobustLoss;
 use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Camera, Rigid3};
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::solvers::PoseError;
 
 /// How the principal point is treated.
@@ -28,7 +29,10 @@ pub enum PrincipalPointMode {
     /// Free, with a prior residual `(c − centre) / sigma_px` per axis pulling
     /// it towards the image centre: where the points constrain it weakly it
     /// stays near the centre.
-    Prior { sigma_px: f64 },
+    Prior {
+        /// The prior's standard deviation per axis, pixels.
+        sigma_px: f64,
+    },
 }
 
 /// How the radial distortion is treated.
@@ -41,8 +45,11 @@ pub enum RadialMode {
     /// `sigma_tangential` is `Some` (with `sigma_k2`), the tangential `p1`,
     /// `p2` of COLMAP's OPENCV model, each with that prior.
     Prior {
+        /// The prior's standard deviation of `k1`.
         sigma_k1: f64,
+        /// … of `k2` (`None`: `k2` held).
         sigma_k2: Option<f64>,
+        /// … of `p1` and `p2` (`None`: held).
         sigma_tangential: Option<f64>,
     },
 }
@@ -50,10 +57,15 @@ pub enum RadialMode {
 /// Options of [`refine_absolute_pose`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AbsolutePoseRefineOptions {
+    /// On the reprojection errors, pixels.
     pub loss: RobustLoss,
+    /// Free the focal length (`fx`, the aspect `fy/fx` kept).
     pub refine_focal: bool,
+    /// Held, or free with a prior at the image centre.
     pub principal_point: PrincipalPointMode,
+    /// The lens: held, or free with zero-mean priors.
     pub radial: RadialMode,
+    /// The Levenberg–Marquardt settings.
     pub lm: LmOptions,
 }
 
@@ -73,10 +85,58 @@ impl Default for AbsolutePoseRefineOptions {
     }
 }
 
+impl PrincipalPointMode {
+    /// Refuses a prior deviation that is not a positive number (the prior
+    /// residual divides by it).
+    pub fn check(&self) -> Checked {
+        match *self {
+            PrincipalPointMode::Fixed => Ok(()),
+            PrincipalPointMode::Prior { sigma_px } => opt::positive("sigma_px", sigma_px),
+        }
+    }
+}
+
+impl RadialMode {
+    /// Refuses prior deviations that are not positive numbers (the prior
+    /// residuals divide by them).
+    pub fn check(&self) -> Checked {
+        match *self {
+            RadialMode::Fixed => Ok(()),
+            RadialMode::Prior {
+                sigma_k1,
+                sigma_k2,
+                sigma_tangential,
+            } => {
+                opt::positive("sigma_k1", sigma_k1)?;
+                if let Some(s) = sigma_k2 {
+                    opt::positive("sigma_k2", s)?;
+                }
+                if let Some(s) = sigma_tangential {
+                    opt::positive("sigma_tangential", s)?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl AbsolutePoseRefineOptions {
+    /// Checks the loss, the principal point's and the lens's priors and the
+    /// optimiser.
+    pub fn check(&self) -> Checked {
+        opt::nested("loss", self.loss.check())?;
+        opt::nested("principal_point", self.principal_point.check())?;
+        opt::nested("radial", self.radial.check())?;
+        opt::nested("lm", self.lm.check())
+    }
+}
+
 /// The refined camera and what the optimiser did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AbsolutePoseRefinement {
+    /// The refined camera (`cam_from_world` and intrinsics).
     pub camera: Camera,
+    /// What the optimiser did.
     pub summary: LmSummary,
 }
 

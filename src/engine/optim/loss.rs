@@ -3,6 +3,7 @@
 //! weight in the normal equations is `ρ'(s)` (Triggs et al.'s first-order
 //! correction; exact for the trivial loss).
 
+use crate::engine::options::{self as opt, Checked};
 use serde::{Deserialize, Serialize};
 
 /// A robust loss. `scale` is in the residual's unit (pixels for
@@ -14,9 +15,15 @@ pub enum RobustLoss {
     #[default]
     Trivial,
     /// `ρ(s) = s` for `s ≤ c²`, `2c√s − c²` beyond.
-    Huber { scale: f64 },
+    Huber {
+        /// `c`, in the residuals' unit (pixels for reprojection errors).
+        scale: f64,
+    },
     /// `ρ(s) = c² ln(1 + s/c²)`.
-    Cauchy { scale: f64 },
+    Cauchy {
+        /// `c`, in the residuals' unit (pixels for reprojection errors).
+        scale: f64,
+    },
 }
 
 impl RobustLoss {
@@ -42,14 +49,37 @@ impl RobustLoss {
         }
     }
 
+    /// `ρ(s)` of a squared residual `s ≥ 0`.
     #[inline]
     pub fn cost(&self, s: f64) -> f64 {
         self.evaluate(s).0
     }
 
+    /// `ρ'(s)`: the weight of a squared residual `s ≥ 0` in the normal
+    /// equations (1 for least squares, below 1 beyond the scale).
     #[inline]
     pub fn weight(&self, s: f64) -> f64 {
         self.evaluate(s).1
+    }
+}
+
+impl RobustLoss {
+    /// Refuses a Huber or Cauchy scale that is not a positive number (the
+    /// loss divides by it).
+    pub fn check(&self) -> Checked {
+        self.check_scale(false)
+    }
+
+    /// [`Self::check`], a zero scale allowed where the caller replaces it
+    /// (`RelativePoseOptions::refine_options`: zero is the RANSAC threshold).
+    pub(crate) fn check_scale(&self, zero_allowed: bool) -> Checked {
+        match *self {
+            RobustLoss::Trivial => Ok(()),
+            RobustLoss::Huber { scale } | RobustLoss::Cauchy { scale } if zero_allowed => {
+                opt::non_negative("scale", scale)
+            }
+            RobustLoss::Huber { scale } | RobustLoss::Cauchy { scale } => opt::positive("scale", scale),
+        }
     }
 }
 

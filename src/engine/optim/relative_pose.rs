@@ -13,16 +13,22 @@ use super::bundle::Termination;
 use super::loss::RobustLoss;
 use crate::engine::cmp::not_above;
 use crate::engine::geometry::{Rigid3, essential_from_pose, skew};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`refine_relative_pose`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RelativePoseRefineOptions {
+    /// Levenberg–Marquardt iterations at most.
     pub max_iterations: usize,
+    /// On the Sampson residuals in pixels (after `focal_scale`).
     pub loss: RobustLoss,
     /// Multiplies the normalised Sampson residuals (the focal length in pixels).
     pub focal_scale: f64,
+    /// Stop when an accepted step lowers the cost by less than this share of it.
     pub function_tolerance: f64,
+    /// Stop when the largest gradient component is below this.
     pub gradient_tolerance: f64,
+    /// Stop when the step (rotation and translation direction) is below this.
     pub parameter_tolerance: f64,
 }
 
@@ -39,12 +45,34 @@ impl Default for RelativePoseRefineOptions {
     }
 }
 
+impl RelativePoseRefineOptions {
+    /// Refuses a loss scale or focal scale that is not a positive number and
+    /// tolerances that are negative or NaN.
+    pub fn check(&self) -> Checked {
+        self.check_loss(false)
+    }
+
+    /// [`Self::check`], a zero loss scale allowed where the caller replaces
+    /// it ([`crate::engine::estimators::relative_pose::RelativePoseOptions`]).
+    pub(crate) fn check_loss(&self, zero_scale_allowed: bool) -> Checked {
+        opt::nested("loss", self.loss.check_scale(zero_scale_allowed))?;
+        opt::positive("focal_scale", self.focal_scale)?;
+        opt::non_negative("function_tolerance", self.function_tolerance)?;
+        opt::non_negative("gradient_tolerance", self.gradient_tolerance)?;
+        opt::non_negative("parameter_tolerance", self.parameter_tolerance)
+    }
+}
+
 /// What the refinement did. Costs are `½ Σ ρ(rᵢ²)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RelativePoseRefineReport {
+    /// The cost at the initial pose.
     pub initial_cost: f64,
+    /// The cost at the refined pose (never above `initial_cost`).
     pub final_cost: f64,
+    /// Iterations run.
     pub iterations: usize,
+    /// Why it stopped.
     pub termination: Termination,
 }
 

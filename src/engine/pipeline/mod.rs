@@ -36,6 +36,7 @@ use crate::engine::deadline::{Deadline, Stopwatch};
 use crate::engine::features::{GrayImage, MatchOptions, SiftOptions};
 use crate::engine::geometry::{Camera, Intrinsics};
 use crate::engine::optim::bundle::BundleReport;
+use crate::engine::options::{self as opt, Checked};
 use crate::engine::result::{
     CameraResult, FocalSource, IntrinsicsResult, LocalizationResult, ParameterSource, PoseJson, Stage,
     Timings,
@@ -50,14 +51,26 @@ pub use sites::{AddPhotoError, NewSupportPhoto, Site, Sites, SupportRef};
 /// Every option of every stage.
 #[derive(Clone, Debug)]
 pub struct PipelineOptions {
+    /// SIFT on the query photo (the support photos' features were extracted
+    /// when the location was indexed). Default: SIFT's, on the whole rayon pool.
     pub sift: SiftOptions,
+    /// Data selection: the tf-idf shortlist, the k nearest, the threshold
+    /// and the location vote.
     pub selection: SelectionOptions,
+    /// The full query–support matching of a selected photo that the
+    /// re-ranking did not hand back.
     pub matching: MatchOptions,
     /// Re-ranking of the retrieval shortlist by exact matching.
     pub rerank: MatchRerankOptions,
+    /// Geometric verification of the query–support and support–support
+    /// pairs of the reconstruction.
     pub verify: VerifyOptions,
+    /// The local reconstruction in its own frame γ.
     pub sfm: SfmOptions,
+    /// The calibration of the query camera C_X on the mesh.
     pub calibration: CalibrationOptions,
+    /// The paper's validation (range maps), with the direct agreement of
+    /// the two cameras (3°, 5 % of the scene depth).
     pub validation: ValidateOptions,
     /// Fewer query features than this: rejected at retrieval. Default 50.
     pub min_query_features: usize,
@@ -93,23 +106,6 @@ pub struct PipelineOptions {
     pub accuracy: AccuracyOptions,
 }
 
-/// A pinhole calibration takes the reconstruction's lens where the
-/// reconstruction's lens test gained at least `min_reconstruction_gain`
-/// (`Reconstruction::radial_rms_gain`), the lens explains the calibration's
-/// own correspondences better (`calibrate::with_borrowed_lens`), and the
-/// refitted focal length is within `max_focal_gap` (a share) of the
-/// reconstruction's, which was estimated with that lens (a lens and a focal
-/// length trade against each other: one without the other is a different
-/// camera). The validation's model check then judges the lens on the
-/// calibration's residuals.
-///
-/// Measured by `gail eval` on fountain at `distort:-0.12` (defaults 0.3 and
-/// 0.04): the calibration's own lens test gains 1–12 % there (its mesh
-/// covers the middle of the photos), the reconstruction's 46–73 %; plain
-/// fountain photos gain 0–2 % in both. Borrowing took registration from
-/// 21 % to 79 % but accepted two wrong cameras, their focal lengths 5.2 and
-/// 5.3 % from the reconstruction's (focal 7 % off); the right ones were
-/// within 4.9 % but one (6.8 %).
 /// `PipelineOptions::accuracy`: the stated accuracies of
 /// `LocalizationResult::quality`. The position's is
 /// `√((position_factor·σ)² + (support_share·c)² + (gap_share·g)²)`: `σ` the
@@ -131,10 +127,15 @@ pub struct PipelineOptions {
 /// where the location's calibration is good.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccuracyOptions {
+    /// Multiplies `σ`, the centre's deviation from the inliers.
     pub position_factor: f64,
+    /// Multiplies `c`, the support cameras' RMS centre distance.
     pub support_share: f64,
+    /// Multiplies `g`, the gap between the two branches' query centres.
     pub gap_share: f64,
+    /// Multiplies the rotation's deviation (degrees).
     pub rotation_factor: f64,
+    /// Multiplies the focal length's deviation (pixels).
     pub focal_factor: f64,
 }
 
@@ -150,6 +151,17 @@ impl Default for AccuracyOptions {
     }
 }
 
+impl AccuracyOptions {
+    /// Refuses negative or NaN factors.
+    pub fn check(&self) -> Checked {
+        opt::non_negative("position_factor", self.position_factor)?;
+        opt::non_negative("support_share", self.support_share)?;
+        opt::non_negative("gap_share", self.gap_share)?;
+        opt::non_negative("rotation_factor", self.rotation_factor)?;
+        opt::non_negative("focal_factor", self.focal_factor)
+    }
+}
+
 /// A location's own scale of the stated accuracies (`Site::accuracy`),
 /// measured by `gail eval --fit-accuracy` on its photos and stored in its
 /// `location.json`: [`AccuracyOptions`] fits every location at once, and
@@ -158,7 +170,9 @@ impl Default for AccuracyOptions {
 /// `rotation` multiply the stated position and rotation accuracies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccuracyScale {
+    /// Multiplies the stated position accuracy.
     pub position: f64,
+    /// Multiplies the stated rotation accuracy.
     pub rotation: f64,
 }
 
@@ -190,9 +204,29 @@ impl AccuracyScale {
     }
 }
 
+/// A pinhole calibration takes the reconstruction's lens where the
+/// reconstruction's lens test gained at least `min_reconstruction_gain`
+/// (`Reconstruction::radial_rms_gain`), the lens explains the calibration's
+/// own correspondences better (`calibrate::with_borrowed_lens`), and the
+/// refitted focal length is within `max_focal_gap` (a share) of the
+/// reconstruction's, which was estimated with that lens (a lens and a focal
+/// length trade against each other: one without the other is a different
+/// camera). The validation's model check then judges the lens on the
+/// calibration's residuals.
+///
+/// Measured by `gail eval` on fountain at `distort:-0.12` (defaults 0.3 and
+/// 0.04): the calibration's own lens test gains 1–12 % there (its mesh
+/// covers the middle of the photos), the reconstruction's 46–73 %; plain
+/// fountain photos gain 0–2 % in both. Borrowing took registration from
+/// 21 % to 79 % but accepted two wrong cameras, their focal lengths 5.2 and
+/// 5.3 % from the reconstruction's (focal 7 % off); the right ones were
+/// within 4.9 % but one (6.8 %).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BorrowLens {
+    /// The reconstruction's lens test gain at least this share (default 0.3).
     pub min_reconstruction_gain: f64,
+    /// The refitted focal length within this share of the reconstruction's
+    /// (default 0.04).
     pub max_focal_gap: f64,
 }
 
@@ -202,6 +236,15 @@ impl Default for BorrowLens {
             min_reconstruction_gain: 0.3,
             max_focal_gap: 0.04,
         }
+    }
+}
+
+impl BorrowLens {
+    /// Refuses a gain above 1 (never reached: the lens would never be
+    /// borrowed) and a focal gap that is not a positive number.
+    pub fn check(&self) -> Checked {
+        opt::gain("min_reconstruction_gain", self.min_reconstruction_gain)?;
+        opt::positive("max_focal_gap", self.max_focal_gap)
     }
 }
 
@@ -255,13 +298,40 @@ impl Default for PipelineOptions {
     }
 }
 
+impl PipelineOptions {
+    /// Checks every stage's options: the first value its code cannot work
+    /// with, named by its path from here (`validation.thresholds.max_e_xor`).
+    /// The callers check at start (`gail serve`, `gail localize`, `gail
+    /// eval`).
+    pub fn check(&self) -> Checked {
+        opt::nested("sift", self.sift.check())?;
+        opt::nested("selection", self.selection.check())?;
+        opt::nested("matching", self.matching.check())?;
+        opt::nested("rerank", self.rerank.check())?;
+        opt::nested("verify", self.verify.check())?;
+        opt::nested("sfm", self.sfm.check())?;
+        opt::nested("calibration", self.calibration.check())?;
+        opt::nested("validation", self.validation.check())?;
+        if let Some(m) = &self.model_fit {
+            opt::nested("model_fit", m.check())?;
+        }
+        if let Some(b) = &self.borrow_reconstruction_lens {
+            opt::nested("borrow_reconstruction_lens", b.check())?;
+        }
+        opt::nested("accuracy", self.accuracy.check())
+    }
+}
+
 /// The photo to localize, decoded and at working resolution.
 #[derive(Clone, Debug)]
 pub struct QueryPhoto<'a> {
+    /// The photo turned upright, grey, at working resolution.
     pub image: &'a GrayImage,
     /// `working = original * scale` (≤ 1): results are reported at the original size.
     pub scale: f64,
+    /// Width of the photo as sent (upright), pixels.
     pub original_width: u32,
+    /// Height of the photo as sent (upright), pixels.
     pub original_height: u32,
     /// A focal length prior (EXIF or the caller), in working pixels.
     pub focal_prior: Option<f64>,
@@ -304,8 +374,11 @@ impl QueryPhoto<'_> {
 /// position accuracy is refused (`far-from-hint`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PositionHint {
+    /// WGS84 latitude, degrees north.
     pub latitude_deg: f64,
+    /// WGS84 longitude, degrees east.
     pub longitude_deg: f64,
+    /// Radius of the search and of the camera check, metres.
     pub radius_m: f64,
     /// Made of the photo's EXIF GPS rather than given by the caller.
     pub from_gps: bool,
@@ -319,6 +392,7 @@ impl PositionHint {
     /// The least radius of a hint made of an EXIF GPS fix.
     pub const MIN_GPS_RADIUS_M: f64 = 50.0;
 
+    /// The hint's position on the ellipsoid (height 0).
     pub fn geodetic(&self) -> crate::engine::geometry::geo::Geodetic {
         crate::engine::geometry::geo::Geodetic::new(self.latitude_deg, self.longitude_deg, 0.0)
     }
@@ -360,8 +434,11 @@ pub struct Scope {
 /// The clock-free environment of one run: a deadline, a stopwatch for the
 /// stage timings, and a progress callback called as each stage begins.
 pub struct Env<'a> {
+    /// Polled by the stages: once expired, the run ends [`Interrupted`].
     pub deadline: &'a dyn Deadline,
+    /// Reads the stage timings of the result.
     pub stopwatch: &'a dyn Stopwatch,
+    /// Called with each stage as it begins.
     pub progress: &'a dyn Fn(Stage),
 }
 
@@ -369,22 +446,28 @@ pub struct Env<'a> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("interrupted at {stage:?} (time limit or shutdown)")]
 pub struct Interrupted {
+    /// The stage that was running.
     pub stage: Stage,
 }
 
 /// What happened on the way, for evaluations and logs (the result is the contract).
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
+    /// SIFT features of the query.
     pub query_features: usize,
     /// The selected support photos (site, photo) and their match counts.
     pub selected: Vec<(SupportRef, usize)>,
+    /// The site retrieval voted for (index into [`Sites::sites`]).
     pub site: Option<usize>,
     /// Query–support pairs that passed geometric verification, and their inliers.
     pub query_pairs_verified: usize,
+    /// … and their inliers, summed.
     pub query_pair_inliers: usize,
     /// Verified support–support pairs among the selected photos.
     pub support_pairs: usize,
+    /// Views registered in the reconstruction (the query among them, if it was).
     pub registered_views: usize,
+    /// The reconstruction's RMS reprojection error, pixels.
     pub reconstruction_rms_px: Option<f64>,
     /// The reconstruction's lens test on the query (`Reconstruction::radial_rms_gain`).
     pub reconstruction_radial_gain: Option<f64>,
@@ -394,7 +477,9 @@ pub struct Trace {
     /// The reconstruction's principal point test on the query
     /// (`Reconstruction::principal_point_tests`).
     pub reconstruction_principal_point: Option<crate::engine::sfm::PrincipalPointTest>,
+    /// The reconstruction's query camera B_X, in its frame γ.
     pub query_in_gamma: Option<Camera>,
+    /// 2D–3D correspondences handed to the calibration.
     pub correspondences: usize,
     /// Where the correspondences' points came from.
     pub points: Option<PointStats>,
@@ -402,10 +487,12 @@ pub struct Trace {
     pub free_focal_std: Option<f64>,
     /// The calibrated camera C_X (working resolution), validated or not.
     pub calibrated: Option<Camera>,
+    /// What the calibration found.
     pub calibration: Option<CalibrationSummary>,
     /// The refinement against the support cameras: what it did, or why the
     /// calibration's camera was kept (`None`: not run).
     pub joint: Option<Result<BundleReport, JointError>>,
+    /// What the validation found.
     pub validation: Option<ValidationSummary>,
     /// The calibrated camera's radial residual structure over its inliers.
     pub radial_bias: Option<RadialBias>,
@@ -418,10 +505,14 @@ pub struct Trace {
     pub uncertainty: Option<crate::engine::optim::PoseUncertainty>,
 }
 
+/// The calibration's figures in the [`Trace`].
 #[derive(Clone, Debug)]
 pub struct CalibrationSummary {
+    /// Correspondences within the reprojection threshold of C_X.
     pub inliers: usize,
+    /// RANSAC iterations.
     pub iterations: usize,
+    /// RMS reprojection error of the inliers, working pixels.
     pub reprojection_rms_px: f64,
     /// The calibration's own focal length (working pixels) when the
     /// reconstruction's replaced it (`CalibrationOptions::reconstruction_focal_gap`).
@@ -440,10 +531,15 @@ pub struct CalibrationSummary {
     pub lens_sensitivity: Option<crate::engine::calibrate::LensSensitivity>,
 }
 
+/// The validation's figures in the [`Trace`] (`Validation`'s, σ units:
+/// the mesh frame's).
 #[derive(Clone, Debug)]
 pub struct ValidationSummary {
+    /// Support cameras whose centre agrees with σ_from_γ.
     pub centre_inliers: usize,
+    /// RMS of those centres' distances after mapping, σ units.
     pub centre_rms: f64,
+    /// `|centre(C_X) − centre(mapped B_X)|`, σ units.
     pub position_gap: f64,
     /// B_X mapped into the mesh frame (working resolution).
     pub mapped_query: Camera,
@@ -452,7 +548,9 @@ pub struct ValidationSummary {
 /// The result (README.md, "The result JSON") and the trace.
 #[derive(Clone, Debug)]
 pub struct Localization {
+    /// The result of the contract, accepted or rejected.
     pub result: LocalizationResult,
+    /// What happened on the way.
     pub trace: Trace,
 }
 
@@ -726,7 +824,9 @@ fn timed<T>(run: &Run, clock: &mut Clock, stage: Stage, f: impl FnOnce() -> T) -
 /// Where the principal point and the lens of a result came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ModelSources {
+    /// Where the principal point came from.
     pub principal_point: ParameterSource,
+    /// Where the lens distortion came from.
     pub distortion: ParameterSource,
 }
 
@@ -798,4 +898,273 @@ pub fn camera_from_result(c: &CameraResult) -> Camera {
         nalgebra::Vector3::new(t[0], t[1], t[2]),
     );
     Camera::new(k, pose)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::calibrate::PrincipalPointPolicy;
+    use crate::engine::estimators::similarity::ScalePrior;
+    use crate::engine::optim::{PrincipalPointMode, RadialMode, RobustLoss};
+
+    type Change = fn(&mut PipelineOptions);
+
+    /// Checks `change` of the defaults is refused, naming `field`.
+    fn refused(change: Change, field: &str) {
+        let mut o = PipelineOptions::default();
+        change(&mut o);
+        let e = o.check().expect_err(field);
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.to_string().starts_with(&format!("`{field}` must be")), "{e}");
+    }
+
+    #[test]
+    fn the_defaults_pass() {
+        PipelineOptions::default().check().unwrap();
+        // … and each part's own defaults, where the pipeline's differ.
+        SiftOptions::default().check().unwrap();
+        ValidateOptions::default().check().unwrap();
+        RadialBiasOptions::default().check().unwrap();
+        BorrowLens::default().check().unwrap();
+        AccuracyOptions::default().check().unwrap();
+        PoseAgreement {
+            max_rotation_deg: 5.0,
+            max_position_ratio: 0.05,
+        }
+        .check()
+        .unwrap();
+    }
+
+    /// One bad value of every struct the pipeline holds, named by its full
+    /// path; NaN wherever a number is checked.
+    #[test]
+    fn a_bad_value_is_refused_by_its_full_path() {
+        let cases: &[(Change, &str)] = &[
+            (|o| o.sift.sigma = 0.0, "sift.sigma"),
+            (
+                |o| o.sift.orientation_peak_ratio = f32::NAN,
+                "sift.orientation_peak_ratio",
+            ),
+            (|o| o.selection.k = 0, "selection.k"),
+            (|o| o.selection.min_photos = 16, "selection.k"),
+            (
+                |o| o.selection.min_bow_score = f32::NAN,
+                "selection.min_bow_score",
+            ),
+            (|o| o.matching.ratio = f32::NAN, "matching.ratio"),
+            (|o| o.rerank.matching.ratio = -0.8, "rerank.matching.ratio"),
+            (|o| o.verify.min_inlier_ratio = 1.5, "verify.min_inlier_ratio"),
+            (
+                |o| o.verify.fundamental.confidence = 0.0,
+                "verify.fundamental.confidence",
+            ),
+            (
+                |o| o.verify.essential.ransac.max_error = f64::NAN,
+                "verify.essential.ransac.max_error",
+            ),
+            (
+                |o| o.verify.essential.ransac.min_iterations = 5000,
+                "verify.essential.ransac.max_iterations",
+            ),
+            (
+                |o| o.verify.essential.refine_options.loss = RobustLoss::Cauchy { scale: -1.0 },
+                "verify.essential.refine_options.loss.scale",
+            ),
+            (
+                |o| o.sfm.init_relative_pose.refine_options.gradient_tolerance = f64::NAN,
+                "sfm.init_relative_pose.refine_options.gradient_tolerance",
+            ),
+            (
+                |o| o.sfm.triangulation.min_angle_deg = 200.0,
+                "sfm.triangulation.min_angle_deg",
+            ),
+            (
+                |o| o.sfm.registration.max_focal_ratio = 0.05,
+                "sfm.registration.max_focal_ratio",
+            ),
+            (
+                |o| o.sfm.registration.tsai_sample_size = 6,
+                "sfm.registration.tsai_sample_size",
+            ),
+            (
+                |o| {
+                    o.sfm
+                        .registration
+                        .final_refine
+                        .as_mut()
+                        .unwrap()
+                        .lm
+                        .initial_lambda = 0.0;
+                },
+                "sfm.registration.final_refine.lm.initial_lambda",
+            ),
+            (
+                |o| {
+                    o.sfm.registration.final_refine.as_mut().unwrap().principal_point =
+                        PrincipalPointMode::Prior { sigma_px: f64::NAN };
+                },
+                "sfm.registration.final_refine.principal_point.sigma_px",
+            ),
+            (
+                |o| o.sfm.focal_prior_range = (2.0, 0.5),
+                "sfm.focal_prior_range.1",
+            ),
+            (|o| o.sfm.query_radial_min_gain = 1.5, "sfm.query_radial_min_gain"),
+            (
+                |o| o.sfm.query_principal_point_sigma = Some(0.0),
+                "sfm.query_principal_point_sigma",
+            ),
+            (
+                |o| o.sfm.loss = RobustLoss::Huber { scale: 0.0 },
+                "sfm.loss.scale",
+            ),
+            (
+                |o| {
+                    o.calibration.radial = RadialMode::Prior {
+                        sigma_k1: 0.25,
+                        sigma_k2: Some(f64::NAN),
+                        sigma_tangential: None,
+                    };
+                },
+                "calibration.radial.sigma_k2",
+            ),
+            (
+                |o| o.calibration.radial_min_gain = f64::NAN,
+                "calibration.radial_min_gain",
+            ),
+            (
+                |o| o.calibration.pose.ransac.max_iterations = 0,
+                "calibration.pose.ransac.max_iterations",
+            ),
+            (
+                |o| o.calibration.paper.sample_size = 5,
+                "calibration.paper.sample_size",
+            ),
+            (
+                |o| o.calibration.paper.max_miss_ratio = 0.0,
+                "calibration.paper.max_miss_ratio",
+            ),
+            (
+                |o| {
+                    o.calibration.improved.principal_point =
+                        PrincipalPointPolicy::Prior { sigma_ratio: -1.0 };
+                },
+                "calibration.improved.principal_point.sigma_ratio",
+            ),
+            (
+                |o| o.calibration.improved.loss = RobustLoss::Cauchy { scale: f64::NAN },
+                "calibration.improved.loss.scale",
+            ),
+            (
+                |o| o.calibration.points.max_reprojection_px = 0.0,
+                "calibration.points.max_reprojection_px",
+            ),
+            (
+                |o| o.calibration.reconstruction_focal_gap = Some(f64::NAN),
+                "calibration.reconstruction_focal_gap",
+            ),
+            (
+                |o| o.calibration.focal_prior_factor = 0.5,
+                "calibration.focal_prior_factor",
+            ),
+            (
+                |o| o.calibration.joint.as_mut().unwrap().max_rms_px = -1.0,
+                "calibration.joint.max_rms_px",
+            ),
+            (
+                |o| o.validation.thresholds.max_e_xor = 1.5,
+                "validation.thresholds.max_e_xor",
+            ),
+            (
+                |o| o.validation.thresholds.max_e_ssd = f64::NAN,
+                "validation.thresholds.max_e_ssd",
+            ),
+            (|o| o.validation.map_width = 0, "validation.map_width"),
+            (
+                |o| o.validation.scale_tolerance = 0.5,
+                "validation.scale_tolerance",
+            ),
+            (
+                |o| o.validation.similarity.ransac.confidence = 1.5,
+                "validation.similarity.ransac.confidence",
+            ),
+            (
+                |o| {
+                    o.validation.similarity.scale_prior = Some(ScalePrior::Bounded {
+                        scale: 1.0,
+                        max_ratio: 0.5,
+                    });
+                },
+                "validation.similarity.scale_prior.max_ratio",
+            ),
+            (
+                |o| o.validation.agreement.as_mut().unwrap().max_rotation_deg = f64::NAN,
+                "validation.agreement.max_rotation_deg",
+            ),
+            (|o| o.validation.max_range = 0.0, "validation.max_range"),
+            (
+                |o| o.model_fit.as_mut().unwrap().max_bias_share = f64::NAN,
+                "model_fit.max_bias_share",
+            ),
+            (
+                |o| {
+                    o.model_fit
+                        .as_mut()
+                        .unwrap()
+                        .significance
+                        .as_mut()
+                        .unwrap()
+                        .max_bias_z = -5.0
+                },
+                "model_fit.significance.max_bias_z",
+            ),
+            (
+                |o| {
+                    o.borrow_reconstruction_lens
+                        .as_mut()
+                        .unwrap()
+                        .min_reconstruction_gain = 1.5
+                },
+                "borrow_reconstruction_lens.min_reconstruction_gain",
+            ),
+            (
+                |o| o.borrow_reconstruction_lens.as_mut().unwrap().max_focal_gap = f64::INFINITY,
+                "borrow_reconstruction_lens.max_focal_gap",
+            ),
+            (
+                |o| o.accuracy.rotation_factor = f64::NAN,
+                "accuracy.rotation_factor",
+            ),
+        ];
+        for &(change, field) in cases {
+            refused(change, field);
+        }
+    }
+
+    #[test]
+    fn the_error_reads_as_the_rule_and_the_value() {
+        let mut o = PipelineOptions::default();
+        o.validation.thresholds.max_e_xor = 1.5;
+        assert_eq!(
+            o.check().unwrap_err().to_string(),
+            "`validation.thresholds.max_e_xor` must be in (0, 1], is 1.5"
+        );
+        o.validation.thresholds.max_e_xor = 0.15;
+        o.selection.min_photos = 20;
+        assert_eq!(
+            o.check().unwrap_err().to_string(),
+            "`selection.k` must be at least `min_photos` (20), is 15"
+        );
+    }
+
+    #[test]
+    fn options_the_pipeline_leaves_out_are_not_checked() {
+        let mut o = PipelineOptions::default();
+        o.calibration.joint = None;
+        o.model_fit = None;
+        o.borrow_reconstruction_lens = None;
+        o.validation.agreement = None;
+        o.validation.max_principal_point_gap = None;
+        o.check().unwrap();
+    }
 }

@@ -16,6 +16,7 @@ use nalgebra::DMatrix;
 
 use super::Descriptor;
 use crate::engine::features::{Match, MatchOptions, match_descriptors};
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of re-ranking by exact matching ([`match_rerank`]).
 #[derive(Clone, Debug, PartialEq)]
@@ -42,6 +43,13 @@ impl Default for MatchRerankOptions {
             support_features: 2_000,
             matching: MatchOptions::default(),
         }
+    }
+}
+
+impl MatchRerankOptions {
+    /// Checks the matcher's options.
+    pub fn check(&self) -> Checked {
+        opt::nested("matching", self.matching.check())
     }
 }
 
@@ -88,6 +96,14 @@ impl Default for RatioTestOptions {
     }
 }
 
+impl RatioTestOptions {
+    /// Refuses a ratio that is not a positive number and an empty block.
+    pub fn check(&self) -> Checked {
+        opt::positive("ratio", self.ratio.into())?;
+        opt::count_at_least("block", self.block, 1)
+    }
+}
+
 /// Descriptors prepared for matching: as rows (a query) and squared norms.
 #[derive(Clone, Debug)]
 pub struct RatioTestSet {
@@ -97,6 +113,7 @@ pub struct RatioTestSet {
 }
 
 impl RatioTestSet {
+    /// The descriptors as f32 rows, with their squared norms.
     pub fn new(descriptors: &[Descriptor]) -> Self {
         let rows = DMatrix::from_fn(descriptors.len(), 128, |i, j| descriptors[i][j] as f32);
         let norms_sq = descriptors
@@ -106,10 +123,12 @@ impl RatioTestSet {
         Self { rows, norms_sq }
     }
 
+    /// Number of descriptors.
     pub fn len(&self) -> usize {
         self.norms_sq.len()
     }
 
+    /// No descriptor.
     pub fn is_empty(&self) -> bool {
         self.norms_sq.is_empty()
     }

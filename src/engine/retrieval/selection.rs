@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use super::rerank::{MatchRerankOptions, match_rerank};
 use super::{Descriptor, LocationId, PhotoId, RetrievalIndex, WordId};
 use crate::engine::features::{Match, MatchOptions, match_descriptors};
+use crate::engine::options::{self as opt, Checked};
 
 /// A re-ranker that may hand back the matches it computed.
 type ScoreWithMatches<'a> = dyn Fn(PhotoId) -> (f64, Option<Vec<Match>>) + Sync + 'a;
@@ -52,10 +53,24 @@ impl Default for SelectionOptions {
     }
 }
 
+impl SelectionOptions {
+    /// Refuses no neighbour (`k` 0 rejects every photo), a tf-idf bound
+    /// outside the cosine's [0, 1], a NaN score threshold, and more photos
+    /// needed of the winning location than the `k` nearest can hold.
+    pub fn check(&self) -> Checked {
+        opt::count_at_least("k", self.k, 1)?;
+        opt::share("min_bow_score", self.min_bow_score.into())?;
+        opt::finite("min_score", self.min_score)?;
+        opt::ordered_counts("min_photos", self.min_photos, "k", self.k)
+    }
+}
+
 /// A retrieved photo and its scores.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Candidate {
+    /// The photo in the index.
     pub photo: PhotoId,
+    /// The location it belongs to.
     pub location: LocationId,
     /// tf-idf cosine, in [0, 1].
     pub bow_score: f32,
@@ -66,7 +81,9 @@ pub struct Candidate {
 /// The photos of one location to localize the query against.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Selected {
+    /// The location that won the vote.
     pub location: LocationId,
+    /// Its name, as the index knows it.
     pub location_name: String,
     /// Best first.
     pub photos: Vec<Candidate>,
@@ -75,10 +92,15 @@ pub struct Selected {
 /// Why retrieval found no usable location.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RejectionReason {
+    /// No support photo is indexed.
     #[error("the retrieval index holds no support photo")]
     EmptyIndex,
+    /// The shortlist is empty: no photo left in shares a word with the
+    /// query at a tf-idf cosine of `min_bow_score` or more.
     #[error("no support photo shares a visual word with the photo")]
     NoSimilarPhoto,
+    /// Fewer than `min_photos` of the k nearest, of the winning location,
+    /// reach `min_score`.
     #[error(
         "only {have} support photo(s) {} reach the similarity threshold {threshold} among the {k} nearest; {need} needed",
         location.as_ref().map(|l| format!("of location {l:?}")).unwrap_or_default()
@@ -86,9 +108,13 @@ pub enum RejectionReason {
     TooFewSimilar {
         /// The winning location, if any photo passed the threshold.
         location: Option<String>,
+        /// Its photos that passed.
         have: usize,
+        /// `SelectionOptions::min_photos` (at least 1).
         need: usize,
+        /// `SelectionOptions::min_score`.
         threshold: f64,
+        /// `SelectionOptions::k`.
         k: usize,
     },
 }
@@ -100,6 +126,7 @@ pub struct Selection {
     pub neighbours: Vec<Candidate>,
     /// Votes per location among the photos that passed the threshold, most first.
     pub votes: Vec<(LocationId, usize)>,
+    /// The photos of the winning location, or why there are none.
     pub decision: Result<Selected, RejectionReason>,
     /// With [`RetrievalIndex::select_matched`]: every query descriptor's
     /// ratio-test match into each selected photo (`Match::query` indexes the
@@ -110,6 +137,7 @@ pub struct Selection {
 }
 
 impl Selection {
+    /// The selected photos, `None` on a rejection.
     pub fn selected(&self) -> Option<&Selected> {
         self.decision.as_ref().ok()
     }

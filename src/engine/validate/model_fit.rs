@@ -16,6 +16,7 @@
 use nalgebra::{Point2, Point3};
 
 use crate::engine::geometry::Camera;
+use crate::engine::options::{self as opt, Checked};
 
 /// Options of [`radial_bias`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,7 +51,11 @@ pub struct RadialBiasOptions {
 /// See [`RadialBiasOptions::significance`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RingSignificance {
+    /// A ring's mean radial residual as a share of the inliers' RMS at
+    /// which it may be significant (default 0.25).
     pub significant_share: f64,
+    /// … and the standard errors of its mean (RMS over √count) it must
+    /// reach to be (default 5).
     pub max_bias_z: f64,
 }
 
@@ -71,6 +76,26 @@ impl Default for RadialBiasOptions {
             max_bias_share: 0.4,
             significance: Some(RingSignificance::default()),
         }
+    }
+}
+
+impl RingSignificance {
+    /// Refuses a negative or NaN share or number of standard errors.
+    pub fn check(&self) -> Checked {
+        opt::non_negative("significant_share", self.significant_share)?;
+        opt::non_negative("max_bias_z", self.max_bias_z)
+    }
+}
+
+impl RadialBiasOptions {
+    /// Refuses a share that is not a positive number and checks the
+    /// significance test.
+    pub fn check(&self) -> Checked {
+        opt::positive("max_bias_share", self.max_bias_share)?;
+        if let Some(s) = &self.significance {
+            opt::nested("significance", s.check())?;
+        }
+        Ok(())
     }
 }
 
