@@ -18,7 +18,9 @@ use utoipa::ToSchema;
 #[derive(Serialize, ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
+    /// The camera was verified: `camera`, `validation` and `quality` are set.
     Accepted,
+    /// No verified camera: `stage`, `code` and `reason` say where and why.
     Rejected,
 }
 
@@ -27,9 +29,13 @@ pub enum Status {
 #[derive(Serialize, ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Stage {
+    /// Finding the location and the support photos that see what the photo sees.
     Retrieval,
+    /// The local structure from motion of the photo and its support photos.
     Reconstruction,
+    /// The camera from the photo's 2D–3D correspondences on the mesh.
     Calibration,
+    /// The check of the calibrated camera against the reconstruction's.
     Validation,
 }
 
@@ -72,14 +78,18 @@ pub enum Units {
 #[derive(Serialize, ToSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Frame {
+    /// The mesh's own frame, with no known place on the Earth.
     Local,
+    /// The mesh's frame, placed on the Earth (`geopose` is set).
     GeoReferenced,
 }
 
 /// `cam_from_world`: x_in_cam = R·x_in_world + t, R as a unit quaternion `[w, x, y, z]`.
 #[derive(Serialize, ToSchema)]
 pub struct PoseJson {
+    /// R as a unit quaternion, scalar first.
     pub rotation_wxyz: [f64; 4],
+    /// t, in the location's units.
     pub translation: [f64; 3],
 }
 
@@ -87,10 +97,15 @@ pub struct PoseJson {
 /// Pixel (0, 0) is the top-left corner; the camera looks down +z.
 #[derive(Serialize, ToSchema)]
 pub struct CameraResult {
+    /// The photo's width as uploaded (after its EXIF orientation), pixels.
     pub width: u32,
+    /// The photo's height, pixels.
     pub height: u32,
+    /// The focal length, pixels: the mean of `fx` and `fy`.
     pub focal_px: f64,
+    /// The principal point `(cx, cy)`, pixels from the top-left corner.
     pub principal_point: [f64; 2],
+    /// The pose: world (the location's mesh frame) to camera.
     pub cam_from_world: PoseJson,
     /// The camera centre in the world frame: -Rᵀ·t.
     pub position: [f64; 3],
@@ -114,12 +129,17 @@ pub struct CameraResult {
 /// `v = fy·y_d + cy` (pixel (0, 0) the top-left corner).
 #[derive(Serialize, ToSchema)]
 pub struct IntrinsicsResult {
+    /// Horizontal focal length, pixels.
     pub fx: f64,
+    /// Vertical focal length, pixels.
     pub fy: f64,
+    /// Principal point, pixels from the left edge.
     pub cx: f64,
+    /// Principal point, pixels from the top edge.
     pub cy: f64,
     /// Radial distortion on normalised coordinates (0, 0: none).
     pub k1: f64,
+    /// The radial term in r⁴.
     pub k2: f64,
     /// Tangential (decentring) distortion, COLMAP's OPENCV model (0, 0:
     /// none; absent in results stored before it was estimated).
@@ -127,7 +147,9 @@ pub struct IntrinsicsResult {
     pub p1: f64,
     #[serde(default)]
     pub p2: f64,
+    /// Where `cx`, `cy` come from.
     pub principal_point_source: ParameterSource,
+    /// Where `k1`, `k2`, `p1`, `p2` come from.
     pub distortion_source: ParameterSource,
 }
 
@@ -154,22 +176,32 @@ pub enum FocalSource {
 /// SfM camera compared): accept iff `e_xor` and `e_ssd` are below their thresholds.
 #[derive(Serialize, ToSchema)]
 pub struct ValidationResult {
+    /// Share of all pixels that are background in exactly one of the two range
+    /// maps, in [0, 1].
     pub e_xor: f64,
+    /// Mean squared difference of the normalised depths over the pixels
+    /// foreground in both maps, in [0, 1].
     pub e_ssd: f64,
+    /// Whether both are under their thresholds (`quality.max_e_xor`, `max_e_ssd`).
     pub passed: bool,
 }
 
 /// Wall time spent in each stage, milliseconds (0 for a stage not reached).
 #[derive(Serialize, ToSchema)]
 pub struct Timings {
+    /// The retrieval stage.
     #[serde(default)]
     pub retrieval: u64,
+    /// The reconstruction stage.
     #[serde(default)]
     pub reconstruction: u64,
+    /// The calibration stage.
     #[serde(default)]
     pub calibration: u64,
+    /// The validation stage.
     #[serde(default)]
     pub validation: u64,
+    /// The whole localization, stages and what lies between them.
     #[serde(default)]
     pub total: u64,
 }
@@ -177,7 +209,9 @@ pub struct Timings {
 /// WGS84 position of a GeoPose.
 #[derive(Serialize, ToSchema)]
 pub struct GeoPosition {
+    /// Latitude, degrees north.
     pub lat: f64,
+    /// Longitude, degrees east.
     pub lon: f64,
     /// Ellipsoidal height, metres.
     pub h: f64,
@@ -187,16 +221,22 @@ pub struct GeoPosition {
 /// east-north-up frame.
 #[derive(Serialize, ToSchema)]
 pub struct GeoQuaternion {
+    /// The vector part's x (east).
     pub x: f64,
+    /// The vector part's y (north).
     pub y: f64,
+    /// The vector part's z (up).
     pub z: f64,
+    /// The scalar part.
     pub w: f64,
 }
 
 /// OGC GeoPose 1.0 (Basic-Quaternion), present when the location is geo-referenced.
 #[derive(Serialize, ToSchema)]
 pub struct GeoPose {
+    /// Where the camera stands.
     pub position: GeoPosition,
+    /// Which way it looks.
     pub quaternion: GeoQuaternion,
 }
 
@@ -219,11 +259,13 @@ pub struct Quality {
     pub focal_accuracy_pct: Option<f64>,
     /// The calibration's inliers among its 2D–3D correspondences.
     pub inliers: usize,
+    /// The photo's 2D–3D correspondences on the mesh.
     pub correspondences: usize,
     /// Root mean square reprojection error of the inliers, pixels of the photo.
     pub inlier_rms_px: f64,
     /// The validation's thresholds, beside `validation.e_xor` and `e_ssd`.
     pub max_e_xor: f64,
+    /// The threshold on `validation.e_ssd`.
     pub max_e_ssd: f64,
 }
 
@@ -247,13 +289,17 @@ pub struct LocalizationResult {
     /// The frame of `camera` (`null` when no location was chosen).
     #[serde(default)]
     pub frame: Option<Frame>,
+    /// The verified camera (accepted only).
     pub camera: Option<CameraResult>,
+    /// The validation's figures, where it compared the range maps.
     pub validation: Option<ValidationResult>,
     /// How far to trust the camera (accepted only; `null` in results
     /// stored before it existed).
     #[serde(default)]
     pub quality: Option<Quality>,
+    /// Time spent, milliseconds.
     pub timings_ms: Timings,
+    /// The camera as an OGC GeoPose (accepted on a geo-referenced location only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geopose: Option<GeoPose>,
 }
